@@ -1,0 +1,14 @@
+# hexframe_core: the dependency-light library (C++17, Eigen only), and the CLI.
+file(GLOB_RECURSE HEXFRAME_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hexframe/*.cpp)
+add_library(hexframe_core STATIC ${HEXFRAME_CORE_SOURCES})
+target_include_directories(hexframe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hexframe_core PUBLIC Eigen3::Eigen)
+target_compile_definitions(hexframe_core PUBLIC HEXFRAME_VERSION="${PROJECT_VERSION}")
+
+if(NOT EMSCRIPTEN)
+  find_package(Threads REQUIRED)
+  target_link_libraries(hexframe_core PUBLIC Threads::Threads)
+  file(GLOB HEXFRAME_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+  add_executable(hexframe ${HEXFRAME_CLI_SOURCES})
+  target_link_libraries(hexframe PRIVATE hexframe_core)
+endif()

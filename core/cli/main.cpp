@@ -1,0 +1,3 @@
+#include <cstdio>
+#include "hexframe/api.h"
+int main() { std::printf("hexframe %s\n", hexframe::version()); return 0; }

@@ -1,0 +1,46 @@
+#include "hexframe/api.h"
+
+#include "hexframe/analysis/topology.h"
+#include "hexframe/io/by_extension.h"
+#include "hexframe/io/file_io.h"
+#include "hexframe/optimize/pipeline.h"
+
+namespace hexframe {
+
+HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name) {
+  const Format format = format_of_name(name);
+  HexMesh mesh = read_by_format(format, bytes, name);
+  validate_mesh(mesh, name);
+  build_topology(mesh, name);  // refuses non-manifold meshes
+  return mesh;
+}
+
+HexMesh read_mesh(const std::string& path) {
+  if (format_of_name(path) == Format::Unknown)
+    throw Error(path + ": unknown mesh format (expected .msh, .mesh or .vtk)");
+  return read_mesh_bytes(read_file(path), path);
+}
+
+std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
+                             const WriteOptions& options) {
+  const Format format = format_of_name(name);
+  if (format == Format::Unknown)
+    throw Error(name + ": unknown output format (expected .msh, .mesh or .vtk)");
+  return write_by_format(format, mesh, options.msh_version, options.binary);
+}
+
+void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options) {
+  write_file_atomic(path, write_mesh_bytes(mesh, path, options));
+}
+
+Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress,
+                const BoundaryClasses* classes, const ReferenceSurface* surface) {
+  std::vector<Eigen::Vector3d> points = mesh.points;
+  Report report = run_pipeline(mesh, points, options, progress, classes, surface);
+  mesh.points = std::move(points);
+  return report;
+}
+
+const char* version() { return HEXFRAME_VERSION; }
+
+}  // namespace hexframe

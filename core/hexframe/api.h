@@ -1,0 +1,64 @@
+// hexframe's public entry: read, measure, optimize, write.
+//
+// Front ends (the CLI, gmsh_plugin, wasm) call these functions and nothing
+// deeper. Bad input throws hexframe::Error with a one-line message naming the
+// file and place; expected outcomes (inverted hexes remain, the input was
+// kept) are Report fields.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/reference_surface.h"
+#include "hexframe/mesh/hex_mesh.h"
+#include "hexframe/optimize/options.h"
+#include "hexframe/util/error.h"
+
+namespace hexframe {
+
+// Output variant. msh_version: 0 = as the input (4.1 for non-MSH inputs), or
+// 22, 40, 41. binary: -1 = as the input (text for non-MSH inputs), 0, 1.
+struct WriteOptions {
+  int msh_version = 0;
+  int binary = -1;
+};
+
+// Reads a mesh; the format comes from the extension (.msh, .mesh, .vtk).
+// `read_mesh_bytes` takes the file's bytes and a name used for the format and
+// in messages (the wasm and test path). Validates the mesh (validate_mesh and
+// build_topology's manifold check) before returning.
+HexMesh read_mesh(const std::string& path);
+HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name);
+
+// Writes `mesh` with its current points. When the output format is the
+// source's format and variant, every byte but the moved vertices'
+// coordinates is copied from the source. write_mesh writes a temporary file
+// beside `path` and renames it into place, so a failed or interrupted write
+// leaves no partial file.
+void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
+std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
+                             const WriteOptions& options = {});
+
+// Optimizes `mesh.points` in place with `options`. `surface` and `classes`
+// let a front end supply its own boundary (Gmsh's CAD); null means the core
+// classifies the boundary itself and uses the input boundary as reference.
+// Never worse: if the result has a lower min SJ or more inverted hexes than
+// the input, the input positions are kept and Report::kept_input is set.
+Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
+                const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
+
+// The paper's test protocol: moves every interior, unlocked vertex by a
+// random offset of length up to `amount` times its mean incident edge length
+// (uniform direction, uniform radius), with a fixed seed. Boundary untouched.
+void perturb(HexMesh& mesh, double amount, unsigned seed);
+
+// The report as one JSON object (the CLI's --report, wasm, Python).
+std::string report_json(const Report& report);
+// Quality statistics as one JSON object (`hexframe quality --json`).
+std::string quality_json(const QualityStats& stats);
+
+// "0.1.0"
+const char* version();
+
+}  // namespace hexframe

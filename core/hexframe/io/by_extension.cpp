@@ -1,0 +1,51 @@
+#include "hexframe/io/by_extension.h"
+
+#include "hexframe/io/file_io.h"
+#include "hexframe/io/read_medit.h"
+#include "hexframe/io/read_msh.h"
+#include "hexframe/io/read_vtk.h"
+#include "hexframe/io/write_medit.h"
+#include "hexframe/io/write_msh.h"
+#include "hexframe/io/write_vtk.h"
+#include "hexframe/util/error.h"
+
+namespace hexframe {
+
+Format format_of_name(const std::string& name) {
+  const std::string ext = file_extension(name);
+  if (ext == "msh") return Format::Msh;
+  if (ext == "mesh") return Format::Medit;
+  if (ext == "vtk") return Format::Vtk;
+  return Format::Unknown;
+}
+
+const char* format_name(Format format) {
+  switch (format) {
+    case Format::Msh: return "Gmsh MSH";
+    case Format::Medit: return "MEDIT";
+    case Format::Vtk: return "VTK legacy";
+    default: return "unknown";
+  }
+}
+
+HexMesh read_by_format(Format format, const std::string& bytes, const std::string& name) {
+  switch (format) {
+    case Format::Msh: return read_msh(bytes, name);
+    case Format::Medit: return read_medit(bytes, name);
+    case Format::Vtk: return read_vtk(bytes, name);
+    default:
+      throw Error(name + ": unknown mesh format (expected .msh, .mesh or .vtk)");
+  }
+}
+
+std::string write_by_format(Format format, const HexMesh& mesh, int msh_version, int binary) {
+  switch (format) {
+    case Format::Msh: return write_msh(mesh, msh_version, binary);
+    case Format::Medit: return write_medit(mesh);
+    case Format::Vtk: return write_vtk(mesh);
+    default:
+      throw Error("unknown output format (expected .msh, .mesh or .vtk)");
+  }
+}
+
+}  // namespace hexframe

@@ -1,0 +1,73 @@
+#include "hexframe/io/patch_coordinates.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <numeric>
+
+#include "hexframe/util/assert.h"
+
+namespace hexframe {
+
+std::string format_point(const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g", p.x(), p.y(), p.z());
+  return buf;
+}
+
+namespace {
+
+bool host_is_big_endian() {
+  const unsigned one = 1;
+  unsigned char first;
+  std::memcpy(&first, &one, 1);
+  return first == 0;
+}
+
+}  // namespace
+
+std::string patch_coordinates(const HexMesh& mesh) {
+  HF_ASSERT(mesh.source != nullptr);
+  const SourceFile& src = *mesh.source;
+  HF_ASSERT(src.coord_spans.size() == mesh.points.size());
+  HF_ASSERT(src.points.size() == mesh.points.size());
+
+  std::vector<int> moved;
+  for (int v = 0; v < mesh.nverts(); ++v)
+    if (mesh.points[v] != src.points[v]) moved.push_back(v);
+  if (moved.empty()) return src.bytes;
+
+  if (src.binary) {
+    std::string out = src.bytes;
+    const bool swap = src.big_endian != host_is_big_endian();
+    for (int v : moved) {
+      double xyz[3] = {mesh.points[v].x(), mesh.points[v].y(), mesh.points[v].z()};
+      char raw[24];
+      std::memcpy(raw, xyz, 24);
+      if (swap)
+        for (int k = 0; k < 3; ++k) std::reverse(raw + 8 * k, raw + 8 * k + 8);
+      HF_ASSERT(src.coord_spans[v].offset + 24 <= out.size());
+      std::memcpy(&out[src.coord_spans[v].offset], raw, 24);
+    }
+    return out;
+  }
+
+  // Text: splice in file order so the output is built in one pass.
+  std::sort(moved.begin(), moved.end(), [&](int a, int b) {
+    return src.coord_spans[a].offset < src.coord_spans[b].offset;
+  });
+  std::string out;
+  out.reserve(src.bytes.size() + moved.size() * 40);
+  std::size_t at = 0;
+  for (int v : moved) {
+    const CoordSpan& s = src.coord_spans[v];
+    HF_ASSERT(s.offset >= at && s.offset + s.length <= src.bytes.size());
+    out.append(src.bytes, at, s.offset - at);
+    out += format_point(mesh.points[v]);
+    at = s.offset + s.length;
+  }
+  out.append(src.bytes, at, std::string::npos);
+  return out;
+}
+
+}  // namespace hexframe

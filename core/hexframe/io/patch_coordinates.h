@@ -1,0 +1,23 @@
+// patch_coordinates: the source file's bytes with moved vertices rewritten.
+//
+// Input : a mesh whose `source` is set and holds one CoordSpan per vertex.
+// Output: the source bytes, where every vertex whose position differs from
+//         source->points has its span replaced: text spans by "x y z" printed
+//         with %.17g (exact round trip of doubles), binary spans by three
+//         doubles in the source's byte order. Unmoved vertices and every other
+//         byte are copied as they were, so a mesh that did not move comes out
+//         byte-identical. Cost O(file size).
+#pragma once
+
+#include <string>
+
+#include "hexframe/mesh/hex_mesh.h"
+
+namespace hexframe {
+
+std::string patch_coordinates(const HexMesh& mesh);
+
+// "x y z" with %.17g each, the text every writer uses for a coordinate triple.
+std::string format_point(const Eigen::Vector3d& p);
+
+}  // namespace hexframe

@@ -1,0 +1,16 @@
+#include "hexframe/optimize/options.h"
+
+namespace hexframe {
+
+QualitySummary summarize(const QualityStats& s) {
+  QualitySummary q;
+  q.min_sj = s.min_sj;
+  q.mean_sj = s.mean_sj;
+  q.inverted = s.inverted;
+  q.below_0_2 = s.below_0_2;
+  q.below_0_5 = s.below_0_5;
+  q.histogram = s.histogram;
+  return q;
+}
+
+}  // namespace hexframe

@@ -1,0 +1,95 @@
+// Options and Report: the plain structs every front end fills and reads.
+//
+// One flat set of documented fields (in the spirit of gmsh.h): the CLI's
+// flags, the Gmsh library's arguments, the wasm API and the Python keywords
+// map one to one onto these names. Lengths that are "relative" are fractions
+// of the input's bounding-box diagonal, so results do not depend on scale.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hexframe/analysis/boundary.h"
+#include "hexframe/analysis/quality.h"
+
+namespace hexframe {
+
+struct Options {
+  // "auto" (frame, then untangle only if hexes are still inverted, then
+  // polish), or one stage alone: "frame", "untangle", "polish".
+  std::string method = "auto";
+  // How boundary vertices may move: Features (S/F/C classes, slide on the
+  // surface), Corners (every boundary vertex pinned to its input position, as
+  // in the paper's experiments), Fixed (boundary never moves).
+  BoundaryOptions boundary;
+
+  // Frame stage (the paper). Weights of each energy term.
+  double w_orthogonality = 1.0;   // E_o, eq. 1
+  double w_straightness = 1.0;    // E_s, eq. 2
+  double w_align = 1.0;           // E_align, boundary frame lines along the normal
+  double alpha = 100.0;           // E_conformity, features and corners (eq. 3)
+  double beta = 100.0;            // E_conformity, surface vertices (eq. 3)
+  double w_regularization = 1e-3; // pull toward the current centers (well-posedness)
+  int max_iter = 10;              // frame-stage iterations (targets, solve, rebuild)
+
+  // Untangle stage.
+  int untangle_max_iter = 200;    // outer iterations (eps updates)
+
+  // Polish stage.
+  int polish_max_iter = 50;       // sweeps over the bad region
+
+  // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
+  // a negative value removes the bound. time_limit_s <= 0: no limit.
+  double max_boundary_deviation = 0.005;
+  double time_limit_s = 0.0;
+  // Worker threads for the native build; 0 = all cores. Results do not
+  // depend on it.
+  int threads = 0;
+};
+
+// What a progress callback is told; it returns false to cancel.
+struct Progress {
+  std::string stage;   // "frame", "untangle", "polish"
+  int iteration = 0;   // 1-based within the stage
+  int max_iter = 0;
+  double min_sj = 0;
+  int inverted = 0;
+};
+using ProgressFn = std::function<bool(const Progress&)>;
+
+// A summary of mesh quality as reports carry it (no per-hex arrays).
+struct QualitySummary {
+  double min_sj = 0;
+  double mean_sj = 0;
+  int inverted = 0;
+  int below_0_2 = 0;
+  int below_0_5 = 0;
+  std::array<int, 20> histogram{};
+};
+QualitySummary summarize(const QualityStats& stats);
+
+struct StageReport {
+  std::string name;
+  int iterations = 0;
+  double seconds = 0;
+  QualitySummary quality;            // after the stage
+  double boundary_deviation = 0;     // largest, relative to the diagonal
+  std::string note;                  // e.g. "not needed", "stopped: no gain"
+};
+
+struct Report {
+  int nhexes = 0;
+  int nverts = 0;
+  QualitySummary input;
+  QualitySummary output;
+  std::vector<StageReport> stages;
+  double boundary_deviation = 0;     // of the output, relative to the diagonal
+  double seconds = 0;
+  bool kept_input = false;           // never-worse guard returned the input
+  bool cancelled = false;            // progress callback or time limit stopped it
+  std::string message;               // one line for the user
+};
+
+}  // namespace hexframe

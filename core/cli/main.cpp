@@ -1,3 +1,86 @@
+// hexframe: the command-line front end. Parses the subcommand, catches once,
+// prints one line on error and maps it to the exit code.
 #include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "commands.h"
 #include "hexframe/api.h"
-int main() { std::printf("hexframe %s\n", hexframe::version()); return 0; }
+
+namespace {
+
+const char* const kMainHelp =
+    "hexframe: untangle and improve hexahedral meshes (vertices move, connectivity never changes)\n"
+    "\n"
+    "usage: hexframe COMMAND [options]\n"
+    "\n"
+    "commands:\n"
+    "  optimize IN -o OUT   make every hex valid and well shaped (the main job)\n"
+    "  quality FILE         scaled-Jacobian statistics (Verdict), --json for machines\n"
+    "  convert IN OUT       rewrite a mesh in another format or MSH version\n"
+    "  perturb IN -o OUT    move interior vertices at random (the paper's test protocol)\n"
+    "\n"
+    "formats: Gmsh .msh (2.2, 4.0 read, 4.1; ASCII and binary), MEDIT .mesh, legacy VTK .vtk\n"
+    "exit codes: 0 success, 2 bad input or usage, 3 inverted hexes remain, 130 interrupted\n"
+    "\n"
+    "'hexframe COMMAND --help' describes a command; 'hexframe --version' prints the version.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hexframe::cli;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::fputs(kMainHelp, stderr);
+    return 2;
+  }
+  const std::string cmd = args[0];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    if (cmd == "help" && args.size() > 1) args = {args[1], "--help"};
+    else {
+      std::fputs(kMainHelp, stdout);
+      return 0;
+    }
+  }
+  if (cmd == "--version" || cmd == "-V") {
+    std::printf("hexframe %s\n", hexframe::version());
+    return 0;
+  }
+  struct Command {
+    const char* name;
+    int (*run)(const std::vector<std::string>&);
+    const char* help;
+  };
+  const Command commands[] = {{"quality", cmd_quality, kQualityHelp},
+                              {"convert", cmd_convert, kConvertHelp},
+                              {"optimize", cmd_optimize, kOptimizeHelp},
+                              {"perturb", cmd_perturb, kPerturbHelp}};
+  for (const Command& c : commands) {
+    if (args[0] != c.name) continue;
+    std::vector<std::string> rest(args.begin() + 1, args.end());
+    for (const auto& a : rest)
+      if (a == "--help" || a == "-h") {
+        std::fputs(c.help, stdout);
+        return 0;
+      }
+    try {
+      return c.run(rest);
+    } catch (const UsageError& e) {
+      std::fprintf(stderr, "hexframe %s: %s (see 'hexframe %s --help')\n", c.name, e.what(), c.name);
+      return 2;
+    } catch (const hexframe::Error& e) {
+      std::fprintf(stderr, "hexframe: %s\n", e.what());
+      return 2;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "hexframe: out of memory\n");
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hexframe: %s\n", e.what());
+      return 2;
+    }
+  }
+  std::fprintf(stderr, "hexframe: unknown command '%s' (see 'hexframe --help')\n", args[0].c_str());
+  return 2;
+}

@@ -36,9 +36,19 @@ struct Options {
 
   // Untangle stage.
   int untangle_max_iter = 200;    // outer iterations (eps updates)
+  int untangle_sweeps = 8;        // vertex Newton sweeps per outer iteration (at most)
+  double untangle_lambda = 1.0;   // weight of the volume term (det^2 + 1) / chi
+  // Once nothing is inverted, stop when the smallest normalized frame
+  // determinant is at least this (a margin above zero) or eps is at its floor.
+  double untangle_min_det = 0.05;
 
   // Polish stage.
   int polish_max_iter = 50;       // sweeps over the bad region
+  double polish_sj_threshold = 0.3;    // hexes below this SJ are "bad"
+  double polish_worst_fraction = 0.05; // the worst fraction of hexes is "bad" too
+  double polish_softmin_beta = 40.0;   // sharpness of the soft minimum of SJ frames
+  double polish_step = 0.25;           // first trial step, times the local edge length
+  double polish_tol = 1e-4;            // stop when a sweep gains less (in SJ units)
 
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.

@@ -1,6 +1,200 @@
-// PLACEHOLDER until its owner lands the real implementation.
 #include "hexframe/analysis/reference_surface.h"
+
+#include <algorithm>
+#include <string>
+#include <utility>
+
+#include "hexframe/analysis/bvh.h"
 #include "hexframe/util/error.h"
+
 namespace hexframe {
-std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh&, const std::vector<Eigen::Vector3d>&, const HexTopology&, const BoundaryClasses&) { throw Error("make_mesh_surface not built yet"); }
+
+namespace {
+
+using Eigen::Vector3d;
+
+Vector3d normalized_or_zero(const Vector3d& v) {
+  const double n = v.norm();
+  return n > 0 ? Vector3d(v / n) : Vector3d::Zero();
 }
+
+// Index of `key` in the sorted, unique vector `keys` (it must be there).
+int slot_of(const std::vector<std::pair<int, int>>& keys, std::pair<int, int> key) {
+  return static_cast<int>(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+}
+
+class MeshSurface final : public ReferenceSurface {
+ public:
+  MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& points, const HexTopology& topo,
+              const BoundaryClasses& classes);
+
+  SurfacePoint closest_on_patch(int patch, const Vector3d& p) const override;
+  SurfacePoint closest_on_curve(int curve, const Vector3d& p) const override;
+
+ private:
+  Bvh tris_;                                // 4 triangles per boundary quad, entity = patch
+  std::vector<std::array<int, 3>> tri_vn_;  // per triangle corner, its row of vert_normal_
+  std::vector<Vector3d> vert_normal_;       // unit, per (vertex, patch) and per quad center
+  std::vector<Vector3d> tri_normal_;        // unit face normal, the fallback
+  Bvh segs_;                                // one segment per feature edge, entity = curve
+  std::vector<std::array<Vector3d, 2>> seg_tangent_;  // unit tangent at its two ends
+  std::vector<Vector3d> seg_dir_;           // unit direction, the fallback
+};
+
+MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& points,
+                         const HexTopology& topo, const BoundaryClasses& classes) {
+  const int nv = mesh.nverts();
+  const int nb = topo.nboundary();
+  if (static_cast<int>(points.size()) != nv)
+    throw Error("make_mesh_surface: " + std::to_string(points.size()) +
+                " reference points for a mesh of " + std::to_string(nv) + " vertices");
+  if (static_cast<int>(topo.vert_is_boundary.size()) != nv)
+    throw Error("make_mesh_surface: the topology was built for another mesh");
+  if (static_cast<int>(classes.quad_patch.size()) != nb ||
+      classes.edge_curve.size() != classes.feature_edges.size())
+    throw Error("make_mesh_surface: boundary classes do not match the topology");
+
+  // Compact points: the boundary vertices, then one center per boundary quad.
+  std::vector<int> local(nv, -1);
+  std::vector<Vector3d> pts;
+  for (int v = 0; v < nv; ++v)
+    if (topo.vert_is_boundary[v]) {
+      local[v] = static_cast<int>(pts.size());
+      pts.push_back(points[v]);
+    }
+  const int ncompact = static_cast<int>(pts.size());
+
+  // Normal slots: one per (vertex, patch) pair, then one per quad center.
+  std::vector<std::pair<int, int>> vp;
+  vp.reserve(4 * static_cast<size_t>(nb));
+  for (int q = 0; q < nb; ++q)
+    for (int v : topo.boundary[q].verts) vp.emplace_back(v, classes.quad_patch[q]);
+  std::sort(vp.begin(), vp.end());
+  vp.erase(std::unique(vp.begin(), vp.end()), vp.end());
+  const int ncorner_slots = static_cast<int>(vp.size());
+  vert_normal_.assign(ncorner_slots + nb, Vector3d::Zero());
+
+  std::vector<std::array<int, 3>> tris;
+  std::vector<int> tri_patch;
+  tris.reserve(4 * static_cast<size_t>(nb));
+  tri_patch.reserve(4 * static_cast<size_t>(nb));
+  tri_vn_.reserve(4 * static_cast<size_t>(nb));
+  tri_normal_.reserve(4 * static_cast<size_t>(nb));
+  for (int q = 0; q < nb; ++q) {
+    const auto& qv = topo.boundary[q].verts;
+    const int patch = classes.quad_patch[q];
+    Vector3d center = Vector3d::Zero();
+    for (int v : qv) center += points[v];
+    center /= 4;
+    const int c = static_cast<int>(pts.size());
+    pts.push_back(center);
+    const int center_slot = ncorner_slots + q;
+    for (int i = 0; i < 4; ++i) {
+      const int a = qv[i], b = qv[(i + 1) % 4];
+      // Outward, as the quad: (a, b, center) is counter-clockwise from outside.
+      const Vector3d area2 = (points[b] - points[a]).cross(center - points[a]);
+      const int sa = slot_of(vp, {a, patch}), sb = slot_of(vp, {b, patch});
+      vert_normal_[sa] += area2;
+      vert_normal_[sb] += area2;
+      vert_normal_[center_slot] += area2;
+      tris.push_back({local[a], local[b], c});
+      tri_patch.push_back(patch);
+      tri_vn_.push_back({sa, sb, center_slot});
+      tri_normal_.push_back(normalized_or_zero(area2));
+    }
+  }
+  for (auto& n : vert_normal_) n = normalized_or_zero(n);
+  tris_ = Bvh::triangles(pts, tris, tri_patch);
+  pts.resize(ncompact);
+
+  // Curves: orient the edges of each chain one way (breadth-first through
+  // vertices where exactly two edges of one curve meet), then give each edge
+  // end the mean direction of the two edges there when the vertex is
+  // interior to its chain (exactly two feature edges, both of this curve).
+  const int nfe = static_cast<int>(classes.feature_edges.size());
+  std::vector<std::pair<int, int>> vert_edge;  // (vertex, feature edge), sorted
+  vert_edge.reserve(2 * static_cast<size_t>(nfe));
+  for (int e = 0; e < nfe; ++e)
+    for (int v : classes.feature_edges[e]) {
+      if (v < 0 || v >= nv || local[v] < 0)
+        throw Error("make_mesh_surface: feature edge " + std::to_string(e) +
+                    " has a vertex that is not on the boundary");
+      vert_edge.emplace_back(v, e);
+    }
+  std::sort(vert_edge.begin(), vert_edge.end());
+  // The other edge at v when v has exactly two feature edges of one curve, else -1.
+  auto chain_next = [&](int v, int e) {
+    auto it = std::lower_bound(vert_edge.begin(), vert_edge.end(), std::make_pair(v, -1));
+    auto end = std::upper_bound(vert_edge.begin(), vert_edge.end(), std::make_pair(v, nfe));
+    if (end - it != 2) return -1;
+    const int other = it->second == e ? (it + 1)->second : it->second;
+    return classes.edge_curve[other] == classes.edge_curve[e] ? other : -1;
+  };
+  std::vector<std::array<int, 2>> oriented(nfe, {-1, -1});
+  std::vector<int> queue;
+  for (int e0 = 0; e0 < nfe; ++e0) {
+    if (oriented[e0][0] >= 0) continue;
+    oriented[e0] = classes.feature_edges[e0];
+    queue.assign(1, e0);
+    while (!queue.empty()) {
+      const int e = queue.back();
+      queue.pop_back();
+      for (int end = 0; end < 2; ++end) {
+        const int v = oriented[e][end];
+        const int f = chain_next(v, e);
+        if (f < 0 || oriented[f][0] >= 0) continue;
+        const auto& fv = classes.feature_edges[f];
+        const int w = fv[0] == v ? fv[1] : fv[0];
+        // Continue the direction of e through v: e ends at v -> f starts there.
+        oriented[f] = end == 1 ? std::array<int, 2>{v, w} : std::array<int, 2>{w, v};
+        queue.push_back(f);
+      }
+    }
+  }
+  seg_dir_.resize(nfe);
+  for (int e = 0; e < nfe; ++e)
+    seg_dir_[e] = normalized_or_zero(points[oriented[e][1]] - points[oriented[e][0]]);
+  seg_tangent_.resize(nfe);
+  std::vector<std::array<int, 2>> segs(nfe);
+  for (int e = 0; e < nfe; ++e) {
+    for (int end = 0; end < 2; ++end) {
+      const int f = chain_next(oriented[e][end], e);
+      // No blending across a turn of more than 90 degrees (a loop's own corner).
+      const bool blend = f >= 0 && seg_dir_[e].dot(seg_dir_[f]) > 0;
+      seg_tangent_[e][end] = blend ? normalized_or_zero(seg_dir_[e] + seg_dir_[f]) : seg_dir_[e];
+    }
+    segs[e] = {local[oriented[e][0]], local[oriented[e][1]]};
+  }
+  segs_ = Bvh::segments(pts, segs, classes.edge_curve);
+}
+
+SurfacePoint MeshSurface::closest_on_patch(int patch, const Vector3d& p) const {
+  const BvhHit hit = tris_.closest(p, patch);
+  if (hit.prim < 0) return {p, Vector3d::Zero()};
+  const auto& vn = tri_vn_[hit.prim];
+  Vector3d n = hit.bary[0] * vert_normal_[vn[0]] + hit.bary[1] * vert_normal_[vn[1]] +
+               hit.bary[2] * vert_normal_[vn[2]];
+  n = normalized_or_zero(n);
+  if (n.isZero()) n = tri_normal_[hit.prim];
+  return {hit.point, n};
+}
+
+SurfacePoint MeshSurface::closest_on_curve(int curve, const Vector3d& p) const {
+  if (segs_.nprims() == 0) return {closest_on_patch(-1, p).point, Vector3d::Zero()};
+  const BvhHit hit = segs_.closest(p, curve);
+  Vector3d t = normalized_or_zero(hit.bary[0] * seg_tangent_[hit.prim][0] +
+                                  hit.bary[1] * seg_tangent_[hit.prim][1]);
+  if (t.isZero()) t = seg_dir_[hit.prim];
+  return {hit.point, t};
+}
+
+}  // namespace
+
+std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh& mesh,
+                                                    const std::vector<Vector3d>& points,
+                                                    const HexTopology& topo,
+                                                    const BoundaryClasses& classes) {
+  return std::make_unique<MeshSurface>(mesh, points, topo, classes);
+}
+
+}  // namespace hexframe

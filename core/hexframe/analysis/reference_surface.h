@@ -31,10 +31,33 @@ class ReferenceSurface {
   virtual SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const = 0;
 };
 
-// The input's own boundary as the reference: each boundary quad split into
-// triangles, one bounding-volume hierarchy per query kind, filtered by patch
-// or curve id. `points` are the reference positions (usually the input's).
-// Build O(n log n), query O(log n) typical.
+// The input's own boundary as the reference surface.
+//   points   the reference positions, one per mesh vertex (usually the
+//            input's mesh.points; kept by value, later edits do not matter).
+//   classes  classify_boundary's result for this mesh and topology: patches
+//            from quad_patch, curves from feature_edges / edge_curve.
+// Surfaces: each boundary quad is split into 4 triangles around its center
+// (the mean of its 4 vertices, i.e. the face center f of the paper), which is
+// independent of a diagonal choice and follows a warped quad on both
+// diagonals. Each triangle carries the quad's patch. The normal returned is
+// the area-weighted vertex normal interpolated over the triangle by the
+// barycentric weights of the closest point, then normalized; vertex normals
+// are averaged per (vertex, patch), so on a feature the normal of the patch
+// asked for is not blended with the neighbouring patch's. Outward, as the
+// boundary quads of build_topology. (Where the interpolated normal vanishes
+// the triangle's own normal is returned.)
+// Curves: one segment per feature edge, carrying its curve id. Edges of a
+// chain are oriented consistently, and the tangent is interpolated along the
+// segment between end tangents: the mean direction of the two edges at a
+// vertex inside its chain, the edge's own direction at a chain end.
+// Unknown or negative ids (no triangle / segment carries them) query the
+// whole surface / all curves. With no curve at all, closest_on_curve returns
+// the closest surface point and a zero tangent; with an empty boundary,
+// p itself and a zero direction.
+// Queries are const and allocation-free: safe from any number of threads.
+// Bad input: `points` of another size, a topology or classes of another mesh
+// throw hexframe::Error. Build O(n log n), query O(log n) typical (one BVH
+// per kind with a tree per entity, see analysis/bvh.h).
 std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh& mesh,
                                                     const std::vector<Eigen::Vector3d>& points,
                                                     const HexTopology& topo,

@@ -1,0 +1,78 @@
+// Bvh: an axis-aligned bounding-box tree over triangles or segments, for
+// closest-point queries, optionally restricted to one entity (patch / curve).
+//
+// Input : vertex positions, primitives as vertex-index triples (triangles) or
+//         pairs (segments), and one entity id per primitive (any int; ids < 0
+//         belong to no entity and are found only by unfiltered queries).
+// Build : one tree per entity id >= 0 plus one tree over all primitives, all
+//         in one node array. Each tree is built top-down by a median split of
+//         the primitive centroids along the longest axis of their bounding
+//         box (std::nth_element), at most kLeafSize primitives per leaf.
+//         Cost O(n log n) time, O(n) memory (about 4n nodes).
+// Query : closest(p, entity) returns the closest point over the primitives of
+//         `entity`, or over all primitives when entity < 0 or has none.
+//         Depth-first, nearer child first, boxes farther than the best
+//         distance found so far are pruned; O(log n) typical. The query is
+//         const and keeps its state on the stack, so any number of threads
+//         may query one Bvh at once. An empty Bvh returns a hit with
+//         prim = -1 and point = p.
+// Bad input: vertex indices out of range throw hexframe::Error.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <limits>
+#include <vector>
+
+namespace hexframe {
+
+struct BvhHit {
+  int prim = -1;                 // index of the primitive hit, -1 when none
+  Eigen::Vector3d point;         // closest point
+  Eigen::Vector3d bary{0, 0, 0}; // weights of the primitive's vertices (segments: 2)
+  double dist2 = std::numeric_limits<double>::infinity();  // squared distance
+};
+
+class Bvh {
+ public:
+  static constexpr int kLeafSize = 4;
+
+  Bvh() = default;
+  static Bvh triangles(const std::vector<Eigen::Vector3d>& points,
+                       const std::vector<std::array<int, 3>>& tris, const std::vector<int>& entity);
+  static Bvh segments(const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<std::array<int, 2>>& segs, const std::vector<int>& entity);
+
+  BvhHit closest(const Eigen::Vector3d& p, int entity = -1) const;
+
+  int nprims() const { return static_cast<int>(prim_verts_.size()); }
+  // Whether some primitive carries entity id e.
+  bool has_entity(int e) const {
+    return e >= 0 && e < static_cast<int>(entity_root_.size()) && entity_root_[e] >= 0;
+  }
+  // Closest point of one primitive (exposed for tests and brute force).
+  BvhHit closest_on_prim(int prim, const Eigen::Vector3d& p) const;
+
+ private:
+  struct Node {
+    Eigen::Vector3d lo, hi;
+    int left = -1;   // internal: index of the first child (the second is `right`)
+    int right = -1;
+    int first = 0;   // leaf: range [first, first + count) of `order_`
+    int count = 0;   // > 0 for leaves
+  };
+
+  void build(int nverts_per_prim);
+  int build_node(int first, int count, const std::vector<Eigen::Vector3d>& centroid);
+
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<std::array<int, 3>> prim_verts_;  // segments use the first two
+  int nverts_per_prim_ = 3;
+  std::vector<int> prim_entity_;
+  std::vector<int> order_;        // primitive indices, grouped per tree
+  std::vector<Node> nodes_;
+  std::vector<int> entity_root_;  // per entity id, -1 when it has no primitive
+  int all_root_ = -1;
+};
+
+}  // namespace hexframe

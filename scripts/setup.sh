@@ -14,6 +14,7 @@ packages=(
   emscripten node-acorn                     # wasm/
   chromium                                  # the browser end-to-end test
   python3-vtk9 python3-meshio python3-numpy # independent cross-checks
+  python3-matplotlib                        # benchmark plots
   clang libclang-rt-14-dev                  # fuzzing and sanitizers
 )
 command -v node >/dev/null 2>&1 || packages+=(nodejs)

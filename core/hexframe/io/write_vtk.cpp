@@ -1,6 +1,67 @@
-// PLACEHOLDER until its owner lands the real implementation.
 #include "hexframe/io/write_vtk.h"
-#include "hexframe/util/error.h"
+
+#include <charconv>
+
+#include "hexframe/io/patch_coordinates.h"
+
 namespace hexframe {
-std::string write_vtk(const HexMesh&) { throw Error("VTK writer not built yet"); }
+
+namespace {
+
+void append_int(std::string& out, long long value) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, r.ptr);
 }
+
+// A new legacy file: POINTS double, the hexes as CELLS / CELL_TYPES 12 and,
+// when some vertices are locked, a POINT_DATA scalar "fixed" (1 = locked, as
+// Mesquite writes it) so that read_vtk locks them again. Boundary quads,
+// tags and other formats' extra sections are not written.
+std::string write_clean(const HexMesh& mesh) {
+  std::string out;
+  out.reserve(128 + mesh.points.size() * 64 + mesh.hexes.size() * 64);
+  out += "# vtk DataFile Version 3.0\nhexframe\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS ";
+  append_int(out, mesh.nverts());
+  out += " double\n";
+  for (const Eigen::Vector3d& p : mesh.points) {
+    out += format_point(p);
+    out += '\n';
+  }
+  out += "\nCELLS ";
+  append_int(out, mesh.nhexes());
+  out += ' ';
+  append_int(out, 9LL * mesh.nhexes());
+  out += '\n';
+  for (const auto& hex : mesh.hexes) {
+    out += '8';
+    for (int v : hex) {
+      out += ' ';
+      append_int(out, v);
+    }
+    out += '\n';
+  }
+  out += "\nCELL_TYPES ";
+  append_int(out, mesh.nhexes());
+  out += '\n';
+  for (int h = 0; h < mesh.nhexes(); ++h) out += "12\n";
+  bool any_locked = false;
+  for (auto l : mesh.locked) any_locked = any_locked || l != 0;
+  if (any_locked) {
+    out += "\nPOINT_DATA ";
+    append_int(out, mesh.nverts());
+    out += "\nSCALARS fixed int 1\nLOOKUP_TABLE default\n";
+    for (int v = 0; v < mesh.nverts(); ++v) out += mesh.vert_is_locked(v) ? "1\n" : "0\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string write_vtk(const HexMesh& mesh) {
+  if (mesh.source && mesh.source->format == Format::Vtk && !mesh.source->binary)
+    return patch_coordinates(mesh);
+  return write_clean(mesh);
+}
+
+}  // namespace hexframe

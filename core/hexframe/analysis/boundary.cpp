@@ -1,5 +1,6 @@
 #include "hexframe/analysis/boundary.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <climits>
 #include <cmath>

@@ -1,5 +1,6 @@
 #include "hexframe/analysis/reference_surface.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <string>
 #include <utility>

@@ -31,3 +31,8 @@ if(HEXFRAME_HAVE_GMSH)
     hexframe_add_test(${t} hexframe_gmsh)
   endforeach()
 endif()
+
+option(HEXFRAME_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(HEXFRAME_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,15 @@
+# libFuzzer harnesses (clang only): configure with
+#   CXX=clang++ cmake -S . -B build-fuzz -DHEXFRAME_FUZZ=ON -DHEXFRAME_SANITIZE=ON
+# and run them with scripts/fuzz.sh.
+foreach(fmt msh mesh vtk)
+  add_executable(fuzz_read_${fmt} read_mesh_fuzz.cpp)
+  target_compile_definitions(fuzz_read_${fmt} PRIVATE HEXFRAME_FUZZ_NAME="fuzz.${fmt}")
+  target_compile_options(fuzz_read_${fmt} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_read_${fmt} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_read_${fmt} PRIVATE hexframe_core)
+endforeach()
+add_executable(fuzz_optimize optimize_fuzz.cpp)
+target_include_directories(fuzz_optimize PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_options(fuzz_optimize PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_optimize PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_optimize PRIVATE hexframe_core)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hexframe/analysis/topology.h"
 #include "hexframe/mesh/numbering.h"
 
 namespace hexframe {
@@ -86,6 +87,85 @@ bool frame_scaled_det_gradient(const Eigen::Matrix3d& m, double& q, Eigen::Matri
   dq_dm.col(1) = cof.col(1) * inv - (q / lb) * m.col(1);
   dq_dm.col(2) = cof.col(2) * inv - (q / lc) * m.col(2);
   return true;
+}
+
+int hex_local_vertex(const std::array<int, 8>& hex, int v) {
+  for (int lv = 0; lv < 8; ++lv)
+    if (hex[lv] == v) return lv;
+  return -1;
+}
+
+namespace {
+
+// An orthonormal completion of the unit vector u into (u, e1, e2).
+void orthonormal_complement(const Eigen::Vector3d& u, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
+  const Eigen::Vector3d seed =
+      std::abs(u.x()) < 0.6 ? Eigen::Vector3d::UnitX()
+                            : (std::abs(u.y()) < 0.6 ? Eigen::Vector3d::UnitY()
+                                                     : Eigen::Vector3d::UnitZ());
+  e1 = (seed - seed.dot(u) * u).normalized();
+  e2 = u.cross(e1);
+}
+
+}  // namespace
+
+VertexMotion vertex_motion(VertClass cls, int entity, const ReferenceSurface& surface,
+                           const Eigen::Vector3d& x) {
+  VertexMotion m;
+  switch (cls) {
+    case VertClass::Interior:
+      m.dims = 3;
+      break;
+    case VertClass::Surface: {
+      Eigen::Vector3d n = surface.closest_on_patch(entity, x).direction;
+      if (!(n.squaredNorm() > 0.5)) break;  // no usable normal: do not move
+      n.normalize();
+      Eigen::Vector3d e1, e2;
+      orthonormal_complement(n, e1, e2);
+      m.dims = 2;
+      m.basis.col(0) = e1;
+      m.basis.col(1) = e2;
+      m.basis.col(2) = n;
+      break;
+    }
+    case VertClass::Feature: {
+      Eigen::Vector3d t = surface.closest_on_curve(entity, x).direction;
+      if (!(t.squaredNorm() > 0.5)) break;
+      t.normalize();
+      Eigen::Vector3d e1, e2;
+      orthonormal_complement(t, e1, e2);
+      m.dims = 1;
+      m.basis.col(0) = t;
+      m.basis.col(1) = e1;
+      m.basis.col(2) = e2;
+      break;
+    }
+    default:
+      break;
+  }
+  return m;
+}
+
+Eigen::Vector3d vertex_project(VertClass cls, int entity, const ReferenceSurface& surface,
+                               const Eigen::Vector3d& x) {
+  if (cls == VertClass::Surface) return surface.closest_on_patch(entity, x).point;
+  if (cls == VertClass::Feature) return surface.closest_on_curve(entity, x).point;
+  return x;
+}
+
+std::vector<double> vertex_mean_edge_length(const HexMesh& mesh,
+                                            const std::vector<Eigen::Vector3d>& points) {
+  std::vector<double> sum(mesh.nverts(), 0.0);
+  std::vector<int> count(mesh.nverts(), 0);
+  for (const auto& e : mesh_edges(mesh)) {
+    const double len = (points[e[0]] - points[e[1]]).norm();
+    for (int v : e) {
+      sum[v] += len;
+      count[v]++;
+    }
+  }
+  for (int v = 0; v < mesh.nverts(); ++v) sum[v] = count[v] ? sum[v] / count[v] : 0.0;
+  return sum;
 }
 
 }  // namespace hexframe

@@ -12,12 +12,23 @@
 // and moving corner lv by dx changes M_k by dx * hex_frame_coeff(k, lv)^T, a
 // rank-one update. The stages use this to get exact gradients cheaply.
 //
-// All functions are pure, constant cost and thread safe. Zero-length columns
-// are the caller's concern for frame_scaled_det_gradient (it returns false).
+// The second part serves both stages when they move one vertex at a time:
+// the directions a vertex may move in given its boundary class, the
+// projection back onto its surface patch or feature curve, and a local
+// length scale per vertex.
+//
+// All functions are pure and thread safe; the frame functions cost a
+// constant, vertex_mean_edge_length O(n). Zero-length columns are the
+// caller's concern for frame_scaled_det_gradient (it returns false).
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
+#include <vector>
+
+#include "hexframe/analysis/boundary.h"
+#include "hexframe/analysis/reference_surface.h"
+#include "hexframe/mesh/hex_mesh.h"
 
 namespace hexframe {
 
@@ -44,5 +55,30 @@ bool frame_scaled_det_gradient(const Eigen::Matrix3d& m, double& q, Eigen::Matri
 
 // The cofactor matrix of m: d det(m) / dm.
 Eigen::Matrix3d cofactor(const Eigen::Matrix3d& m);
+
+// The local frame of hex corner lv: position of lv in hexes[h], or -1.
+int hex_local_vertex(const std::array<int, 8>& hex, int v);
+
+// Where a vertex of class `cls` at x may move: `dims` directions (0 for
+// Corner and Fixed, 1 for Feature: the curve tangent, 2 for Surface: the
+// tangent plane of the patch, 3 for Interior), orthonormal, in the first
+// `dims` columns of `basis`. Surface and feature directions come from the
+// reference surface's closest point to x.
+struct VertexMotion {
+  int dims = 0;
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();
+};
+VertexMotion vertex_motion(VertClass cls, int entity, const ReferenceSurface& surface,
+                           const Eigen::Vector3d& x);
+
+// x moved back onto the vertex's patch (Surface) or curve (Feature); x
+// itself for Interior (Corner and Fixed do not move, callers skip them).
+Eigen::Vector3d vertex_project(VertClass cls, int entity, const ReferenceSurface& surface,
+                               const Eigen::Vector3d& x);
+
+// Per vertex, the mean length of its incident hex edges at `points` (0 for
+// a vertex of no hex).
+std::vector<double> vertex_mean_edge_length(const HexMesh& mesh,
+                                            const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace hexframe

@@ -1,0 +1,284 @@
+// Behaviour of the untangle stage (optimize/untangle_stage.h) and of the
+// frame helpers it is built on (optimize/hex_jacobian.h), on grids made here
+// with a hand-built boundary classification and an exact box surface.
+#include "hexframe/optimize/untangle_stage.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/topology.h"
+#include "hexframe/api.h"
+#include "hexframe/optimize/hex_jacobian.h"
+#include "support/mesh_builders.h"
+
+namespace hexframe {
+namespace {
+
+// The box [0, L] of a grid: patches 0..5 are x-, x+, y-, y+, z-, z+ (as the
+// local faces of numbering.h); curve 4 a + b is the edge along axis a, with
+// the two other axes (in increasing order) at their low (0) or high (1) end
+// by bits b.
+class BoxSurface : public ReferenceSurface {
+ public:
+  explicit BoxSurface(const Eigen::Vector3d& size) : size_(size) {}
+  SurfacePoint closest_on_patch(int patch, const Eigen::Vector3d& p) const override {
+    const int axis = patch / 2;
+    SurfacePoint s;
+    s.point = clamp(p);
+    s.point[axis] = patch % 2 ? size_[axis] : 0.0;
+    s.direction = Eigen::Vector3d::Zero();
+    s.direction[axis] = patch % 2 ? 1.0 : -1.0;
+    return s;
+  }
+  SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const override {
+    const int axis = curve / 4, bits = curve % 4;
+    const int b = axis == 0 ? 1 : 0, c = axis == 2 ? 1 : 2;
+    SurfacePoint s;
+    s.point = clamp(p);
+    s.point[b] = bits & 1 ? size_[b] : 0.0;
+    s.point[c] = bits & 2 ? size_[c] : 0.0;
+    s.direction = Eigen::Vector3d::Zero();
+    s.direction[axis] = 1.0;
+    return s;
+  }
+
+ private:
+  Eigen::Vector3d clamp(const Eigen::Vector3d& p) const {
+    return p.cwiseMax(Eigen::Vector3d::Zero()).cwiseMin(size_);
+  }
+  Eigen::Vector3d size_;
+};
+
+// Grid vertex (i, j, k) -> S / F / C by how many of its coordinates are at
+// an end, with the entity ids of BoxSurface. `corners_only`: every boundary
+// vertex is C (the paper's protocol).
+BoundaryClasses box_classes(const HexMesh& mesh, const HexTopology& topo, int nx, int ny, int nz,
+                            bool corners_only = false) {
+  BoundaryClasses bc;
+  const int n[3] = {nx, ny, nz};
+  bc.vert_class.assign(mesh.nverts(), VertClass::Interior);
+  bc.vert_entity.assign(mesh.nverts(), -1);
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    const int idx[3] = {v % (nx + 1), (v / (nx + 1)) % (ny + 1), v / ((nx + 1) * (ny + 1))};
+    int nend = 0, side[3];
+    for (int a = 0; a < 3; ++a) {
+      side[a] = idx[a] == 0 ? 0 : (idx[a] == n[a] ? 1 : -1);
+      if (side[a] >= 0) ++nend;
+    }
+    if (nend == 0) continue;
+    if (corners_only || nend == 3) {
+      bc.vert_class[v] = VertClass::Corner;
+    } else if (nend == 1) {
+      bc.vert_class[v] = VertClass::Surface;
+      for (int a = 0; a < 3; ++a)
+        if (side[a] >= 0) bc.vert_entity[v] = 2 * a + side[a];
+    } else {
+      bc.vert_class[v] = VertClass::Feature;
+      for (int a = 0; a < 3; ++a)
+        if (side[a] < 0) {
+          const int b = a == 0 ? 1 : 0, c = a == 2 ? 1 : 2;
+          bc.vert_entity[v] = 4 * a + side[b] + 2 * side[c];
+        }
+    }
+  }
+  for (const auto& q : topo.boundary) bc.quad_patch.push_back(q.lf);
+  bc.npatches = 6;
+  bc.ncurves = 12;
+  return bc;
+}
+
+// Everything a stage needs, for a grid.
+struct GridCase {
+  int nx, ny, nz;
+  HexMesh mesh;
+  HexTopology topo;
+  BoundaryClasses classes;
+  BoxSurface surface;
+  Options options;
+  std::vector<Eigen::Vector3d> input;
+  GridCase(int n, bool corners_only = false)
+      : nx(n), ny(n), nz(n), mesh(test::make_grid(n, n, n)), topo(build_topology(mesh)),
+        classes(box_classes(mesh, topo, n, n, n, corners_only)),
+        surface(Eigen::Vector3d(n, n, n)) {}
+  StageResult run(Stage& stage, std::vector<Eigen::Vector3d>& points,
+                  std::function<bool(const Progress&)> progress = {}) {
+    input = mesh.points;
+    StageInput in{mesh, topo, classes, surface, input, options, std::sqrt(3.0) * nx, progress};
+    return stage.run(in, points);
+  }
+};
+
+int inverted_count(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points) {
+  return quality_stats(mesh, points).inverted;
+}
+
+// Moves every Surface vertex within its face and every Feature vertex along
+// its edge by a deterministic offset of up to `amount` cells.
+void slide_boundary(GridCase& g, double amount) {
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    const VertClass c = g.classes.vert_class[v];
+    if (c != VertClass::Surface && c != VertClass::Feature) continue;
+    const Eigen::Vector3d offset(amount * std::sin(1.7 * v + 0.3), amount * std::cos(2.3 * v),
+                                 amount * std::sin(0.9 * v + 1.1));
+    const Eigen::Vector3d p = g.mesh.points[v] + offset;
+    g.mesh.points[v] = c == VertClass::Surface
+                           ? g.surface.closest_on_patch(g.classes.vert_entity[v], p).point
+                           : g.surface.closest_on_curve(g.classes.vert_entity[v], p).point;
+  }
+}
+
+TEST(HexJacobian, FramesGiveVerdictScaledJacobian) {
+  HexMesh m = test::make_grid(3, 3, 3);
+  perturb(m, 0.4, 7);
+  for (int h = 0; h < m.nhexes(); ++h) {
+    const auto p = m.hex_corners(h);
+    double q = 1.0;
+    for (int k = 0; k < kHexNumFrames; ++k) q = std::min(q, frame_scaled_det(hex_frame_matrix(p, k)));
+    EXPECT_NEAR(q, hex_scaled_jacobian(p), 1e-14) << "hex " << h;
+  }
+}
+
+TEST(HexJacobian, FrameIsRankOneInEachCorner) {
+  auto p = test::unit_cube();
+  p[6] += Eigen::Vector3d(0.2, -0.1, 0.3);
+  const Eigen::Vector3d dx(0.05, -0.02, 0.07);
+  for (int k = 0; k < kHexNumFrames; ++k)
+    for (int lv = 0; lv < 8; ++lv) {
+      auto q = p;
+      q[lv] += dx;
+      const Eigen::Matrix3d expect =
+          hex_frame_matrix(p, k) + dx * hex_frame_coeff(k, lv).transpose();
+      EXPECT_LT((hex_frame_matrix(q, k) - expect).norm(), 1e-14);
+      EXPECT_EQ(hex_frame_uses(k, lv), hex_frame_coeff(k, lv).squaredNorm() > 0);
+    }
+  // The unit cube's centre frame is the identity.
+  EXPECT_LT((hex_frame_matrix(test::unit_cube(), 8) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+}
+
+TEST(HexJacobian, ScaledDetGradientMatchesFiniteDifferences) {
+  Eigen::Matrix3d m;
+  m << 1.0, 0.2, -0.3, 0.1, 0.8, 0.25, -0.2, 0.1, 1.3;
+  double q = 0;
+  Eigen::Matrix3d dq;
+  ASSERT_TRUE(frame_scaled_det_gradient(m, q, dq));
+  EXPECT_NEAR(q, frame_scaled_det(m), 1e-15);
+  const double h = 1e-6;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Matrix3d a = m, b = m;
+      a(i, j) += h;
+      b(i, j) -= h;
+      EXPECT_NEAR(dq(i, j), (frame_scaled_det(a) - frame_scaled_det(b)) / (2 * h), 1e-8);
+    }
+  Eigen::Matrix3d z = m;
+  z.col(1).setZero();
+  EXPECT_FALSE(frame_scaled_det_gradient(z, q, dq));
+}
+
+TEST(UntangleStage, PerfectGridIsAFixedPoint) {
+  GridCase g(4);
+  auto points = g.mesh.points;
+  auto stage = make_untangle_stage();
+  EXPECT_EQ(stage->name(), "untangle");
+  const StageResult r = g.run(*stage, points);
+  for (int v = 0; v < g.mesh.nverts(); ++v)
+    EXPECT_LE((points[v] - g.mesh.points[v]).norm(), 1e-9) << "vertex " << v;
+  EXPECT_FALSE(r.cancelled);
+}
+
+TEST(UntangleStage, UntanglesHeavilyPerturbedGrid) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    GridCase g(5, /*corners_only=*/true);
+    perturb(g.mesh, 1.5, seed);
+    const int before = inverted_count(g.mesh, g.mesh.points);
+    EXPECT_GE(before, 20) << "seed " << seed << ": the input should be badly tangled";
+    auto points = g.mesh.points;
+    auto stage = make_untangle_stage();
+    const StageResult r = g.run(*stage, points);
+    EXPECT_EQ(inverted_count(g.mesh, points), 0) << "seed " << seed << ": " << r.note;
+    EXPECT_GT(r.iterations, 0);
+    // Corners (here every boundary vertex) stay exactly where they were.
+    for (int v = 0; v < g.mesh.nverts(); ++v)
+      if (g.classes.vert_class[v] == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+  }
+}
+
+TEST(UntangleStage, SurfaceVerticesStayOnTheirFaces) {
+  GridCase g(5);
+  slide_boundary(g, 0.3);
+  perturb(g.mesh, 1.2, 11);
+  ASSERT_GT(inverted_count(g.mesh, g.mesh.points), 0);
+  auto points = g.mesh.points;
+  auto stage = make_untangle_stage();
+  const StageResult r = g.run(*stage, points);
+  EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  bool surface_moved = false;
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    const VertClass c = g.classes.vert_class[v];
+    const int e = g.classes.vert_entity[v];
+    if (c == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+    if (c == VertClass::Surface) {
+      EXPECT_LE((g.surface.closest_on_patch(e, points[v]).point - points[v]).norm(), 1e-12);
+      surface_moved |= (points[v] - g.mesh.points[v]).norm() > 1e-6;
+    }
+    if (c == VertClass::Feature)
+      EXPECT_LE((g.surface.closest_on_curve(e, points[v]).point - points[v]).norm(), 1e-12);
+  }
+  EXPECT_TRUE(surface_moved) << "surface vertices should take part";
+}
+
+TEST(UntangleStage, FixedVerticesDoNotMove) {
+  GridCase g(5);
+  perturb(g.mesh, 1.2, 5);
+  // Pin a third of the interior vertices.
+  std::vector<int> pinned;
+  for (int v = 0; v < g.mesh.nverts(); ++v)
+    if (g.classes.vert_class[v] == VertClass::Interior && v % 3 == 0) {
+      g.classes.vert_class[v] = VertClass::Fixed;
+      pinned.push_back(v);
+    }
+  ASSERT_FALSE(pinned.empty());
+  auto points = g.mesh.points;
+  auto stage = make_untangle_stage();
+  g.run(*stage, points);
+  for (int v : pinned) EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
+  for (int v = 0; v < g.mesh.nverts(); ++v)
+    if (g.classes.vert_class[v] == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+}
+
+TEST(UntangleStage, IsDeterministic) {
+  GridCase g(4, true);
+  perturb(g.mesh, 1.5, 9);
+  auto a = g.mesh.points, b = g.mesh.points;
+  auto stage = make_untangle_stage();
+  g.run(*stage, a);
+  g.run(*make_untangle_stage(), b);
+  EXPECT_EQ(a, b);
+}
+
+TEST(UntangleStage, ReportsProgressAndStopsWhenToldTo) {
+  GridCase g(5, true);
+  perturb(g.mesh, 1.5, 4);
+  const int before = inverted_count(g.mesh, g.mesh.points);
+  auto points = g.mesh.points;
+  std::vector<Progress> seen;
+  const StageResult r = g.run(*make_untangle_stage(), points, [&](const Progress& p) {
+    seen.push_back(p);
+    return false;
+  });
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_EQ(r.iterations, 1);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].stage, "untangle");
+  EXPECT_EQ(seen[0].iteration, 1);
+  EXPECT_EQ(seen[0].max_iter, g.options.untangle_max_iter);
+  // The stage returns its best state: never more inverted than the input.
+  EXPECT_LE(seen[0].inverted, before);
+  EXPECT_LE(quality_stats(g.mesh, points).inverted, before);
+}
+
+}  // namespace
+}  // namespace hexframe

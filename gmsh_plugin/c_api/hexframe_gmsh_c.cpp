@@ -1,0 +1,68 @@
+// The extern "C" entry of hexframe_gmsh_c.h over hexframe::gmsh::optimize.
+#include "hexframe_gmsh_c.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "hexframe/api.h"
+#include "hexframe_gmsh/optimize.h"
+#include "hexframe_gmsh/option_keys.h"
+
+namespace {
+
+char* dup(const std::string& s) {
+  char* out = static_cast<char*>(std::malloc(s.size() + 1));
+  if (out) std::memcpy(out, s.c_str(), s.size() + 1);
+  return out;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+int fail(char** report_json, int code, const std::string& message) {
+  if (report_json) *report_json = dup("{\"error\":" + json_string(message) + "}");
+  return code;
+}
+
+}  // namespace
+
+extern "C" int hexframe_gmsh_optimize(const char* options_json, char** report_json) {
+  if (report_json) *report_json = nullptr;
+  hexframe::Options options;
+  try {
+    for (const auto& [key, value] : hexframe::gmsh::parse_flat_json(options_json ? options_json : ""))
+      hexframe::gmsh::set_option(options, key, value);
+  } catch (const std::exception& e) {
+    return fail(report_json, 2, e.what());
+  }
+  try {
+    hexframe::gmsh::RunInfo info;
+    const hexframe::Report report = hexframe::gmsh::optimize(options, {}, &info);
+    std::string json = hexframe::report_json(report);
+    json.pop_back();  // the closing brace
+    json += ",\"gmsh\":" + hexframe::gmsh::run_info_json(info) + "}";
+    if (report_json) *report_json = dup(json);
+    return 0;
+  } catch (const std::exception& e) {
+    return fail(report_json, 1, e.what());
+  } catch (...) {
+    return fail(report_json, 1, "unknown error");
+  }
+}
+
+extern "C" void hexframe_gmsh_free(char* text) { std::free(text); }
+
+extern "C" const char* hexframe_gmsh_version(void) { return hexframe::version(); }

@@ -1,0 +1,33 @@
+/* hexframe_gmsh C ABI: optimize the hexahedra of the current Gmsh model in
+ * place from any language that can load a shared library (Python's ctypes in
+ * hexframe_gmsh.py). The library links the same libgmsh.so as Gmsh's own
+ * Python module, so it sees the model of the calling process.
+ *
+ * hexframe_gmsh_optimize(options_json, &report_json):
+ *   options_json  a flat JSON object of hexframe::Options fields, e.g.
+ *                 {"alpha": 100, "beta": 100, "max_iter": 10, "method": "auto"};
+ *                 NULL or "" means the defaults.
+ *   report_json   receives a malloc'ed JSON text to free with
+ *                 hexframe_gmsh_free: on success the core's report (hexes,
+ *                 input/output quality, stages, kept_input, ...) plus a "gmsh"
+ *                 object describing the translation; on failure
+ *                 {"error": "one line message"}.
+ *   returns       0 on success, 1 on a hexframe or Gmsh error (the model is
+ *                 unchanged then), 2 on bad options.
+ * Never throws; never leaves Gmsh busy. Not reentrant (one Gmsh). */
+#ifndef HEXFRAME_GMSH_C_H
+#define HEXFRAME_GMSH_C_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+int hexframe_gmsh_optimize(const char* options_json, char** report_json);
+void hexframe_gmsh_free(char* text);
+const char* hexframe_gmsh_version(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,180 @@
+#include "hexframe_gmsh/cad_surface.h"
+
+#include <gmsh.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hexframe_gmsh/gmsh_call.h"
+
+namespace hexframe::gmsh {
+
+namespace {
+
+constexpr double kOnEntityTol = 1e-6;  // relative to the diagonal
+constexpr int kSamples = 4;            // nodes tried per entity
+constexpr int kSignSamples = 24;       // quads voting per patch
+
+Eigen::Vector3d vec(const std::vector<double>& a, std::size_t i = 0) {
+  return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+}
+
+// Up to `n` elements of `items`, evenly spaced.
+std::vector<int> spread(const std::vector<int>& items, int n) {
+  std::vector<int> out;
+  const int m = static_cast<int>(items.size());
+  if (m <= n) return items;
+  for (int i = 0; i < n; ++i) out.push_back(items[static_cast<std::size_t>(i) * m / n]);
+  return out;
+}
+
+}  // namespace
+
+SurfacePoint CadSurface::cad_patch(int tag, const Eigen::Vector3d& p) const {
+  std::vector<double> closest, uv_bad, uv, normal;
+  {
+    std::lock_guard<std::mutex> lock(gmsh_mutex());
+    gmsh_call("getClosestPoint", [&] {
+      ::gmsh::model::getClosestPoint(2, tag, {p.x(), p.y(), p.z()}, closest, uv_bad);
+    });
+    if (closest.size() < 3) throw Error("gmsh: getClosestPoint: no answer for surface " + std::to_string(tag));
+    gmsh_call("getParametrization",
+              [&] { ::gmsh::model::getParametrization(2, tag, closest, uv); });
+    if (uv.size() >= 2)
+      gmsh_call("getNormal", [&] { ::gmsh::model::getNormal(tag, uv, normal); });
+  }
+  SurfacePoint sp;
+  sp.point = vec(closest);
+  sp.direction = normal.size() >= 3 ? vec(normal) : Eigen::Vector3d::Zero();
+  const double len = sp.direction.norm();
+  if (len > 0 && std::isfinite(len)) sp.direction /= len;
+  return sp;
+}
+
+SurfacePoint CadSurface::cad_curve(int tag, const Eigen::Vector3d& p) const {
+  std::vector<double> closest, t, d;
+  {
+    std::lock_guard<std::mutex> lock(gmsh_mutex());
+    gmsh_call("getClosestPoint", [&] {
+      ::gmsh::model::getClosestPoint(1, tag, {p.x(), p.y(), p.z()}, closest, t);
+    });
+    if (closest.size() < 3 || t.empty())
+      throw Error("gmsh: getClosestPoint: no answer for curve " + std::to_string(tag));
+    gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(1, tag, {t[0]}, d); });
+  }
+  SurfacePoint sp;
+  sp.point = vec(closest);
+  sp.direction = d.size() >= 3 ? vec(d) : Eigen::Vector3d::Zero();
+  const double len = sp.direction.norm();
+  if (len > 0 && std::isfinite(len)) sp.direction /= len;
+  return sp;
+}
+
+CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh.points) {
+  const BoundaryClasses& bc = mm.classes;
+  const double tol = kOnEntityTol * std::max(mm.diagonal, 1e-300);
+  patch_cad_.assign(bc.npatches, 1);
+  curve_cad_.assign(bc.ncurves, 1);
+  patch_sign_.assign(bc.npatches, 1);
+
+  // Nodes known to lie on each patch/curve: their own nodes, and the
+  // vertices of the boundary quads of each patch.
+  std::vector<std::vector<int>> patch_verts(bc.npatches), curve_verts(bc.ncurves);
+  std::vector<std::vector<int>> patch_quads(bc.npatches);
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const EntityRef e = mm.entity[v];
+    if (e.dim == 2 && bc.vert_entity[v] >= 0) patch_verts[bc.vert_entity[v]].push_back(v);
+    if (e.dim == 1 && bc.vert_entity[v] >= 0) curve_verts[bc.vert_entity[v]].push_back(v);
+  }
+  for (int q = 0; q < mm.topo.nboundary(); ++q) {
+    const int patch = bc.quad_patch[q];
+    if (patch < 0) continue;
+    patch_quads[patch].push_back(q);
+    if (patch_verts[patch].size() < static_cast<std::size_t>(kSamples))
+      for (int v : mm.topo.boundary[q].verts) patch_verts[patch].push_back(v);
+  }
+
+  auto answers = [&](const SurfacePoint& sp, const Eigen::Vector3d& p) {
+    return sp.point.allFinite() && (sp.point - p).norm() <= tol && sp.direction.allFinite() &&
+           sp.direction.norm() > 0.5;
+  };
+  for (int patch = 0; patch < bc.npatches; ++patch) {
+    const int tag = mm.patch_tag[patch];
+    if (tag < 0 || patch_verts[patch].empty()) {
+      patch_cad_[patch] = 0;
+      continue;
+    }
+    for (int v : spread(patch_verts[patch], kSamples)) {
+      bool ok = false;
+      try {
+        ok = answers(cad_patch(tag, mm.mesh.points[v]), mm.mesh.points[v]);
+      } catch (const Error&) {
+      }
+      if (!ok) {
+        patch_cad_[patch] = 0;
+        break;
+      }
+    }
+    if (!patch_cad_[patch]) continue;
+    // Outward sign: vote with the boundary quads' outward normals.
+    double vote = 0;
+    for (int q : spread(patch_quads[patch], kSignSamples)) {
+      const auto& qv = mm.topo.boundary[q].verts;
+      const auto& P = mm.mesh.points;
+      const Eigen::Vector3d n = (P[qv[2]] - P[qv[0]]).cross(P[qv[3]] - P[qv[1]]);
+      const Eigen::Vector3d c = (P[qv[0]] + P[qv[1]] + P[qv[2]] + P[qv[3]]) / 4.0;
+      vote += n.normalized().dot(cad_patch(tag, c).direction);
+    }
+    patch_sign_[patch] = vote < 0 ? -1 : 1;
+  }
+  for (int curve = 0; curve < bc.ncurves; ++curve) {
+    const int tag = mm.curve_tag[curve];
+    if (curve_verts[curve].empty()) {
+      curve_cad_[curve] = 0;
+      continue;
+    }
+    for (int v : spread(curve_verts[curve], kSamples)) {
+      bool ok = false;
+      try {
+        ok = answers(cad_curve(tag, mm.mesh.points[v]), mm.mesh.points[v]);
+      } catch (const Error&) {
+      }
+      if (!ok) {
+        curve_cad_[curve] = 0;
+        break;
+      }
+    }
+  }
+
+  if (n_mesh_only_patches() > 0 || n_mesh_only_curves() > 0)
+    fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes);
+}
+
+int CadSurface::n_mesh_only_patches() const {
+  return static_cast<int>(std::count(patch_cad_.begin(), patch_cad_.end(), 0));
+}
+int CadSurface::n_mesh_only_curves() const {
+  return static_cast<int>(std::count(curve_cad_.begin(), curve_cad_.end(), 0));
+}
+bool CadSurface::any_cad() const {
+  return std::count(patch_cad_.begin(), patch_cad_.end(), 1) +
+             std::count(curve_cad_.begin(), curve_cad_.end(), 1) > 0;
+}
+
+SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) const {
+  if (patch < 0 || patch >= static_cast<int>(patch_cad_.size()))
+    throw Error("gmsh: closest_on_patch: no patch " + std::to_string(patch));
+  if (!patch_cad_[patch]) return fallback_->closest_on_patch(patch, p);
+  SurfacePoint sp = cad_patch(mm_.patch_tag[patch], p);
+  sp.direction *= patch_sign_[patch];
+  return sp;
+}
+
+SurfacePoint CadSurface::closest_on_curve(int curve, const Eigen::Vector3d& p) const {
+  if (curve < 0 || curve >= static_cast<int>(curve_cad_.size()))
+    throw Error("gmsh: closest_on_curve: no curve " + std::to_string(curve));
+  if (!curve_cad_[curve]) return fallback_->closest_on_curve(curve, p);
+  return cad_curve(mm_.curve_tag[curve], p);
+}
+
+}  // namespace hexframe::gmsh

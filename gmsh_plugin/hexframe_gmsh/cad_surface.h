@@ -1,0 +1,56 @@
+// CadSurface: hexframe's ReferenceSurface answered by the Gmsh model's CAD.
+//
+// closest_on_patch(patch, p): getClosestPoint(2, surface) for the point, then
+//   getParametrization + getNormal for the unit normal (Gmsh 4.8.4 returns
+//   uv = 0 from getClosestPoint on surfaces), flipped per patch so that it
+//   points out of the meshed volume (sign voted once from the outward normals
+//   of sampled boundary quads of the patch).
+// closest_on_curve(curve, p): getClosestPoint(1, curve) and getDerivative at
+//   the returned t for the unit tangent.
+// Entities whose CAD does not answer (discrete entities of a mesh loaded
+// from .msh, where Gmsh returns zeros; orphan patches) are detected once at
+// construction by querying a few of their own nodes: a closest point farther
+// than 1e-6 of the diagonal, or a zero normal/tangent, marks the entity
+// "mesh only", and its queries go to the core's make_mesh_surface over the
+// input boundary instead (Gmsh's S/F/C classification is kept either way).
+// Thread-safe: every Gmsh call holds gmsh_mutex(). Construction: a few Gmsh
+// queries per entity plus, when needed, make_mesh_surface (O(n log n)).
+// Query: one to three Gmsh calls. Gmsh errors throw hexframe::Error.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "hexframe/analysis/reference_surface.h"
+#include "hexframe_gmsh/model_mesh.h"
+
+namespace hexframe::gmsh {
+
+class CadSurface final : public ReferenceSurface {
+ public:
+  // `mm` must outlive the CadSurface; its current points are the reference
+  // for mesh-only entities.
+  explicit CadSurface(const ModelMesh& mm);
+
+  SurfacePoint closest_on_patch(int patch, const Eigen::Vector3d& p) const override;
+  SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const override;
+
+  bool patch_has_cad(int patch) const { return patch_cad_[patch] != 0; }
+  bool curve_has_cad(int curve) const { return curve_cad_[curve] != 0; }
+  int patch_sign(int patch) const { return patch_sign_[patch]; }
+  int n_mesh_only_patches() const;
+  int n_mesh_only_curves() const;
+  bool any_cad() const;
+
+ private:
+  SurfacePoint cad_patch(int tag, const Eigen::Vector3d& p) const;
+  SurfacePoint cad_curve(int tag, const Eigen::Vector3d& p) const;
+
+  const ModelMesh& mm_;
+  std::vector<Eigen::Vector3d> reference_points_;  // input positions, for the fallback
+  std::vector<char> patch_cad_, curve_cad_;
+  std::vector<int> patch_sign_;
+  std::unique_ptr<ReferenceSurface> fallback_;
+};
+
+}  // namespace hexframe::gmsh

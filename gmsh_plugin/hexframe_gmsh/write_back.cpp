@@ -1,0 +1,160 @@
+#include "hexframe_gmsh/write_back.h"
+
+#include <gmsh.h>
+
+#include <map>
+
+#include "hexframe_gmsh/gmsh_call.h"
+
+namespace hexframe::gmsh {
+
+namespace {
+
+Eigen::Vector3d affine(const std::array<double, 16>& t, const Eigen::Vector3d& p) {
+  return {t[0] * p.x() + t[1] * p.y() + t[2] * p.z() + t[3],
+          t[4] * p.x() + t[5] * p.y() + t[6] * p.z() + t[7],
+          t[8] * p.x() + t[9] * p.y() + t[10] * p.z() + t[11]};
+}
+
+std::vector<double> flat(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& verts) {
+  std::vector<double> out;
+  out.reserve(3 * verts.size());
+  for (int v : verts) out.insert(out.end(), {points[v].x(), points[v].y(), points[v].z()});
+  return out;
+}
+
+// Which (dim, tag) entities the CAD answers for.
+class CadEntities {
+ public:
+  CadEntities(const ModelMesh& mm, const CadSurface& cad) {
+    for (int p = 0; p < static_cast<int>(mm.patch_tag.size()); ++p)
+      if (mm.patch_tag[p] >= 0) surface_[mm.patch_tag[p]] = cad.patch_has_cad(p);
+    for (int c = 0; c < static_cast<int>(mm.curve_tag.size()); ++c)
+      curve_[mm.curve_tag[c]] = cad.curve_has_cad(c);
+    any_ = cad.any_cad();
+  }
+  bool has(const EntityRef& e) const {
+    if (e.dim == 2) return find(surface_, e.tag);
+    if (e.dim == 1) return find(curve_, e.tag);
+    if (e.dim == 0) return any_;  // a model point of a CAD model
+    return false;
+  }
+
+ private:
+  static bool find(const std::map<int, bool>& m, int tag) {
+    auto it = m.find(tag);
+    return it != m.end() && it->second;
+  }
+  std::map<int, bool> surface_, curve_;
+  bool any_ = false;
+};
+
+// Parametric coordinates (and, when `snap`, the snapped positions) of
+// `verts`, all on entity e.
+void parametrize(const EntityRef& e, const std::vector<int>& verts,
+                 std::vector<Eigen::Vector3d>& points, bool snap,
+                 std::vector<NodeUpdate>& out) {
+  const std::vector<double> xyz = flat(points, verts);
+  std::vector<double> closest, param, value;
+  std::lock_guard<std::mutex> lock(gmsh_mutex());
+  if (e.dim == 0) {
+    gmsh_call("getValue", [&] { ::gmsh::model::getValue(0, e.tag, {}, value); });
+    for (int v : verts) {
+      if (snap && value.size() >= 3) points[v] = {value[0], value[1], value[2]};
+      out.push_back({v, points[v], {}});
+    }
+    return;
+  }
+  if (e.dim == 1) {
+    gmsh_call("getClosestPoint", [&] { ::gmsh::model::getClosestPoint(1, e.tag, xyz, closest, param); });
+  } else {
+    std::vector<double> uv_bad;
+    gmsh_call("getClosestPoint", [&] { ::gmsh::model::getClosestPoint(2, e.tag, xyz, closest, uv_bad); });
+    gmsh_call("getParametrization", [&] {
+      ::gmsh::model::getParametrization(2, e.tag, snap ? closest : xyz, param);
+    });
+  }
+  const std::size_t np = static_cast<std::size_t>(e.dim);
+  if (param.size() != np * verts.size())
+    throw Error("gmsh: no parametric coordinates for entity (" + std::to_string(e.dim) + ", " +
+                std::to_string(e.tag) + ")");
+  if (snap) gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, param, value); });
+  for (std::size_t i = 0; i < verts.size(); ++i) {
+    const int v = verts[i];
+    if (snap && value.size() == 3 * verts.size())
+      points[v] = {value[3 * i], value[3 * i + 1], value[3 * i + 2]};
+    out.push_back({v, points[v], std::vector<double>(param.begin() + np * i, param.begin() + np * (i + 1))});
+  }
+}
+
+}  // namespace
+
+int follow_periodic_masters(const ModelMesh& mm, std::vector<Eigen::Vector3d>& points) {
+  int moved = 0;
+  // A master may itself be a slave: a few passes settle chains.
+  for (int pass = 0; pass < 4; ++pass) {
+    bool changed = false;
+    for (const PeriodicLink& link : mm.periodic) {
+      const Eigen::Vector3d p = affine(mm.transforms[link.transform], points[link.master]);
+      if (p != points[link.slave]) {
+        points[link.slave] = p;
+        changed = true;
+        if (pass == 0) ++moved;
+      }
+    }
+    if (!changed) break;
+  }
+  return moved;
+}
+
+std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Vector3d>& points,
+                                      const CadSurface& cad,
+                                      const std::vector<Eigen::Vector3d>& input) {
+  const CadEntities cad_entities(mm, cad);
+  const int n = mm.mesh.nverts();
+  std::vector<char> is_slave(n, 0);
+  for (const PeriodicLink& link : mm.periodic) is_slave[link.slave] = 1;
+
+  std::vector<NodeUpdate> out;
+  std::map<std::pair<int, int>, std::vector<int>> by_entity;
+  for (int v = 0; v < n; ++v) {
+    if (is_slave[v] || points[v] == input[v]) continue;
+    const EntityRef e = mm.entity[v];
+    if (e.dim >= 0 && e.dim <= 2 && cad_entities.has(e)) {
+      by_entity[{e.dim, e.tag}].push_back(v);
+    } else {
+      out.push_back({v, points[v], {}});
+    }
+  }
+  for (const auto& [key, verts] : by_entity)
+    parametrize({key.first, key.second}, verts, points, true, out);
+
+  if (!mm.periodic.empty()) {
+    follow_periodic_masters(mm, points);
+    std::map<std::pair<int, int>, std::vector<int>> slaves;
+    for (const PeriodicLink& link : mm.periodic) {
+      const int s = link.slave;
+      if (points[s] == input[s]) continue;
+      const EntityRef e = mm.entity[s];
+      if (e.dim >= 1 && e.dim <= 2 && cad_entities.has(e)) {
+        slaves[{e.dim, e.tag}].push_back(s);
+      } else {
+        out.push_back({s, points[s], {}});
+      }
+    }
+    for (const auto& [key, verts] : slaves)
+      parametrize({key.first, key.second}, verts, points, false, out);
+  }
+  return out;
+}
+
+void apply_updates(const ModelMesh& mm, const std::vector<NodeUpdate>& updates) {
+  std::lock_guard<std::mutex> lock(gmsh_mutex());
+  for (const NodeUpdate& u : updates) {
+    gmsh_call("setNode", [&] {
+      ::gmsh::model::mesh::setNode(mm.node_tags[u.v], {u.xyz.x(), u.xyz.y(), u.xyz.z()}, u.param);
+    });
+  }
+}
+
+}  // namespace hexframe::gmsh

@@ -376,8 +376,11 @@ class VtkReader {
     if (equals_lower(k, "scalars")) {
       const TextToken name = scan_.expect_token("the SCALARS name");
       scan_.expect_token("the SCALARS data type");
+      // The optional component count sits on the SCALARS line.
       long long ncomp = 1;
-      if (looks_numeric(scan_.peek().text)) ncomp = scan_.read_int("the SCALARS component count");
+      const TextToken next = scan_.peek();
+      if (next.line == name.line && looks_numeric(next.text))
+        ncomp = scan_.read_int("the SCALARS component count");
       if (ncomp < 1 || ncomp > 4)
         throw scan_.error(name.line, "SCALARS component count " + std::to_string(ncomp) +
                                          " is not in 1..4");

@@ -1,0 +1,821 @@
+#include "hexframe/io/msh_emit.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <map>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "hexframe/util/error.h"
+
+namespace hexframe {
+
+namespace {
+
+// Output buffer with text tokens (space separated) and native binary values.
+class Out {
+ public:
+  explicit Out(bool binary) : bin(binary) {}
+
+  std::string s;
+  bool bin;
+
+  // text tokens, in any mode
+  void t_int(long long v) {
+    sep();
+    char buf[24];
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  void t_u64(std::uint64_t v) {
+    sep();
+    char buf[24];
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  void t_dbl(double v) {
+    sep();
+    char buf[32];
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    s.append(buf, r.ptr);
+  }
+  void t_str(const std::string& v) {
+    sep();
+    s += v;
+  }
+  void eol() {
+    s += '\n';
+    first_ = true;
+  }
+
+  // mode-dependent values
+  void cnt(std::uint64_t v) { bin ? raw(&v, 8) : t_u64(v); }
+  void i32(int v) { bin ? raw(&v, 4) : t_int(v); }
+  void tag(std::uint64_t v, int width) {
+    if (!bin) return t_u64(v);
+    if (width == 8) return raw(&v, 8);
+    const std::int32_t w = static_cast<std::int32_t>(v);
+    raw(&w, 4);
+  }
+  void dbl(double v) { bin ? raw(&v, 8) : t_dbl(v); }
+  void rec() {
+    if (!bin) eol();
+  }
+
+  void open(const std::string& name) {
+    s += '$';
+    s += name;
+    s += '\n';
+    first_ = true;
+  }
+  // Closes a section whose body was written in the file's mode.
+  void close(const std::string& name) {
+    if (bin) s += '\n';
+    close_text(name);
+  }
+  // Closes a section whose body is always text.
+  void close_text(const std::string& name) {
+    s += "$End";
+    s += name;
+    s += '\n';
+    first_ = true;
+  }
+
+  void raw(const void* p, std::size_t n) { s.append(static_cast<const char*>(p), n); }
+
+ private:
+  void sep() {
+    if (!first_) s += ' ';
+    first_ = false;
+  }
+  bool first_ = true;
+};
+
+void emit_format(Out& o, int version) {
+  o.open("MeshFormat");
+  o.s += version == 41 ? "4.1" : version == 40 ? "4" : "2.2";
+  o.s += o.bin ? " 1 8\n" : " 0 8\n";
+  if (o.bin) {
+    const int one = 1;
+    o.raw(&one, 4);
+    o.s += '\n';
+  }
+  o.close_text("MeshFormat");
+}
+
+void emit_physical_names(Out& o, const std::vector<MshModel::PhysicalName>& names) {
+  o.open("PhysicalNames");
+  o.t_u64(names.size());
+  o.eol();
+  for (const auto& n : names) {
+    o.t_int(n.dim);
+    o.t_int(n.tag);
+    o.t_str(n.name);
+    o.eol();
+  }
+  o.close_text("PhysicalNames");
+}
+
+void emit_ints(Out& o, const std::vector<int>& v) {
+  o.cnt(v.size());
+  for (int x : v) o.i32(x);
+}
+
+void emit_box(Out& o, int dim, const std::array<double, 6>& box, int version) {
+  const int n = (dim == 0 && version == 41) ? 3 : 6;
+  for (int k = 0; k < n; ++k) o.dbl(box[k]);
+}
+
+// 4.0 points carry a box; a 4.1 point is its position: make either from the other.
+std::array<double, 6> point_box(const std::array<double, 6>& b, int dim, int src_version_minor) {
+  if (dim != 0 || src_version_minor == 0) return b;
+  return {b[0], b[1], b[2], b[0], b[1], b[2]};
+}
+
+void emit_entities(Out& o, const std::vector<MshEntity>& ents, int version, int src_minor) {
+  o.open("Entities");
+  std::size_t n[4] = {0, 0, 0, 0};
+  for (const auto& e : ents) ++n[e.dim];
+  for (auto c : n) o.cnt(c);
+  o.rec();
+  for (int dim = 0; dim < 4; ++dim)
+    for (const auto& e : ents) {
+      if (e.dim != dim) continue;
+      o.i32(e.tag);
+      emit_box(o, dim, point_box(e.box, dim, src_minor), version);
+      emit_ints(o, e.physicals);
+      if (dim > 0) emit_ints(o, e.boundary);
+      o.rec();
+    }
+  o.close("Entities");
+}
+
+void emit_partitioned(Out& o, const MshPartitioned& p, int version, int src_minor) {
+  o.open("PartitionedEntities");
+  o.cnt(p.npartitions);
+  o.rec();
+  o.cnt(p.ghosts.size());
+  for (const auto& g : p.ghosts) {
+    o.i32(g[0]);
+    o.i32(g[1]);
+  }
+  o.rec();
+  std::size_t n[4] = {0, 0, 0, 0};
+  for (const auto& e : p.entities) ++n[e.dim];
+  for (auto c : n) o.cnt(c);
+  o.rec();
+  for (int dim = 0; dim < 4; ++dim)
+    for (const auto& e : p.entities) {
+      if (e.dim != dim) continue;
+      o.i32(e.tag);
+      o.i32(e.parent_dim);
+      o.i32(e.parent_tag);
+      emit_ints(o, e.partitions);
+      emit_box(o, dim, point_box(e.box, dim, src_minor), version);
+      emit_ints(o, e.physicals);
+      if (dim > 0) emit_ints(o, e.boundary);
+      o.rec();
+    }
+  o.close("PartitionedEntities");
+}
+
+int node_index(const MshNodeBlock& b, std::size_t i) {
+  return b.index.empty() ? static_cast<int>(b.first + i) : b.index[i];
+}
+
+void emit_nodes4(Out& o, const std::vector<MshNodeBlock>& blocks, const std::vector<Eigen::Vector3d>& pts,
+                 int version) {
+  o.open("Nodes");
+  std::uint64_t total = 0, lo = UINT64_MAX, hi = 0;
+  for (const auto& b : blocks) {
+    total += b.tags.size();
+    for (auto t : b.tags) lo = std::min(lo, t), hi = std::max(hi, t);
+  }
+  if (total == 0) lo = 0;
+  o.cnt(blocks.size());
+  o.cnt(total);
+  if (version == 41) {
+    o.cnt(lo);
+    o.cnt(hi);
+  }
+  o.rec();
+  const int tw = version == 41 ? 8 : 4;
+  for (const auto& b : blocks) {
+    if (version == 41) {
+      o.i32(b.dim);
+      o.i32(b.tag);
+    } else {
+      o.i32(b.tag);
+      o.i32(b.dim);
+    }
+    // 4.x parametric nodes carry dim values; fewer (from 2.2) cannot be parametric here.
+    const bool param = b.parametric && b.nparam == b.dim;
+    o.i32(param ? 1 : 0);
+    o.cnt(b.tags.size());
+    o.rec();
+    auto coords = [&](std::size_t i) {
+      const Eigen::Vector3d& p = pts[node_index(b, i)];
+      o.dbl(p.x());
+      o.dbl(p.y());
+      o.dbl(p.z());
+      if (param)
+        for (int k = 0; k < b.nparam; ++k) o.dbl(b.params[i * b.nparam + k]);
+      o.rec();
+    };
+    if (version == 41) {
+      for (auto t : b.tags) {
+        o.tag(t, tw);
+        o.rec();
+      }
+      for (std::size_t i = 0; i < b.tags.size(); ++i) coords(i);
+    } else {
+      for (std::size_t i = 0; i < b.tags.size(); ++i) {
+        o.tag(b.tags[i], tw);
+        coords(i);
+      }
+    }
+  }
+  o.close("Nodes");
+}
+
+void emit_elements4(Out& o, const std::vector<MshElementBlock>& blocks, int version) {
+  o.open("Elements");
+  std::uint64_t total = 0, lo = UINT64_MAX, hi = 0;
+  for (const auto& b : blocks) {
+    total += b.tags.size();
+    for (auto t : b.tags) lo = std::min(lo, t), hi = std::max(hi, t);
+  }
+  if (total == 0) lo = 0;
+  o.cnt(blocks.size());
+  o.cnt(total);
+  if (version == 41) {
+    o.cnt(lo);
+    o.cnt(hi);
+  }
+  o.rec();
+  const int tw = version == 41 ? 8 : 4;
+  for (const auto& b : blocks) {
+    if (version == 41) {
+      o.i32(b.dim);
+      o.i32(b.entity_tag);
+    } else {
+      o.i32(b.entity_tag);
+      o.i32(b.dim);
+    }
+    o.i32(b.type);
+    o.cnt(b.tags.size());
+    o.rec();
+    for (std::size_t e = 0; e < b.tags.size(); ++e) {
+      o.tag(b.tags[e], tw);
+      for (int k = 0; k < b.nnodes; ++k) o.tag(b.nodes[e * b.nnodes + k], tw);
+      o.rec();
+    }
+  }
+  o.close("Elements");
+}
+
+void emit_periodic(Out& o, const std::vector<MshPeriodicLink>& links, int version) {
+  o.open("Periodic");
+  // 4.1 in the file's mode; 2.2 and 4.0 always text with an "Affine" line.
+  const bool text = version != 41;
+  Out t(false);
+  Out& w = text ? t : o;
+  w.cnt(links.size());
+  w.rec();
+  for (const auto& l : links) {
+    w.i32(l.dim);
+    w.i32(l.tag);
+    w.i32(l.master);
+    w.rec();
+    if (text) {
+      if (!l.affine.empty()) {
+        w.t_str("Affine");
+        for (double v : l.affine) w.t_dbl(v);
+        w.eol();
+      }
+    } else {
+      w.cnt(l.affine.size());
+      for (double v : l.affine) w.dbl(v);
+      w.rec();
+    }
+    w.cnt(l.nodes.size());
+    w.rec();
+    for (const auto& p : l.nodes) {
+      w.tag(p[0], 8);
+      w.tag(p[1], 8);
+      w.rec();
+    }
+  }
+  if (text) {
+    o.s += t.s;
+    o.close_text("Periodic");
+  } else {
+    o.close("Periodic");
+  }
+}
+
+void emit_ghosts(Out& o, const std::vector<MshGhostElement>& ghosts, int version) {
+  o.open("GhostElements");
+  o.cnt(ghosts.size());
+  o.rec();
+  for (const auto& g : ghosts) {
+    o.tag(g.tag, version == 41 ? 8 : 4);
+    o.i32(g.partition);
+    emit_ints(o, g.ghost_partitions);
+    o.rec();
+  }
+  o.close("GhostElements");
+}
+
+void emit_data(Out& o, const MshData& d) {
+  o.open(d.kind);
+  o.t_u64(d.string_tags.size());
+  o.eol();
+  for (const auto& s : d.string_tags) {
+    o.t_str(s);
+    o.eol();
+  }
+  o.t_u64(d.real_tags.size());
+  o.eol();
+  for (const auto& s : d.real_tags) {
+    o.t_str(s);
+    o.eol();
+  }
+  o.t_u64(d.int_tags.size());
+  o.eol();
+  for (long long v : d.int_tags) {
+    o.t_int(v);
+    o.eol();
+  }
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < d.tags.size(); ++i) {
+    o.tag(d.tags[i], 4);
+    int per = 1;
+    if (!d.nper.empty()) {
+      per = d.nper[i];
+      o.i32(per);
+    }
+    for (int k = 0; k < per * d.ncomp; ++k) o.dbl(d.values[at++]);
+    o.rec();
+  }
+  o.close(d.kind);
+}
+
+void emit_raw(Out& o, const MshRaw& r) {
+  o.open(r.name);
+  o.s += r.body;
+  o.close_text(r.name);
+}
+
+// ---- 2.2 output -------------------------------------------------------------
+
+void emit_nodes22(Out& o, const std::vector<std::vector<MshNodeBlock>>& sections,
+                  const std::vector<Eigen::Vector3d>& pts) {
+  bool parametric = false;
+  std::size_t total = 0;
+  for (const auto& sec : sections)
+    for (const auto& b : sec) {
+      total += b.tags.size();
+      if (b.parametric && b.dim >= 0) parametric = true;
+    }
+  const std::string name = parametric ? "ParametricNodes" : "Nodes";
+  o.open(name);
+  o.t_u64(total);
+  o.eol();
+  for (const auto& sec : sections)
+    for (const auto& b : sec)
+      for (std::size_t i = 0; i < b.tags.size(); ++i) {
+        o.tag(b.tags[i], 4);
+        const Eigen::Vector3d& p = pts[node_index(b, i)];
+        o.dbl(p.x());
+        o.dbl(p.y());
+        o.dbl(p.z());
+        if (parametric) {
+          o.i32(std::max(b.dim, 0));
+          o.i32(std::max(b.tag, 0));
+          const int n22 = (b.dim == 1 || b.dim == 2) ? b.dim : 0;
+          for (int k = 0; k < n22; ++k) o.dbl(b.parametric && b.nparam >= n22 ? b.params[i * b.nparam + k] : 0.0);
+        }
+        o.rec();
+      }
+  o.close(name);
+}
+
+// An element line of 2.2: type, tags, nodes.
+struct Element22 {
+  int type;
+  std::uint64_t tag;
+  std::vector<int> etags;
+  const std::uint64_t* nodes;
+  int nnodes;
+};
+
+void emit_elements22(Out& o, const std::vector<Element22>& elems) {
+  o.open("Elements");
+  o.t_u64(elems.size());
+  o.eol();
+  if (!o.bin) {
+    for (const auto& e : elems) {
+      o.t_u64(e.tag);
+      o.t_int(e.type);
+      o.t_int(static_cast<long long>(e.etags.size()));
+      for (int t : e.etags) o.t_int(t);
+      for (int k = 0; k < e.nnodes; ++k) o.t_u64(e.nodes[k]);
+      o.eol();
+    }
+  } else {
+    std::size_t i = 0;
+    while (i < elems.size()) {
+      std::size_t j = i + 1;
+      while (j < elems.size() && elems[j].type == elems[i].type && elems[j].etags.size() == elems[i].etags.size()) ++j;
+      o.i32(elems[i].type);
+      o.i32(static_cast<int>(j - i));
+      o.i32(static_cast<int>(elems[i].etags.size()));
+      for (std::size_t k = i; k < j; ++k) {
+        o.tag(elems[k].tag, 4);
+        for (int t : elems[k].etags) o.i32(t);
+        for (int n = 0; n < elems[k].nnodes; ++n) o.tag(elems[k].nodes[n], 4);
+      }
+      i = j;
+    }
+  }
+  o.close("Elements");
+}
+
+std::vector<Element22> elements22_from_v4(const MshModel& m, const std::vector<MshElementBlock>& blocks) {
+  // entity -> (physicals, elementary, partitions)
+  struct Info {
+    std::vector<int> phys;
+    int elementary;
+    std::vector<int> parts;
+  };
+  std::map<std::pair<int, int>, Info> info;
+  for (const auto& sec : m.entities)
+    for (const auto& e : sec) info[{e.dim, e.tag}] = {e.physicals, e.tag, {}};
+  for (const auto& p : m.partitioned)
+    for (const auto& e : p.entities) info[{e.dim, e.tag}] = {e.physicals, e.parent_tag, e.partitions};
+  std::vector<Element22> out;
+  for (const auto& b : blocks) {
+    auto it = info.find({b.dim, b.entity_tag});
+    Info inf = it != info.end() ? it->second : Info{{}, b.entity_tag, {}};
+    std::vector<int> phys = inf.phys.empty() ? std::vector<int>{0} : inf.phys;
+    for (int ph : phys) {
+      std::vector<int> etags = {ph, inf.elementary};
+      if (!inf.parts.empty()) {
+        etags.push_back(static_cast<int>(inf.parts.size()));
+        etags.insert(etags.end(), inf.parts.begin(), inf.parts.end());
+      }
+      for (std::size_t e = 0; e < b.tags.size(); ++e)
+        out.push_back({b.type, b.tags[e], etags, b.nodes.data() + e * b.nnodes, b.nnodes});
+    }
+  }
+  return out;
+}
+
+std::vector<Element22> elements22_from_22(const std::vector<MshElementBlock>& blocks) {
+  std::vector<Element22> out;
+  for (const auto& b : blocks)
+    for (std::size_t e = 0; e < b.tags.size(); ++e)
+      out.push_back({b.type, b.tags[e],
+                     std::vector<int>(b.etags.begin() + static_cast<long>(e * b.ntags),
+                                      b.etags.begin() + static_cast<long>((e + 1) * b.ntags)),
+                     b.nodes.data() + e * b.nnodes, b.nnodes});
+  return out;
+}
+
+// ---- 2.2 model -> 4.x model -------------------------------------------------
+
+MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) {
+  MshModel r;
+  r.version_major = 4;
+  r.version_minor = 1;
+  r.binary = m.binary;
+  // node tag -> dense index
+  std::unordered_map<std::uint64_t, int> node_of;
+  std::vector<std::uint64_t> tag_of(pts.size(), 0);
+  std::vector<std::pair<int, int>> given(pts.size(), {-1, -1});  // from $ParametricNodes
+  std::vector<std::vector<double>> given_uv;
+  bool have_given = false;
+  for (const auto& sec : m.nodes)
+    for (const auto& b : sec)
+      for (std::size_t i = 0; i < b.tags.size(); ++i) {
+        const int v = node_index(b, i);
+        node_of.emplace(b.tags[i], v);
+        tag_of[v] = b.tags[i];
+        if (b.dim >= 0) {
+          given[v] = {b.dim, b.tag};
+          have_given = true;
+        }
+      }
+  std::vector<std::vector<double>> uv(pts.size());
+  if (have_given)
+    for (const auto& sec : m.nodes)
+      for (const auto& b : sec)
+        for (std::size_t i = 0; i < b.tags.size(); ++i)
+          if (b.nparam > 0)
+            uv[node_index(b, i)].assign(b.params.begin() + static_cast<long>(i * b.nparam),
+                                        b.params.begin() + static_cast<long>((i + 1) * b.nparam));
+
+  // entities from elementary tags; elements once per tag
+  struct Ent {
+    std::set<int> phys;
+    std::array<double, 6> box{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+  };
+  std::map<std::pair<int, int>, Ent> ents;
+  std::map<std::tuple<int, int, int>, MshElementBlock> blocks;  // (dim, entity, type)
+  std::vector<std::tuple<int, int, int>> block_order;
+  std::unordered_map<std::uint64_t, std::pair<int, int>> element_entity;
+  std::vector<std::pair<int, int>> node_ent(pts.size(), {99, 0});
+  int fresh[4] = {0, 0, 0, 0};
+  for (const auto& sec : m.elements)
+    for (const auto& b : sec)
+      for (std::size_t e = 0; e < b.tags.size(); ++e) {
+        const int* et = b.etags.data() + e * b.ntags;
+        const int phys = b.ntags > 0 ? et[0] : 0;
+        int elem = b.ntags > 1 ? et[1] : 0;
+        const int dim = std::max(b.dim, 0);
+        if (elem <= 0) {
+          if (fresh[dim] == 0) {
+            int mx = 0;
+            for (const auto& s2 : m.elements)
+              for (const auto& b2 : s2)
+                if (std::max(b2.dim, 0) == dim && b2.ntags > 1)
+                  for (std::size_t k = 0; k < b2.tags.size(); ++k) mx = std::max(mx, b2.etags[k * b2.ntags + 1]);
+            fresh[dim] = mx + 1;
+          }
+          elem = fresh[dim];
+        }
+        Ent& ent = ents[{dim, elem}];
+        if (phys != 0) ent.phys.insert(phys);
+        if (!element_entity.emplace(b.tags[e], std::make_pair(dim, elem)).second) continue;  // repeated line
+        auto key = std::make_tuple(dim, elem, b.type);
+        auto it = blocks.find(key);
+        if (it == blocks.end()) {
+          MshElementBlock nb;
+          nb.dim = dim;
+          nb.entity_tag = elem;
+          nb.type = b.type;
+          nb.nnodes = b.nnodes;
+          it = blocks.emplace(key, std::move(nb)).first;
+          block_order.push_back(key);
+        }
+        it->second.tags.push_back(b.tags[e]);
+        const std::uint64_t* nodes = b.nodes.data() + e * b.nnodes;
+        it->second.nodes.insert(it->second.nodes.end(), nodes, nodes + b.nnodes);
+        for (int k = 0; k < b.nnodes; ++k) {
+          auto f = node_of.find(nodes[k]);
+          if (f == node_of.end()) continue;
+          const int v = f->second;
+          for (int c = 0; c < 3; ++c) {
+            ent.box[c] = std::min(ent.box[c], pts[v][c]);
+            ent.box[c + 3] = std::max(ent.box[c + 3], pts[v][c]);
+          }
+          if (dim < node_ent[v].first) node_ent[v] = {dim, elem};
+        }
+      }
+  if (ents.empty()) ents[{3, 1}];
+  std::pair<int, int> fallback = ents.rbegin()->first;  // highest dim (map order), then tag
+  for (auto it = ents.begin(); it != ents.end(); ++it)
+    if (it->first.first == fallback.first) {
+      fallback = it->first;
+      break;
+    }
+  // nodes by entity, in order of first appearance
+  std::map<std::pair<int, int>, std::size_t> block_of;
+  std::vector<MshNodeBlock> nblocks;
+  for (std::size_t v = 0; v < pts.size(); ++v) {
+    std::pair<int, int> key = given[v].first >= 0 ? given[v] : node_ent[v];
+    if (key.first == 99) key = fallback;
+    if (!ents.count(key)) ents[key];
+    auto f = block_of.find(key);
+    if (f == block_of.end()) {
+      MshNodeBlock nb;
+      nb.dim = key.first;
+      nb.tag = key.second;
+      nb.parametric = have_given && (key.first == 1 || key.first == 2);
+      nb.nparam = nb.parametric ? key.first : 0;
+      f = block_of.emplace(key, nblocks.size()).first;
+      nblocks.push_back(std::move(nb));
+    }
+    MshNodeBlock& nb = nblocks[f->second];
+    nb.index.push_back(static_cast<int>(v));
+    nb.tags.push_back(tag_of[v]);
+    for (int k = 0; k < nb.nparam; ++k) nb.params.push_back(k < static_cast<int>(uv[v].size()) ? uv[v][k] : 0.0);
+  }
+  std::vector<MshEntity> elist;
+  for (auto& [key, ent] : ents) {
+    MshEntity e;
+    e.dim = key.first;
+    e.tag = key.second;
+    if (ent.box[0] > ent.box[3]) ent.box = {0, 0, 0, 0, 0, 0};
+    e.box = ent.box;
+    e.physicals.assign(ent.phys.begin(), ent.phys.end());
+    elist.push_back(std::move(e));
+  }
+  for (auto& e : elist)
+    if (e.dim == 0) {
+      // a 4.1 point is its node's position
+      for (const auto& nb : nblocks)
+        if (nb.dim == 0 && nb.tag == e.tag && !nb.index.empty()) {
+          const Eigen::Vector3d& p = pts[nb.index[0]];
+          e.box = {p.x(), p.y(), p.z(), p.x(), p.y(), p.z()};
+        }
+    }
+  std::vector<MshElementBlock> eblocks;
+  std::sort(block_order.begin(), block_order.end());
+  for (const auto& k : block_order) eblocks.push_back(std::move(blocks[k]));
+
+  // sections in the source order, entities first
+  bool nodes_done = false, elements_done = false;
+  r.entities.push_back(std::move(elist));
+  r.sections.emplace_back(MshSection::Entities, 0);
+  for (const auto& [kind, idx] : m.sections) {
+    switch (kind) {
+      case MshSection::PhysicalNames:
+        r.sections.emplace_back(kind, r.physical_names.size());
+        r.physical_names.push_back(m.physical_names[idx]);
+        break;
+      case MshSection::Nodes:
+        if (!nodes_done) {
+          r.sections.emplace_back(kind, 0);
+          r.nodes.push_back(std::move(nblocks));
+          nodes_done = true;
+        }
+        break;
+      case MshSection::Elements:
+        if (!elements_done) {
+          r.sections.emplace_back(kind, 0);
+          r.elements.push_back(std::move(eblocks));
+          elements_done = true;
+        }
+        break;
+      case MshSection::Periodic:
+        r.sections.emplace_back(kind, r.periodic.size());
+        r.periodic.push_back(m.periodic[idx]);
+        break;
+      case MshSection::Data:
+        r.sections.emplace_back(kind, r.data.size());
+        r.data.push_back(m.data[idx]);
+        break;
+      case MshSection::Raw:
+        r.sections.emplace_back(kind, r.raw.size());
+        r.raw.push_back(m.raw[idx]);
+        break;
+      default:
+        break;
+    }
+  }
+  // 4.x wants $PhysicalNames before $Entities: move them to the front
+  std::stable_partition(r.sections.begin(), r.sections.end(),
+                        [](const auto& s) { return s.first == MshSection::PhysicalNames; });
+  return r;
+}
+
+std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, int version, bool binary) {
+  Out o(binary);
+  emit_format(o, version);
+  for (const auto& [kind, idx] : m.sections) {
+    switch (kind) {
+      case MshSection::PhysicalNames: emit_physical_names(o, m.physical_names[idx]); break;
+      case MshSection::Entities: emit_entities(o, m.entities[idx], version, m.version_minor); break;
+      case MshSection::PartitionedEntities: emit_partitioned(o, m.partitioned[idx], version, m.version_minor); break;
+      case MshSection::Nodes: emit_nodes4(o, m.nodes[idx], pts, version); break;
+      case MshSection::Elements: emit_elements4(o, m.elements[idx], version); break;
+      case MshSection::Periodic: emit_periodic(o, m.periodic[idx], version); break;
+      case MshSection::GhostElements: emit_ghosts(o, m.ghosts[idx], version); break;
+      case MshSection::Data: emit_data(o, m.data[idx]); break;
+      case MshSection::Raw: emit_raw(o, m.raw[idx]); break;
+    }
+  }
+  return o.s;
+}
+
+std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, bool binary) {
+  Out o(binary);
+  emit_format(o, 22);
+  bool nodes_done = false, elements_done = false;
+  for (const auto& [kind, idx] : m.sections) {
+    switch (kind) {
+      case MshSection::PhysicalNames: emit_physical_names(o, m.physical_names[idx]); break;
+      case MshSection::Nodes:
+        if (!nodes_done) emit_nodes22(o, m.nodes, pts);
+        nodes_done = true;
+        break;
+      case MshSection::Elements:
+        if (!elements_done) {
+          std::vector<Element22> all;
+          for (const auto& sec : m.elements) {
+            auto part = m.version_major == 2 ? elements22_from_22(sec) : elements22_from_v4(m, sec);
+            all.insert(all.end(), part.begin(), part.end());
+          }
+          emit_elements22(o, all);
+        }
+        elements_done = true;
+        break;
+      case MshSection::Periodic: emit_periodic(o, m.periodic[idx], 22); break;
+      case MshSection::Data: emit_data(o, m.data[idx]); break;
+      case MshSection::Raw: emit_raw(o, m.raw[idx]); break;
+      default: break;  // entities, partitioned entities, ghost elements: no 2.2 form
+    }
+  }
+  return o.s;
+}
+
+}  // namespace
+
+std::string msh_emit(const MshModel& model, const std::vector<Eigen::Vector3d>& points, int version, bool binary) {
+  if (version != 22 && version != 40 && version != 41)
+    throw Error("write_msh: unsupported MSH version " + std::to_string(version) + " (22, 40 or 41)");
+  if (version == 40 && binary)
+    throw Error("write_msh: MSH 4.0 is written as ASCII only (Gmsh reads and writes 4.0 only in ASCII mode)");
+  if (version == 22) return emit_22(model, points, binary);
+  if (model.version_major == 2) return emit_v4(v4_from_22(model, points), points, version, binary);
+  return emit_v4(model, points, version, binary);
+}
+
+MshModel msh_model_from_mesh(const HexMesh& mesh) {
+  MshModel m;
+  const auto& pts = mesh.points;
+  auto box_of = [&](const std::vector<int>& verts) {
+    std::array<double, 6> b{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+    for (int v : verts)
+      for (int c = 0; c < 3; ++c) {
+        b[c] = std::min(b[c], pts[v][c]);
+        b[c + 3] = std::max(b[c + 3], pts[v][c]);
+      }
+    if (verts.empty()) b = {0, 0, 0, 0, 0, 0};
+    return b;
+  };
+  // entity tag per element tag value: positive tags kept, others a fresh one
+  auto entity_tags = [](const std::vector<int>& tags, std::size_t n) {
+    int mx = 0;
+    for (int t : tags) mx = std::max(mx, t);
+    std::vector<int> out(n);
+    for (std::size_t i = 0; i < n; ++i) out[i] = (i < tags.size() && tags[i] > 0) ? tags[i] : mx + 1;
+    return out;
+  };
+  const std::vector<int> vol = entity_tags(mesh.hex_tags, mesh.hexes.size());
+  const std::vector<int> surf = entity_tags(mesh.quad_tags, mesh.quads.size());
+  std::vector<MshEntity> ents;
+  std::vector<MshElementBlock> blocks;
+  std::uint64_t next_tag = 1;
+  auto add_blocks = [&](int dim, int type, const std::vector<int>& etag, const std::vector<int>& user_tags,
+                        auto nodes_of, std::size_t n) {
+    std::map<int, std::vector<std::size_t>> by;
+    for (std::size_t i = 0; i < n; ++i) by[etag[i]].push_back(i);
+    for (const auto& [t, list] : by) {
+      MshElementBlock b;
+      b.dim = dim;
+      b.entity_tag = t;
+      b.type = type;
+      b.nnodes = type == 5 ? 8 : 4;
+      std::vector<int> verts;
+      for (std::size_t i : list) {
+        b.tags.push_back(next_tag++);
+        for (int v : nodes_of(i)) {
+          b.nodes.push_back(static_cast<std::uint64_t>(v) + 1);
+          verts.push_back(v);
+        }
+      }
+      MshEntity e;
+      e.dim = dim;
+      e.tag = t;
+      e.box = box_of(verts);
+      const bool user = !list.empty() && list[0] < user_tags.size() && user_tags[list[0]] > 0;
+      if (user) e.physicals.push_back(t);
+      ents.push_back(std::move(e));
+      blocks.push_back(std::move(b));
+    }
+  };
+  add_blocks(3, 5, vol, mesh.hex_tags, [&](std::size_t i) { return mesh.hexes[i]; }, mesh.hexes.size());
+  add_blocks(2, 3, surf, mesh.quad_tags, [&](std::size_t i) { return mesh.quads[i]; }, mesh.quads.size());
+  MshNodeBlock nb;
+  if (!ents.empty()) {
+    nb.dim = ents.front().dim;
+    nb.tag = ents.front().tag;
+  } else {
+    nb.dim = 3;
+    nb.tag = 1;
+    MshEntity e;
+    e.dim = 3;
+    e.tag = 1;
+    std::vector<int> all(pts.size());
+    for (std::size_t v = 0; v < pts.size(); ++v) all[v] = static_cast<int>(v);
+    e.box = box_of(all);
+    ents.push_back(std::move(e));
+  }
+  nb.first = 0;
+  for (std::size_t v = 0; v < pts.size(); ++v) nb.tags.push_back(v + 1);
+  std::stable_sort(ents.begin(), ents.end(), [](const MshEntity& a, const MshEntity& b) { return a.dim < b.dim; });
+  m.entities.push_back(std::move(ents));
+  m.sections.emplace_back(MshSection::Entities, 0);
+  m.nodes.push_back({std::move(nb)});
+  m.sections.emplace_back(MshSection::Nodes, 0);
+  m.elements.push_back(std::move(blocks));
+  m.sections.emplace_back(MshSection::Elements, 0);
+  return m;
+}
+
+}  // namespace hexframe

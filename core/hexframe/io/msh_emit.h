@@ -1,0 +1,48 @@
+// msh_emit: an MshModel written as an MSH file of a chosen version and mode.
+//
+// msh_emit(model, points, version, binary)
+//   model   : parsed by read_msh (any version) or built by msh_model_from_mesh.
+//   points  : current node positions, indexed like the model's node blocks.
+//   version : 22, 40 or 41. binary: binary mode (native byte order) or text.
+//   4.0 binary is refused (Error): Gmsh 4.8 neither writes nor reads it, so
+//   there is no reader to check such output against. (read_msh still reads
+//   4.0 binary following the 4.0 manual's field widths.)
+//   Returns the file's bytes. Text doubles are the shortest strings that read
+//   back to the same double (std::to_chars), so values survive exactly.
+//   Sections keep the model's order. What a version change cannot carry:
+//   - to 2.2: $Entities, $PartitionedEntities and $GhostElements are dropped
+//     (2.2 has none); each element is written once per physical group of its
+//     entity with tags (physical, elementary[, npartitions, partitions...]),
+//     elementary = the parent entity for partitioned entities, as Gmsh does;
+//     parametric coordinates go to $ParametricNodes (only u of curves and
+//     u v of surfaces: 2.2 has no volume parametrization); bounding entities lost.
+//   - from 2.2: entities are rebuilt from the elementary tags (physical tags
+//     from the physical tags of their elements, bounding box from their nodes,
+//     no boundary lists), each node goes to the lowest-dimensional entity
+//     using it (unreferenced nodes to the first entity of highest dimension),
+//     repeated element lines (one per physical group) are merged, partition
+//     tags are dropped.
+//   - unknown sections are copied verbatim, so a binary-only unknown section
+//     does not change mode.
+// Cost O(model size).
+//
+// msh_model_from_mesh(mesh): a 4.1 model for a mesh with no MSH source: one
+// volume entity per hex tag, one surface entity per quad tag (positive tags
+// also become physical groups of the same number), all nodes in one block on
+// the first entity, elements numbered 1.. (hexes, then quads). O(n log n).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "hexframe/io/msh_model.h"
+#include "hexframe/mesh/hex_mesh.h"
+
+namespace hexframe {
+
+std::string msh_emit(const MshModel& model, const std::vector<Eigen::Vector3d>& points, int version, bool binary);
+
+MshModel msh_model_from_mesh(const HexMesh& mesh);
+
+}  // namespace hexframe

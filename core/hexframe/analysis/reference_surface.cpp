@@ -24,6 +24,35 @@ int slot_of(const std::vector<std::pair<int, int>>& keys, std::pair<int, int> ke
   return static_cast<int>(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
 }
 
+// For classes made without feature edges (e.g. from a CAD model) that still
+// name curves: the boundary edges between two patches, or not shared by
+// exactly two boundary quads, each with the curve of a Feature end vertex
+// (-1, reachable by unfiltered queries only, when neither end is Feature).
+void derive_feature_edges(const HexTopology& topo, const BoundaryClasses& classes,
+                          std::vector<std::array<int, 2>>& edges, std::vector<int>& curves) {
+  std::vector<std::array<int, 3>> slots;  // a < b, quad
+  for (int q = 0; q < topo.nboundary(); ++q)
+    for (int i = 0; i < 4; ++i) {
+      const int a = topo.boundary[q].verts[i], b = topo.boundary[q].verts[(i + 1) % 4];
+      slots.push_back({std::min(a, b), std::max(a, b), q});
+    }
+  std::sort(slots.begin(), slots.end());
+  const int nv = static_cast<int>(classes.vert_class.size());
+  auto curve_of = [&](int v) {
+    return v < nv && classes.vert_class[v] == VertClass::Feature ? classes.vert_entity[v] : -1;
+  };
+  for (size_t i = 0; i < slots.size();) {
+    size_t j = i + 1;
+    while (j < slots.size() && slots[j][0] == slots[i][0] && slots[j][1] == slots[i][1]) ++j;
+    if (j - i != 2 || classes.quad_patch[slots[i][2]] != classes.quad_patch[slots[i + 1][2]]) {
+      edges.push_back({slots[i][0], slots[i][1]});
+      const int c = curve_of(slots[i][0]);
+      curves.push_back(c >= 0 ? c : curve_of(slots[i][1]));
+    }
+    i = j;
+  }
+}
+
 class MeshSurface final : public ReferenceSurface {
  public:
   MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& points, const HexTopology& topo,
@@ -112,11 +141,18 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
   // vertices where exactly two edges of one curve meet), then give each edge
   // end the mean direction of the two edges there when the vertex is
   // interior to its chain (exactly two feature edges, both of this curve).
-  const int nfe = static_cast<int>(classes.feature_edges.size());
+  std::vector<std::array<int, 2>> feature_edges = classes.feature_edges;
+  std::vector<int> edge_curve = classes.edge_curve;
+  if (feature_edges.empty() && classes.ncurves > 0) {
+    if (classes.vert_class.size() != classes.vert_entity.size())
+      throw Error("make_mesh_surface: boundary classes do not match the topology");
+    derive_feature_edges(topo, classes, feature_edges, edge_curve);
+  }
+  const int nfe = static_cast<int>(feature_edges.size());
   std::vector<std::pair<int, int>> vert_edge;  // (vertex, feature edge), sorted
   vert_edge.reserve(2 * static_cast<size_t>(nfe));
   for (int e = 0; e < nfe; ++e)
-    for (int v : classes.feature_edges[e]) {
+    for (int v : feature_edges[e]) {
       if (v < 0 || v >= nv || local[v] < 0)
         throw Error("make_mesh_surface: feature edge " + std::to_string(e) +
                     " has a vertex that is not on the boundary");
@@ -129,13 +165,13 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
     auto end = std::upper_bound(vert_edge.begin(), vert_edge.end(), std::make_pair(v, nfe));
     if (end - it != 2) return -1;
     const int other = it->second == e ? (it + 1)->second : it->second;
-    return classes.edge_curve[other] == classes.edge_curve[e] ? other : -1;
+    return edge_curve[other] == edge_curve[e] ? other : -1;
   };
   std::vector<std::array<int, 2>> oriented(nfe, {-1, -1});
   std::vector<int> queue;
   for (int e0 = 0; e0 < nfe; ++e0) {
     if (oriented[e0][0] >= 0) continue;
-    oriented[e0] = classes.feature_edges[e0];
+    oriented[e0] = feature_edges[e0];
     queue.assign(1, e0);
     while (!queue.empty()) {
       const int e = queue.back();
@@ -144,7 +180,7 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
         const int v = oriented[e][end];
         const int f = chain_next(v, e);
         if (f < 0 || oriented[f][0] >= 0) continue;
-        const auto& fv = classes.feature_edges[f];
+        const auto& fv = feature_edges[f];
         const int w = fv[0] == v ? fv[1] : fv[0];
         // Continue the direction of e through v: e ends at v -> f starts there.
         oriented[f] = end == 1 ? std::array<int, 2>{v, w} : std::array<int, 2>{w, v};
@@ -166,7 +202,7 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
     }
     segs[e] = {local[oriented[e][0]], local[oriented[e][1]]};
   }
-  segs_ = Bvh::segments(pts, segs, classes.edge_curve);
+  segs_ = Bvh::segments(pts, segs, edge_curve);
 }
 
 SurfacePoint MeshSurface::closest_on_patch(int patch, const Vector3d& p) const {

@@ -143,6 +143,24 @@ TEST(MakeMeshSurface, BoxEdgesAreCurvesWithTheirTangent) {
   }
 }
 
+TEST(MakeMeshSurface, RebuildsCurvesForClassesWithoutFeatureEdges) {
+  const SurfaceCase s = make_case(test::make_grid(4, 4, 4));
+  BoundaryClasses bare = s.classes;
+  bare.feature_edges.clear();
+  bare.edge_curve.clear();
+  const auto rebuilt = make_mesh_surface(s.mesh, s.mesh.points, s.topo, bare);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> pos(-2, 6);
+  for (int q = 0; q < 500; ++q) {
+    const Vector3d p(pos(rng), pos(rng), pos(rng));
+    const int curve = q % 13;  // 12 is unknown
+    const SurfacePoint a = s.surface->closest_on_curve(curve, p);
+    const SurfacePoint b = rebuilt->closest_on_curve(curve, p);
+    EXPECT_NEAR((a.point - p).norm(), (b.point - p).norm(), 1e-12);
+    EXPECT_NEAR(std::abs(a.direction.dot(b.direction)), 1.0, 1e-12);
+  }
+}
+
 TEST(MakeMeshSurface, RingNormalsAndTangentsAreSmooth) {
   const int nt = 32;
   const SurfaceCase s = make_case(make_ring(2, nt, 3));

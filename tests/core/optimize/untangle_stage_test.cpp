@@ -99,14 +99,15 @@ struct GridCase {
   BoxSurface surface;
   Options options;
   std::vector<Eigen::Vector3d> input;
-  GridCase(int n, bool corners_only = false)
-      : nx(n), ny(n), nz(n), mesh(test::make_grid(n, n, n)), topo(build_topology(mesh)),
+  GridCase(int n, bool corners_only = false, double h = 1.0)
+      : nx(n), ny(n), nz(n), mesh(test::make_grid(n, n, n, h)), topo(build_topology(mesh)),
         classes(box_classes(mesh, topo, n, n, n, corners_only)),
-        surface(Eigen::Vector3d(n, n, n)) {}
+        surface(Eigen::Vector3d(n * h, n * h, n * h)) {}
+  double surface_size() const { return surface.closest_on_patch(1, Eigen::Vector3d::Zero()).point.x(); }
   StageResult run(Stage& stage, std::vector<Eigen::Vector3d>& points,
                   std::function<bool(const Progress&)> progress = {}) {
     input = mesh.points;
-    StageInput in{mesh, topo, classes, surface, input, options, std::sqrt(3.0) * nx, progress};
+    StageInput in{mesh, topo, classes, surface, input, options, std::sqrt(3.0) * surface_size(), progress};
     return stage.run(in, points);
   }
 };
@@ -202,7 +203,9 @@ TEST(UntangleStage, UntanglesHeavilyPerturbedGrid) {
     EXPECT_GT(r.iterations, 0);
     // Corners (here every boundary vertex) stay exactly where they were.
     for (int v = 0; v < g.mesh.nverts(); ++v)
-      if (g.classes.vert_class[v] == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+      if (g.classes.vert_class[v] == VertClass::Corner) {
+        EXPECT_EQ(points[v], g.mesh.points[v]);
+      }
   }
 }
 
@@ -219,13 +222,16 @@ TEST(UntangleStage, SurfaceVerticesStayOnTheirFaces) {
   for (int v = 0; v < g.mesh.nverts(); ++v) {
     const VertClass c = g.classes.vert_class[v];
     const int e = g.classes.vert_entity[v];
-    if (c == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+    if (c == VertClass::Corner) {
+      EXPECT_EQ(points[v], g.mesh.points[v]);
+    }
     if (c == VertClass::Surface) {
       EXPECT_LE((g.surface.closest_on_patch(e, points[v]).point - points[v]).norm(), 1e-12);
       surface_moved |= (points[v] - g.mesh.points[v]).norm() > 1e-6;
     }
-    if (c == VertClass::Feature)
+    if (c == VertClass::Feature) {
       EXPECT_LE((g.surface.closest_on_curve(e, points[v]).point - points[v]).norm(), 1e-12);
+    }
   }
   EXPECT_TRUE(surface_moved) << "surface vertices should take part";
 }
@@ -246,7 +252,9 @@ TEST(UntangleStage, FixedVerticesDoNotMove) {
   g.run(*stage, points);
   for (int v : pinned) EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
   for (int v = 0; v < g.mesh.nverts(); ++v)
-    if (g.classes.vert_class[v] == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+    if (g.classes.vert_class[v] == VertClass::Corner) {
+      EXPECT_EQ(points[v], g.mesh.points[v]);
+    }
 }
 
 TEST(UntangleStage, IsDeterministic) {

@@ -1,0 +1,265 @@
+#include "hexframe/optimize/polish_stage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "hexframe/analysis/quality.h"
+#include "hexframe/optimize/hex_jacobian.h"
+#include "hexframe/util/assert.h"
+
+namespace hexframe {
+
+namespace {
+
+// Halvings of the trial step, and accepted steps per vertex visit.
+constexpr int kHalvings = 12;
+constexpr int kStepsPerVisit = 3;
+// A move must gain at least this much (in SJ units) to be accepted, so
+// round-off never moves a vertex.
+constexpr double kMinGain = 1e-12;
+
+struct Polisher {
+  // Inputs.
+  const StageInput& in;
+  std::vector<Eigen::Vector3d>& x;
+  // Parameters.
+  double beta = 40.0;
+  double step = 0.25;
+  // Working state: SJ per hex, per vertex its (hex, lv) incidences (CSR)
+  // and length scale.
+  std::vector<double> sj;
+  std::vector<int> inc_start;
+  std::vector<std::array<int, 2>> inc;
+  std::vector<double> vert_size;
+  // Scratch buffers.
+  struct Term {
+    double q;
+    Eigen::Vector3d g;
+  };
+  mutable std::vector<Term> terms;
+  std::vector<double> nsj;
+
+  Polisher(const StageInput& input, std::vector<Eigen::Vector3d>& points)
+      : in(input), x(points) {}
+
+  std::array<Eigen::Vector3d, 8> corners(int h) const {
+    std::array<Eigen::Vector3d, 8> p;
+    for (int lv = 0; lv < 8; ++lv) p[lv] = x[in.mesh.hexes[h][lv]];
+    return p;
+  }
+
+  // Soft minimum S of the scaled determinants of the frames depending on v,
+  // with v at pos; its gradient in pos when asked.
+  double soft_min(int v, const Eigen::Vector3d& pos, Eigen::Vector3d* grad) const {
+    terms.clear();
+    double qmin = 1e300;
+    for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) {
+      const int h = inc[i][0], lv = inc[i][1];
+      auto p = corners(h);
+      p[lv] = pos;
+      for (int k = 0; k < kHexNumFrames; ++k) {
+        if (!hex_frame_uses(k, lv)) continue;
+        Term t;
+        Eigen::Matrix3d dq;
+        if (frame_scaled_det_gradient(hex_frame_matrix(p, k), t.q, dq)) {
+          t.g = dq * hex_frame_coeff(k, lv);
+        } else {  // a zero-length column: degenerate, as in hex_scaled_jacobian
+          t.q = -1.0;
+          t.g.setZero();
+        }
+        qmin = std::min(qmin, t.q);
+        terms.push_back(t);
+      }
+    }
+    if (grad) grad->setZero();
+    if (terms.empty()) return 1.0;
+    double wsum = 0;
+    for (const Term& t : terms) {
+      const double w = std::exp(-beta * (t.q - qmin));
+      wsum += w;
+      if (grad) *grad += w * t.g;
+    }
+    if (grad) *grad /= wsum;
+    return qmin - std::log(wsum) / beta;
+  }
+
+  // Tries to move vertex v; returns the gain (0 when it did not move).
+  double improve_vertex(int v) {
+    const VertClass cls = in.classes.vert_class[v];
+    const int entity = in.classes.vert_entity.empty() ? -1 : in.classes.vert_entity[v];
+    double total_gain = 0;
+    double length = step * vert_size[v];
+    for (int s = 0; s < kStepsPerVisit; ++s) {
+      const Eigen::Vector3d x0 = x[v];
+      const VertexMotion motion = vertex_motion(cls, entity, in.surface, x0);
+      if (motion.dims == 0) return total_gain;
+      double m0 = 1e300;
+      for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) m0 = std::min(m0, sj[inc[i][0]]);
+      Eigen::Vector3d g;
+      const double s0 = soft_min(v, x0, &g);
+      const auto basis = motion.basis.leftCols(motion.dims);
+      Eigen::Vector3d d = basis * (basis.transpose() * g);
+      const double dn = d.norm();
+      if (!(dn > 1e-14 / vert_size[v]) || !d.allFinite()) return total_gain;
+      d /= dn;
+      const int ninc = inc_start[v + 1] - inc_start[v];
+      nsj.resize(ninc);
+      bool moved = false;
+      double len = length;
+      for (int t = 0; t <= kHalvings; ++t, len *= 0.5) {
+        Eigen::Vector3d cand = x0 + len * d;
+        if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
+        if (!cand.allFinite() || cand == x0) continue;
+        x[v] = cand;
+        double m1 = 1e300;
+        bool ok = true;
+        for (int i = 0; i < ninc && ok; ++i) {
+          const int h = inc[inc_start[v] + i][0];
+          nsj[i] = hex_scaled_jacobian(corners(h));
+          m1 = std::min(m1, nsj[i]);
+          if (sj[h] > 0 && nsj[i] <= 0) ok = false;
+          if (nsj[i] < m0) ok = false;
+        }
+        double gain = 0;
+        if (ok) {
+          const double s1 = soft_min(v, cand, nullptr);
+          gain = std::max(m1 - m0, s1 - s0);
+          ok = m1 > m0 + kMinGain || s1 > s0 + kMinGain;
+        }
+        if (ok) {
+          for (int i = 0; i < ninc; ++i) sj[inc[inc_start[v] + i][0]] = nsj[i];
+          total_gain += gain;
+          moved = true;
+          length = std::min(step * vert_size[v], 2.0 * len);
+          break;
+        }
+        x[v] = x0;
+      }
+      if (!moved) break;
+    }
+    return total_gain;
+  }
+
+  void setup() {
+    const HexMesh& mesh = in.mesh;
+    const int nv = mesh.nverts(), nh = mesh.nhexes();
+    HF_ASSERT(static_cast<int>(x.size()) == nv);
+    HF_ASSERT(static_cast<int>(in.classes.vert_class.size()) == nv);
+    beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
+    step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
+    vert_size = vertex_mean_edge_length(mesh, x);
+    double mean_size = 0;
+    int nsized = 0;
+    for (int v = 0; v < nv; ++v)
+      if (vert_size[v] > 0) {
+        mean_size += vert_size[v];
+        ++nsized;
+      }
+    mean_size = nsized && mean_size > 0 ? mean_size / nsized : 1.0;
+    for (int v = 0; v < nv; ++v)
+      if (!(vert_size[v] > 0)) vert_size[v] = mean_size;
+    inc_start.assign(nv + 1, 0);
+    inc.clear();
+    for (int v = 0; v < nv; ++v) {
+      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
+        const int h = in.topo.vert_hexes[i];
+        inc.push_back({h, hex_local_vertex(mesh.hexes[h], v)});
+      }
+      inc_start[v + 1] = static_cast<int>(inc.size());
+    }
+    sj.resize(nh);
+    for (int h = 0; h < nh; ++h) sj[h] = hex_scaled_jacobian(corners(h));
+  }
+
+  bool vert_moves(int v) const {
+    const VertClass c = in.classes.vert_class[v];
+    return (c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature) &&
+           !in.mesh.vert_is_locked(v) && inc_start[v + 1] > inc_start[v];
+  }
+
+  // The active vertices of this sweep, worst first.
+  std::vector<int> active_vertices() const {
+    const HexMesh& mesh = in.mesh;
+    const int nh = mesh.nhexes(), nv = mesh.nverts();
+    std::vector<int> order(nh);
+    std::iota(order.begin(), order.end(), 0);
+    const double frac = std::max(0.0, std::min(1.0, in.options.polish_worst_fraction));
+    const int nworst = std::min(nh, static_cast<int>(std::ceil(frac * nh)));
+    auto worse = [&](int a, int b) { return sj[a] < sj[b] || (sj[a] == sj[b] && a < b); };
+    std::nth_element(order.begin(), order.begin() + nworst, order.end(), worse);
+    std::vector<std::uint8_t> bad_vert(nv, 0), active(nv, 0);
+    for (int i = 0; i < nh; ++i) {
+      const int h = order[i];
+      if (i < nworst || sj[h] < in.options.polish_sj_threshold)
+        for (int v : mesh.hexes[h]) bad_vert[v] = 1;
+    }
+    // Neighbours: every vertex of a hex touching a bad vertex.
+    for (int v = 0; v < nv; ++v) {
+      if (!bad_vert[v]) continue;
+      for (int i = inc_start[v]; i < inc_start[v + 1]; ++i)
+        for (int w : mesh.hexes[inc[i][0]]) active[w] = 1;
+    }
+    std::vector<int> verts;
+    std::vector<double> local(nv, 1e300);
+    for (int v = 0; v < nv; ++v) {
+      if (!active[v] || !vert_moves(v)) continue;
+      for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) local[v] = std::min(local[v], sj[inc[i][0]]);
+      verts.push_back(v);
+    }
+    std::sort(verts.begin(), verts.end(), [&](int a, int b) {
+      return local[a] < local[b] || (local[a] == local[b] && a < b);
+    });
+    return verts;
+  }
+};
+
+class PolishStage : public Stage {
+ public:
+  std::string name() const override { return "polish"; }
+
+  StageResult run(const StageInput& in, std::vector<Eigen::Vector3d>& points) override {
+    StageResult result;
+    if (in.mesh.nhexes() == 0) {
+      result.note = "empty mesh";
+      return result;
+    }
+    Polisher p(in, points);
+    p.setup();
+    const int max_iter = std::max(0, in.options.polish_max_iter);
+    result.note = "stopped: iteration limit";
+    for (int iter = 1; iter <= max_iter; ++iter) {
+      double best_gain = 0;
+      int nmoved = 0;
+      for (int v : p.active_vertices()) {
+        const double gain = p.improve_vertex(v);
+        if (gain > 0) ++nmoved;
+        best_gain = std::max(best_gain, gain);
+      }
+      result.iterations = iter;
+      Progress pr;
+      pr.stage = "polish";
+      pr.iteration = iter;
+      pr.max_iter = max_iter;
+      pr.min_sj = *std::min_element(p.sj.begin(), p.sj.end());
+      pr.inverted = static_cast<int>(std::count_if(p.sj.begin(), p.sj.end(), [](double q) { return q <= 0; }));
+      if (in.progress && !in.progress(pr)) {
+        result.cancelled = true;
+        result.note = "cancelled";
+        break;
+      }
+      if (nmoved == 0 || best_gain < in.options.polish_tol) {
+        result.note = nmoved == 0 ? "stopped: no move gains" : "stopped: gain below tolerance";
+        break;
+      }
+    }
+    return result;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> make_polish_stage() { return std::make_unique<PolishStage>(); }
+
+}  // namespace hexframe

@@ -1,0 +1,38 @@
+// make_polish_stage: raises the worst hexes by moving one vertex at a time.
+//
+// Active region, rebuilt every sweep: the "bad" hexes (Verdict scaled
+// Jacobian below Options::polish_sj_threshold, or among the worst
+// polish_worst_fraction of all hexes), every hex sharing a vertex with one,
+// and the vertices of those hexes that may move (Interior, Surface, Feature).
+// Sweeps visit them worst first (by the lowest SJ among their hexes, then by
+// index: deterministic, no threads).
+// Per vertex v the objective is a soft minimum, of sharpness beta
+// (polish_softmin_beta), of the scaled determinants of the hex frames that
+// depend on v (optimize/hex_jacobian.h; Verdict's SJ is their hard minimum):
+//   S(x) = -1/beta log sum_i exp(-beta q_i(x)).
+// The vertex tries steps along the gradient of S (restricted to the tangent
+// plane of its patch for Surface vertices, to the curve tangent for Feature
+// vertices, then projected back onto the reference surface), first of length
+// polish_step times its mean edge length, halved up to 12 times. A step is
+// accepted only when, with the exact SJ of every incident hex:
+//   - the lowest SJ among them does not decrease, and
+//   - no incident hex with SJ > 0 drops to SJ <= 0, and
+//   - the lowest SJ or S rises.
+// So every accepted move is monotone in the local minimum: the global
+// minimum SJ never decreases and the inverted count never increases, also
+// when the input is still tangled. Corner and Fixed vertices never move.
+// Stops when a sweep's largest gain (in the local min SJ or in S) is below
+// polish_tol, after polish_max_iter sweeps, or when StageInput::progress
+// (called after every sweep) returns false. A perfect grid does not move.
+// Cost per sweep O(active vertices x their hexes).
+#pragma once
+
+#include <memory>
+
+#include "hexframe/optimize/stage.h"
+
+namespace hexframe {
+
+std::unique_ptr<Stage> make_polish_stage();
+
+}  // namespace hexframe

@@ -1,0 +1,267 @@
+// Behaviour of the polish stage (optimize/polish_stage.h) on grids made
+// here, with a hand-built boundary classification and an exact box surface.
+#include "hexframe/optimize/polish_stage.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/topology.h"
+#include "hexframe/api.h"
+#include "support/mesh_builders.h"
+
+namespace hexframe {
+namespace {
+
+// The box [0, L] of a grid: patches 0..5 are x-, x+, y-, y+, z-, z+ (as the
+// local faces of numbering.h); curve 4 a + b is the edge along axis a, with
+// the two other axes (in increasing order) at their low (0) or high (1) end
+// by bits b.
+class BoxSurface : public ReferenceSurface {
+ public:
+  explicit BoxSurface(const Eigen::Vector3d& size) : size_(size) {}
+  SurfacePoint closest_on_patch(int patch, const Eigen::Vector3d& p) const override {
+    const int axis = patch / 2;
+    SurfacePoint s;
+    s.point = clamp(p);
+    s.point[axis] = patch % 2 ? size_[axis] : 0.0;
+    s.direction = Eigen::Vector3d::Zero();
+    s.direction[axis] = patch % 2 ? 1.0 : -1.0;
+    return s;
+  }
+  SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const override {
+    const int axis = curve / 4, bits = curve % 4;
+    const int b = axis == 0 ? 1 : 0, c = axis == 2 ? 1 : 2;
+    SurfacePoint s;
+    s.point = clamp(p);
+    s.point[b] = bits & 1 ? size_[b] : 0.0;
+    s.point[c] = bits & 2 ? size_[c] : 0.0;
+    s.direction = Eigen::Vector3d::Zero();
+    s.direction[axis] = 1.0;
+    return s;
+  }
+
+ private:
+  Eigen::Vector3d clamp(const Eigen::Vector3d& p) const {
+    return p.cwiseMax(Eigen::Vector3d::Zero()).cwiseMin(size_);
+  }
+  Eigen::Vector3d size_;
+};
+
+// Grid vertex (i, j, k) -> S / F / C by how many of its coordinates are at
+// an end, with the entity ids of BoxSurface. `corners_only`: every boundary
+// vertex is C (the paper's protocol).
+BoundaryClasses box_classes(const HexMesh& mesh, const HexTopology& topo, int nx, int ny, int nz,
+                            bool corners_only = false) {
+  BoundaryClasses bc;
+  const int n[3] = {nx, ny, nz};
+  bc.vert_class.assign(mesh.nverts(), VertClass::Interior);
+  bc.vert_entity.assign(mesh.nverts(), -1);
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    const int idx[3] = {v % (nx + 1), (v / (nx + 1)) % (ny + 1), v / ((nx + 1) * (ny + 1))};
+    int nend = 0, side[3];
+    for (int a = 0; a < 3; ++a) {
+      side[a] = idx[a] == 0 ? 0 : (idx[a] == n[a] ? 1 : -1);
+      if (side[a] >= 0) ++nend;
+    }
+    if (nend == 0) continue;
+    if (corners_only || nend == 3) {
+      bc.vert_class[v] = VertClass::Corner;
+    } else if (nend == 1) {
+      bc.vert_class[v] = VertClass::Surface;
+      for (int a = 0; a < 3; ++a)
+        if (side[a] >= 0) bc.vert_entity[v] = 2 * a + side[a];
+    } else {
+      bc.vert_class[v] = VertClass::Feature;
+      for (int a = 0; a < 3; ++a)
+        if (side[a] < 0) {
+          const int b = a == 0 ? 1 : 0, c = a == 2 ? 1 : 2;
+          bc.vert_entity[v] = 4 * a + side[b] + 2 * side[c];
+        }
+    }
+  }
+  for (const auto& q : topo.boundary) bc.quad_patch.push_back(q.lf);
+  bc.npatches = 6;
+  bc.ncurves = 12;
+  return bc;
+}
+
+// Everything a stage needs, for a grid.
+struct GridCase {
+  int nx, ny, nz;
+  HexMesh mesh;
+  HexTopology topo;
+  BoundaryClasses classes;
+  BoxSurface surface;
+  Options options;
+  std::vector<Eigen::Vector3d> input;
+  GridCase(int n, bool corners_only = false, double h = 1.0)
+      : nx(n), ny(n), nz(n), mesh(test::make_grid(n, n, n, h)), topo(build_topology(mesh)),
+        classes(box_classes(mesh, topo, n, n, n, corners_only)),
+        surface(Eigen::Vector3d(n * h, n * h, n * h)) {}
+  double surface_size() const { return surface.closest_on_patch(1, Eigen::Vector3d::Zero()).point.x(); }
+  StageResult run(Stage& stage, std::vector<Eigen::Vector3d>& points,
+                  std::function<bool(const Progress&)> progress = {}) {
+    input = mesh.points;
+    StageInput in{mesh, topo, classes, surface, input, options, std::sqrt(3.0) * surface_size(), progress};
+    return stage.run(in, points);
+  }
+};
+
+// Moves every Surface vertex within its face and every Feature vertex along
+// its edge by a deterministic offset of up to `amount` cells.
+void slide_boundary(GridCase& g, double amount) {
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    const VertClass c = g.classes.vert_class[v];
+    if (c != VertClass::Surface && c != VertClass::Feature) continue;
+    const Eigen::Vector3d offset(amount * std::sin(1.7 * v + 0.3), amount * std::cos(2.3 * v),
+                                 amount * std::sin(0.9 * v + 1.1));
+    const Eigen::Vector3d p = g.mesh.points[v] + offset;
+    g.mesh.points[v] = c == VertClass::Surface
+                           ? g.surface.closest_on_patch(g.classes.vert_entity[v], p).point
+                           : g.surface.closest_on_curve(g.classes.vert_entity[v], p).point;
+  }
+}
+
+TEST(PolishStage, PerfectGridIsAFixedPoint) {
+  for (double h : {1.0, 0.37}) {
+    GridCase g(4, false, h);
+    auto points = g.mesh.points;
+    auto stage = make_polish_stage();
+    EXPECT_EQ(stage->name(), "polish");
+    const StageResult r = g.run(*stage, points);
+    for (int v = 0; v < g.mesh.nverts(); ++v)
+      EXPECT_LE((points[v] - g.mesh.points[v]).norm(), 1e-9) << "h " << h << " vertex " << v;
+    EXPECT_FALSE(r.cancelled);
+    EXPECT_LE(r.iterations, 1) << r.note;
+  }
+}
+
+TEST(PolishStage, RaisesTheMinimumOfAMildlyDistortedGrid) {
+  for (unsigned seed : {1u, 2u}) {
+    GridCase g(6, /*corners_only=*/true);
+    perturb(g.mesh, 0.35, seed);
+    const QualityStats before = quality_stats(g.mesh, g.mesh.points);
+    ASSERT_EQ(before.inverted, 0);
+    ASSERT_LT(before.min_sj, 0.8);
+    auto points = g.mesh.points;
+    std::vector<double> mins;
+    const StageResult r = g.run(*make_polish_stage(), points, [&](const Progress& p) {
+      mins.push_back(p.min_sj);
+      return true;
+    });
+    const QualityStats after = quality_stats(g.mesh, points);
+    EXPECT_GT(after.min_sj, before.min_sj + 0.2) << "seed " << seed << ": " << r.note;
+    EXPECT_EQ(after.inverted, 0);
+    // Every sweep keeps or raises the minimum, and progress tells the truth.
+    ASSERT_FALSE(mins.empty());
+    EXPECT_GE(mins.front(), before.min_sj);
+    for (size_t i = 1; i < mins.size(); ++i) EXPECT_GE(mins[i], mins[i - 1]);
+    EXPECT_DOUBLE_EQ(mins.back(), after.min_sj);
+  }
+}
+
+TEST(PolishStage, NeverIncreasesTheInvertedCountOnATangledInput) {
+  for (unsigned seed : {3u, 4u}) {
+    GridCase g(6, true);
+    perturb(g.mesh, 1.5, seed);
+    const QualityStats before = quality_stats(g.mesh, g.mesh.points);
+    ASSERT_GT(before.inverted, 20);
+    auto points = g.mesh.points;
+    std::vector<int> inverted;
+    g.run(*make_polish_stage(), points, [&](const Progress& p) {
+      inverted.push_back(p.inverted);
+      return true;
+    });
+    const QualityStats after = quality_stats(g.mesh, points);
+    EXPECT_LE(after.inverted, before.inverted);
+    EXPECT_LT(after.inverted, before.inverted) << "it should help too";
+    EXPECT_GE(after.min_sj, before.min_sj);
+    for (size_t i = 1; i < inverted.size(); ++i) EXPECT_LE(inverted[i], inverted[i - 1]);
+    // No hex that was valid became inverted.
+    for (int h = 0; h < g.mesh.nhexes(); ++h) {
+      if (before.sj[h] > 0) {
+        EXPECT_GT(after.sj[h], 0) << "hex " << h;
+      }
+    }
+  }
+}
+
+TEST(PolishStage, BoundaryStaysOnTheBoxAndPinnedVerticesDoNotMove) {
+  GridCase g(5);
+  slide_boundary(g, 0.35);
+  perturb(g.mesh, 0.3, 8);
+  std::vector<int> pinned;
+  for (int v = 0; v < g.mesh.nverts(); ++v)
+    if (g.classes.vert_class[v] == VertClass::Interior && v % 4 == 1) {
+      g.classes.vert_class[v] = VertClass::Fixed;
+      pinned.push_back(v);
+    }
+  const QualityStats before = quality_stats(g.mesh, g.mesh.points);
+  auto points = g.mesh.points;
+  g.run(*make_polish_stage(), points);
+  const QualityStats after = quality_stats(g.mesh, points);
+  EXPECT_GT(after.min_sj, before.min_sj);
+  bool surface_moved = false, feature_moved = false;
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    const VertClass c = g.classes.vert_class[v];
+    const int e = g.classes.vert_entity[v];
+    if (c == VertClass::Corner || c == VertClass::Fixed) {
+      EXPECT_EQ(points[v], g.mesh.points[v]);
+    }
+    if (c == VertClass::Surface) {
+      EXPECT_LE((g.surface.closest_on_patch(e, points[v]).point - points[v]).norm(), 1e-12);
+      surface_moved |= (points[v] - g.mesh.points[v]).norm() > 1e-6;
+    }
+    if (c == VertClass::Feature) {
+      EXPECT_LE((g.surface.closest_on_curve(e, points[v]).point - points[v]).norm(), 1e-12);
+      feature_moved |= (points[v] - g.mesh.points[v]).norm() > 1e-6;
+    }
+  }
+  EXPECT_TRUE(surface_moved);
+  EXPECT_TRUE(feature_moved);
+  EXPECT_FALSE(pinned.empty());
+}
+
+TEST(PolishStage, IsDeterministic) {
+  GridCase g(5, true);
+  perturb(g.mesh, 0.5, 6);
+  auto a = g.mesh.points, b = g.mesh.points;
+  g.run(*make_polish_stage(), a);
+  g.run(*make_polish_stage(), b);
+  EXPECT_EQ(a, b);
+}
+
+TEST(PolishStage, StopsWhenProgressSaysSo) {
+  GridCase g(5, true);
+  perturb(g.mesh, 0.4, 2);
+  auto points = g.mesh.points;
+  int calls = 0;
+  const StageResult r = g.run(*make_polish_stage(), points, [&](const Progress& p) {
+    EXPECT_EQ(p.stage, "polish");
+    EXPECT_EQ(p.iteration, calls + 1);
+    ++calls;
+    return calls < 2;
+  });
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(r.iterations, 2);
+}
+
+TEST(PolishStage, RespectsTheIterationLimit) {
+  GridCase g(5, true);
+  perturb(g.mesh, 0.4, 2);
+  g.options.polish_max_iter = 1;
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_polish_stage(), points);
+  EXPECT_EQ(r.iterations, 1);
+  g.options.polish_max_iter = 0;
+  auto untouched = g.mesh.points;
+  g.run(*make_polish_stage(), untouched);
+  EXPECT_EQ(untouched, g.mesh.points);
+}
+
+}  // namespace
+}  // namespace hexframe

@@ -129,7 +129,10 @@ void Bvh::build(int nverts_per_prim) {
   nverts_per_prim_ = nverts_per_prim;
   const int n = nprims();
   const int nv = static_cast<int>(points_.size());
-  std::vector<Vector3d> centroid(n);
+  PrimBoxes boxes;
+  boxes.centroid.resize(n);
+  boxes.lo.resize(n);
+  boxes.hi.resize(n);
   for (int i = 0; i < n; ++i) {
     Vector3d c = Vector3d::Zero();
     for (int k = 0; k < nverts_per_prim_; ++k) {
@@ -138,8 +141,10 @@ void Bvh::build(int nverts_per_prim) {
         throw Error("bvh: primitive " + std::to_string(i) + " has vertex " + std::to_string(v) +
                     " out of range [0, " + std::to_string(nv) + ")");
       c += points_[v];
+      boxes.lo[i] = k == 0 ? points_[v] : Vector3d(boxes.lo[i].cwiseMin(points_[v]));
+      boxes.hi[i] = k == 0 ? points_[v] : Vector3d(boxes.hi[i].cwiseMax(points_[v]));
     }
-    centroid[i] = c / nverts_per_prim_;
+    boxes.centroid[i] = c / nverts_per_prim_;
   }
 
   // order_ = the primitives with an entity, grouped by entity, then all of them.
@@ -163,23 +168,22 @@ void Bvh::build(int nverts_per_prim) {
     size_t j = i;
     while (j < with_entity.size() && prim_entity_[with_entity[j]] == prim_entity_[with_entity[i]]) ++j;
     entity_root_[prim_entity_[with_entity[i]]] =
-        build_node(static_cast<int>(i), static_cast<int>(j - i), centroid);
+        build_node(static_cast<int>(i), static_cast<int>(j - i), boxes);
     i = j;
   }
-  all_root_ = n > 0 ? build_node(static_cast<int>(with_entity.size()), n, centroid) : -1;
+  all_root_ = n > 0 ? build_node(static_cast<int>(with_entity.size()), n, boxes) : -1;
 }
 
-int Bvh::build_node(int first, int count, const std::vector<Vector3d>& centroid) {
+int Bvh::build_node(int first, int count, const PrimBoxes& boxes) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.emplace_back();
+  const std::vector<Vector3d>& centroid = boxes.centroid;
   Vector3d lo = Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   Vector3d clo = lo, chi = hi;
   for (int i = first; i < first + count; ++i) {
     const int prim = order_[i];
-    for (int k = 0; k < nverts_per_prim_; ++k) {
-      lo = lo.cwiseMin(points_[prim_verts_[prim][k]]);
-      hi = hi.cwiseMax(points_[prim_verts_[prim][k]]);
-    }
+    lo = lo.cwiseMin(boxes.lo[prim]);
+    hi = hi.cwiseMax(boxes.hi[prim]);
     clo = clo.cwiseMin(centroid[prim]);
     chi = chi.cwiseMax(centroid[prim]);
   }
@@ -198,8 +202,8 @@ int Bvh::build_node(int first, int count, const std::vector<Vector3d>& centroid)
                      return centroid[a][axis] < centroid[b][axis] ||
                             (centroid[a][axis] == centroid[b][axis] && a < b);
                    });
-  const int left = build_node(first, half, centroid);
-  const int right = build_node(first + half, count - half, centroid);
+  const int left = build_node(first, half, boxes);
+  const int right = build_node(first + half, count - half, boxes);
   nodes_[id].left = left;
   nodes_[id].right = right;
   return id;

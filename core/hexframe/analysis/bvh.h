@@ -62,8 +62,12 @@ class Bvh {
     int count = 0;   // > 0 for leaves
   };
 
+  struct PrimBoxes {  // per primitive, during the build only
+    std::vector<Eigen::Vector3d> centroid, lo, hi;
+  };
+
   void build(int nverts_per_prim);
-  int build_node(int first, int count, const std::vector<Eigen::Vector3d>& centroid);
+  int build_node(int first, int count, const PrimBoxes& boxes);
 
   std::vector<Eigen::Vector3d> points_;
   std::vector<std::array<int, 3>> prim_verts_;  // segments use the first two

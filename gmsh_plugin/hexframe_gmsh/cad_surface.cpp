@@ -2,6 +2,8 @@
 
 #include <gmsh.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 
@@ -30,44 +32,59 @@ std::vector<int> spread(const std::vector<int>& items, int n) {
 
 }  // namespace
 
-SurfacePoint CadSurface::cad_patch(int tag, const Eigen::Vector3d& p) const {
+bool CadSurface::cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& sp) const {
   std::vector<double> closest, uv_bad, uv, normal;
-  {
+  try {
     std::lock_guard<std::mutex> lock(gmsh_mutex());
     gmsh_call("getClosestPoint", [&] {
       ::gmsh::model::getClosestPoint(2, tag, {p.x(), p.y(), p.z()}, closest, uv_bad);
     });
-    if (closest.size() < 3) throw Error("gmsh: getClosestPoint: no answer for surface " + std::to_string(tag));
+    if (closest.size() < 3) return false;
+    // Throws for points outside the face's parametric bounds.
     gmsh_call("getParametrization",
               [&] { ::gmsh::model::getParametrization(2, tag, closest, uv); });
-    if (uv.size() >= 2)
-      gmsh_call("getNormal", [&] { ::gmsh::model::getNormal(tag, uv, normal); });
+    if (uv.size() < 2) return false;
+    gmsh_call("getNormal", [&] { ::gmsh::model::getNormal(tag, uv, normal); });
+  } catch (const Error&) {
+    return false;
   }
-  SurfacePoint sp;
   sp.point = vec(closest);
   sp.direction = normal.size() >= 3 ? vec(normal) : Eigen::Vector3d::Zero();
   const double len = sp.direction.norm();
-  if (len > 0 && std::isfinite(len)) sp.direction /= len;
-  return sp;
+  if (!(len > 0) || !std::isfinite(len) || !sp.point.allFinite()) return false;
+  sp.direction /= len;
+  return true;
 }
 
-SurfacePoint CadSurface::cad_curve(int tag, const Eigen::Vector3d& p) const {
-  std::vector<double> closest, t, d;
-  {
+bool CadSurface::cad_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& sp) const {
+  const int tag = mm_.curve_tag[curve];
+  std::vector<double> closest, t_bad, t, d, value;
+  try {
     std::lock_guard<std::mutex> lock(gmsh_mutex());
     gmsh_call("getClosestPoint", [&] {
-      ::gmsh::model::getClosestPoint(1, tag, {p.x(), p.y(), p.z()}, closest, t);
+      ::gmsh::model::getClosestPoint(1, tag, {p.x(), p.y(), p.z()}, closest, t_bad);
     });
-    if (closest.size() < 3 || t.empty())
-      throw Error("gmsh: getClosestPoint: no answer for curve " + std::to_string(tag));
-    gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(1, tag, {t[0]}, d); });
+    if (closest.size() < 3) return false;
+    // 4.8.4's getClosestPoint returns t = 0 on OCC lines; ask for t.
+    gmsh_call("getParametrization",
+              [&] { ::gmsh::model::getParametrization(1, tag, closest, t); });
+    if (t.empty()) return false;
+    const auto& [t0, t1] = curve_bounds_[curve];
+    if (t0 < t1 && (t[0] < t0 || t[0] > t1)) {  // past an end: the end point
+      t[0] = std::clamp(t[0], t0, t1);
+      gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, tag, t, value); });
+      if (value.size() >= 3) closest = value;
+    }
+    gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(1, tag, t, d); });
+  } catch (const Error&) {
+    return false;
   }
-  SurfacePoint sp;
   sp.point = vec(closest);
   sp.direction = d.size() >= 3 ? vec(d) : Eigen::Vector3d::Zero();
   const double len = sp.direction.norm();
-  if (len > 0 && std::isfinite(len)) sp.direction /= len;
-  return sp;
+  if (!(len > 0) || !std::isfinite(len) || !sp.point.allFinite()) return false;
+  sp.direction /= len;
+  return true;
 }
 
 CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh.points) {
@@ -76,6 +93,17 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
   patch_cad_.assign(bc.npatches, 1);
   curve_cad_.assign(bc.ncurves, 1);
   patch_sign_.assign(bc.npatches, 1);
+  curve_bounds_.assign(bc.ncurves, {0.0, 0.0});
+  for (int curve = 0; curve < bc.ncurves; ++curve) {
+    std::vector<double> lo, hi;
+    try {
+      gmsh_call("getParametrizationBounds", [&] {
+        ::gmsh::model::getParametrizationBounds(1, mm.curve_tag[curve], lo, hi);
+      });
+    } catch (const Error&) {
+    }
+    if (lo.size() == 1 && hi.size() == 1) curve_bounds_[curve] = {lo[0], hi[0]};
+  }
 
   // Nodes known to lie on each patch/curve: their own nodes, and the
   // vertices of the boundary quads of each patch.
@@ -105,12 +133,8 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
       continue;
     }
     for (int v : spread(patch_verts[patch], kSamples)) {
-      bool ok = false;
-      try {
-        ok = answers(cad_patch(tag, mm.mesh.points[v]), mm.mesh.points[v]);
-      } catch (const Error&) {
-      }
-      if (!ok) {
+      SurfacePoint sp;
+      if (!cad_patch(tag, mm.mesh.points[v], sp) || !answers(sp, mm.mesh.points[v])) {
         patch_cad_[patch] = 0;
         break;
       }
@@ -123,31 +147,28 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
       const auto& P = mm.mesh.points;
       const Eigen::Vector3d n = (P[qv[2]] - P[qv[0]]).cross(P[qv[3]] - P[qv[1]]);
       const Eigen::Vector3d c = (P[qv[0]] + P[qv[1]] + P[qv[2]] + P[qv[3]]) / 4.0;
-      vote += n.normalized().dot(cad_patch(tag, c).direction);
+      SurfacePoint sp;
+      if (cad_patch(tag, c, sp)) vote += n.normalized().dot(sp.direction);
     }
     patch_sign_[patch] = vote < 0 ? -1 : 1;
   }
   for (int curve = 0; curve < bc.ncurves; ++curve) {
-    const int tag = mm.curve_tag[curve];
     if (curve_verts[curve].empty()) {
       curve_cad_[curve] = 0;
       continue;
     }
     for (int v : spread(curve_verts[curve], kSamples)) {
-      bool ok = false;
-      try {
-        ok = answers(cad_curve(tag, mm.mesh.points[v]), mm.mesh.points[v]);
-      } catch (const Error&) {
-      }
-      if (!ok) {
+      SurfacePoint sp;
+      if (!cad_curve(curve, mm.mesh.points[v], sp) || !answers(sp, mm.mesh.points[v])) {
         curve_cad_[curve] = 0;
         break;
       }
     }
   }
 
-  if (n_mesh_only_patches() > 0 || n_mesh_only_curves() > 0)
-    fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes);
+  // Always built: it answers mesh-only entities, and CAD queries that fail
+  // (a point past the edge of a trimmed face) retry from its answer.
+  fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes);
 }
 
 int CadSurface::n_mesh_only_patches() const {
@@ -165,7 +186,13 @@ SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) c
   if (patch < 0 || patch >= static_cast<int>(patch_cad_.size()))
     throw Error("gmsh: closest_on_patch: no patch " + std::to_string(patch));
   if (!patch_cad_[patch]) return fallback_->closest_on_patch(patch, p);
-  SurfacePoint sp = cad_patch(mm_.patch_tag[patch], p);
+  SurfacePoint sp;
+  if (!cad_patch(mm_.patch_tag[patch], p, sp)) {
+    // Past the face's bounds: retry from the mesh reference's answer, which
+    // lies on the patch.
+    const SurfacePoint mesh_sp = fallback_->closest_on_patch(patch, p);
+    if (!cad_patch(mm_.patch_tag[patch], mesh_sp.point, sp)) return mesh_sp;
+  }
   sp.direction *= patch_sign_[patch];
   return sp;
 }
@@ -174,7 +201,9 @@ SurfacePoint CadSurface::closest_on_curve(int curve, const Eigen::Vector3d& p) c
   if (curve < 0 || curve >= static_cast<int>(curve_cad_.size()))
     throw Error("gmsh: closest_on_curve: no curve " + std::to_string(curve));
   if (!curve_cad_[curve]) return fallback_->closest_on_curve(curve, p);
-  return cad_curve(mm_.curve_tag[curve], p);
+  SurfacePoint sp;
+  if (!cad_curve(curve, p, sp)) return fallback_->closest_on_curve(curve, p);
+  return sp;
 }
 
 }  // namespace hexframe::gmsh

@@ -7,7 +7,10 @@
 //   of sampled boundary quads of the patch).
 // closest_on_curve(curve, p): getClosestPoint(1, curve) and getDerivative at
 //   the returned t for the unit tangent.
-// Entities whose CAD does not answer (discrete entities of a mesh loaded
+// A surface query past the bounds of a trimmed face (Gmsh's
+// getParametrization throws there) is retried from the mesh reference's
+// closest point, which lies on the patch; curve parameters are clamped to
+// the curve's range. Entities whose CAD does not answer (discrete entities of a mesh loaded
 // from .msh, where Gmsh returns zeros; orphan patches) are detected once at
 // construction by querying a few of their own nodes: a closest point farther
 // than 1e-6 of the diagonal, or a zero normal/tangent, marks the entity
@@ -19,6 +22,7 @@
 #pragma once
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "hexframe/analysis/reference_surface.h"
@@ -43,13 +47,15 @@ class CadSurface final : public ReferenceSurface {
   bool any_cad() const;
 
  private:
-  SurfacePoint cad_patch(int tag, const Eigen::Vector3d& p) const;
-  SurfacePoint cad_curve(int tag, const Eigen::Vector3d& p) const;
+  // CAD answers; false when Gmsh fails or answers nothing usable.
+  bool cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& out) const;
+  bool cad_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& out) const;
 
   const ModelMesh& mm_;
   std::vector<Eigen::Vector3d> reference_points_;  // input positions, for the fallback
   std::vector<char> patch_cad_, curve_cad_;
   std::vector<int> patch_sign_;
+  std::vector<std::pair<double, double>> curve_bounds_;  // t range per curve
   std::unique_ptr<ReferenceSurface> fallback_;
 };
 

@@ -1,9 +1,12 @@
 #include "hexframe_gmsh/optimize.h"
 
+#include <gmsh.h>
+
 #include <chrono>
 #include <sstream>
 
 #include "hexframe_gmsh/cad_surface.h"
+#include "hexframe_gmsh/gmsh_call.h"
 #include "hexframe_gmsh/model_mesh.h"
 #include "hexframe_gmsh/write_back.h"
 
@@ -28,6 +31,28 @@ BoundaryClasses apply_mode(BoundaryClasses classes, BoundaryMode mode) {
   return classes;
 }
 
+// Gmsh logs a warning per failed projection; quiet while we query, restored after.
+class QuietGmsh {
+ public:
+  QuietGmsh() {
+    try {
+      ::gmsh::option::getNumber("General.Verbosity", verbosity_);
+      ::gmsh::option::setNumber("General.Verbosity", 0);
+    } catch (...) {
+      verbosity_ = -1;
+    }
+  }
+  ~QuietGmsh() {
+    try {
+      if (verbosity_ >= 0) ::gmsh::option::setNumber("General.Verbosity", verbosity_);
+    } catch (...) {
+    }
+  }
+
+ private:
+  double verbosity_ = -1;
+};
+
 bool worse(const QualityStats& out, const QualityStats& in) {
   return out.inverted > in.inverted || out.min_sj < in.min_sj - 1e-12;
 }
@@ -38,6 +63,8 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
                 const CoreOptimizer& core_in) {
   const CoreOptimizer core = core_in ? core_in : CoreOptimizer(&hexframe::optimize);
   RunInfo info;
+  require_gmsh_initialized();
+  const QuietGmsh quiet;
   auto t0 = std::chrono::steady_clock::now();
   ModelMesh mm = read_model_mesh();
   const CadSurface cad(mm);
@@ -92,7 +119,8 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
 
   t0 = std::chrono::steady_clock::now();
   std::vector<Eigen::Vector3d> written = mm.mesh.points;
-  std::vector<NodeUpdate> updates = snap_to_model(mm, written, cad, input);
+  std::vector<NodeUpdate> updates =
+      snap_to_model(mm, written, cad, input, &info.nodes_unparametrized);
   const QualityStats output_stats = quality_stats(mm.mesh, written);
   report.nhexes = mm.mesh.nhexes();
   report.nverts = mm.mesh.nverts();
@@ -123,7 +151,8 @@ std::string run_info_json(const RunInfo& i) {
     << ",\"mesh_only_curves\":" << i.mesh_only_curves << ",\"discrete\":" << b(i.discrete)
     << ",\"partitioned\":" << b(i.partitioned)
     << ",\"periodic_second_pass\":" << b(i.periodic_second_pass)
-    << ",\"nodes_written\":" << i.nodes_written << ",\"seconds_read\":" << i.seconds_read
+    << ",\"nodes_written\":" << i.nodes_written
+    << ",\"nodes_unparametrized\":" << i.nodes_unparametrized << ",\"seconds_read\":" << i.seconds_read
     << ",\"seconds_core\":" << i.seconds_core << ",\"seconds_write\":" << i.seconds_write << "}";
   return o.str();
 }

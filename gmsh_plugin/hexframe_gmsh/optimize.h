@@ -42,6 +42,7 @@ struct RunInfo {
   bool partitioned = false;
   bool periodic_second_pass = false;
   int nodes_written = 0;     // setNode calls
+  int nodes_unparametrized = 0;  // written without uv/t (Gmsh could not parametrize)
   double seconds_read = 0, seconds_core = 0, seconds_write = 0;
 };
 

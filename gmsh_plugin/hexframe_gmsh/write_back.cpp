@@ -2,6 +2,7 @@
 
 #include <gmsh.h>
 
+#include <algorithm>
 #include <map>
 
 #include "hexframe_gmsh/gmsh_call.h"
@@ -28,9 +29,14 @@ class CadEntities {
  public:
   CadEntities(const ModelMesh& mm, const CadSurface& cad) {
     for (int p = 0; p < static_cast<int>(mm.patch_tag.size()); ++p)
-      if (mm.patch_tag[p] >= 0) surface_[mm.patch_tag[p]] = cad.patch_has_cad(p);
-    for (int c = 0; c < static_cast<int>(mm.curve_tag.size()); ++c)
+      if (mm.patch_tag[p] >= 0) {
+        surface_[mm.patch_tag[p]] = cad.patch_has_cad(p);
+        patch_id_[mm.patch_tag[p]] = p;
+      }
+    for (int c = 0; c < static_cast<int>(mm.curve_tag.size()); ++c) {
       curve_[mm.curve_tag[c]] = cad.curve_has_cad(c);
+      curve_id_[mm.curve_tag[c]] = c;
+    }
     any_ = cad.any_cad();
   }
   bool has(const EntityRef& e) const {
@@ -46,12 +52,21 @@ class CadEntities {
     return it != m.end() && it->second;
   }
   std::map<int, bool> surface_, curve_;
+  std::map<int, int> patch_id_, curve_id_;
+
+ public:
+  // Dense patch (dim 2) or curve (dim 1) id of a Gmsh entity.
+  int id(const EntityRef& e) const {
+    const auto& m = e.dim == 2 ? patch_id_ : curve_id_;
+    auto it = m.find(e.tag);
+    return it == m.end() ? -1 : it->second;
+  }
   bool any_ = false;
 };
 
 // Parametric coordinates (and, when `snap`, the snapped positions) of
-// `verts`, all on entity e.
-void parametrize(const EntityRef& e, const std::vector<int>& verts,
+// `verts`, all on entity e, in one batch of Gmsh calls.
+void parametrize_batch(const EntityRef& e, const std::vector<int>& verts,
                  std::vector<Eigen::Vector3d>& points, bool snap,
                  std::vector<NodeUpdate>& out) {
   const std::vector<double> xyz = flat(points, verts);
@@ -65,14 +80,20 @@ void parametrize(const EntityRef& e, const std::vector<int>& verts,
     }
     return;
   }
+  // getClosestPoint's parametric output is wrong in 4.8.4 (uv = 0 on
+  // surfaces, t = 0 on OCC lines): ask getParametrization at the point.
+  std::vector<double> param_bad;
+  if (snap)
+    gmsh_call("getClosestPoint",
+              [&] { ::gmsh::model::getClosestPoint(e.dim, e.tag, xyz, closest, param_bad); });
+  gmsh_call("getParametrization",
+            [&] { ::gmsh::model::getParametrization(e.dim, e.tag, snap ? closest : xyz, param); });
   if (e.dim == 1) {
-    gmsh_call("getClosestPoint", [&] { ::gmsh::model::getClosestPoint(1, e.tag, xyz, closest, param); });
-  } else {
-    std::vector<double> uv_bad;
-    gmsh_call("getClosestPoint", [&] { ::gmsh::model::getClosestPoint(2, e.tag, xyz, closest, uv_bad); });
-    gmsh_call("getParametrization", [&] {
-      ::gmsh::model::getParametrization(2, e.tag, snap ? closest : xyz, param);
-    });
+    std::vector<double> lo, hi;
+    gmsh_call("getParametrizationBounds",
+              [&] { ::gmsh::model::getParametrizationBounds(1, e.tag, lo, hi); });
+    if (lo.size() == 1 && hi.size() == 1 && lo[0] < hi[0])
+      for (double& t : param) t = std::clamp(t, lo[0], hi[0]);
   }
   const std::size_t np = static_cast<std::size_t>(e.dim);
   if (param.size() != np * verts.size())
@@ -85,6 +106,41 @@ void parametrize(const EntityRef& e, const std::vector<int>& verts,
       points[v] = {value[3 * i], value[3 * i + 1], value[3 * i + 2]};
     out.push_back({v, points[v], std::vector<double>(param.begin() + np * i, param.begin() + np * (i + 1))});
   }
+}
+
+// One vertex at a time, through CadSurface's queries (which retry from the
+// mesh reference past a face's bounds); a vertex Gmsh cannot parametrize
+// keeps its (snapped) position without parametric coordinates.
+void parametrize_each(const EntityRef& e, int id, const std::vector<int>& verts,
+                      std::vector<Eigen::Vector3d>& points, bool snap, const CadSurface& cad,
+                      std::vector<NodeUpdate>& out, int& unparametrized) {
+  for (int v : verts) {
+    if (snap && id >= 0)
+      points[v] = (e.dim == 2 ? cad.closest_on_patch(id, points[v]) : cad.closest_on_curve(id, points[v])).point;
+    std::vector<NodeUpdate> one;
+    try {
+      parametrize_batch(e, {v}, points, snap, one);
+    } catch (const Error&) {
+      ++unparametrized;
+      one.assign(1, NodeUpdate{v, points[v], {}});
+    }
+    out.push_back(one.front());
+  }
+}
+
+void parametrize(const EntityRef& e, const CadEntities& ids, const std::vector<int>& verts,
+                 std::vector<Eigen::Vector3d>& points, bool snap, const CadSurface& cad,
+                 std::vector<NodeUpdate>& out, int& unparametrized) {
+  const std::vector<Eigen::Vector3d> before = points;
+  std::vector<NodeUpdate> batch;
+  try {
+    parametrize_batch(e, verts, points, snap, batch);
+  } catch (const Error&) {
+    for (int v : verts) points[v] = before[v];
+    parametrize_each(e, ids.id(e), verts, points, snap, cad, out, unparametrized);
+    return;
+  }
+  out.insert(out.end(), batch.begin(), batch.end());
 }
 
 }  // namespace
@@ -109,7 +165,9 @@ int follow_periodic_masters(const ModelMesh& mm, std::vector<Eigen::Vector3d>& p
 
 std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Vector3d>& points,
                                       const CadSurface& cad,
-                                      const std::vector<Eigen::Vector3d>& input) {
+                                      const std::vector<Eigen::Vector3d>& input,
+                                      int* unparametrized_out) {
+  int unparametrized = 0;
   const CadEntities cad_entities(mm, cad);
   const int n = mm.mesh.nverts();
   std::vector<char> is_slave(n, 0);
@@ -127,7 +185,7 @@ std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Ve
     }
   }
   for (const auto& [key, verts] : by_entity)
-    parametrize({key.first, key.second}, verts, points, true, out);
+    parametrize({key.first, key.second}, cad_entities, verts, points, true, cad, out, unparametrized);
 
   if (!mm.periodic.empty()) {
     follow_periodic_masters(mm, points);
@@ -143,8 +201,10 @@ std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Ve
       }
     }
     for (const auto& [key, verts] : slaves)
-      parametrize({key.first, key.second}, verts, points, false, out);
+      parametrize({key.first, key.second}, cad_entities, verts, points, false, cad, out,
+                  unparametrized);
   }
+  if (unparametrized_out) *unparametrized_out = unparametrized;
   return out;
 }
 

@@ -11,7 +11,10 @@
 //   parametric coordinates. Periodic slaves are then set to the master's
 //   snapped position through the affine transform (chains followed), and get
 //   their own uv/t from getParametrization on their entity. Queries are
-//   batched per entity. `points` is updated to the written positions.
+//   batched per entity; when a batch fails (a point past a trimmed face's
+//   bounds), its vertices go one by one through CadSurface's queries, and a
+//   vertex Gmsh still cannot parametrize is written without parametric
+//   coordinates (counted in *unparametrized). `points` is updated to the written positions.
 // apply_updates: gmsh::model::mesh::setNode for each update.
 // Gmsh failures throw hexframe::Error. Cost: O(moved) Gmsh evaluations.
 #pragma once
@@ -32,7 +35,8 @@ struct NodeUpdate {
 
 std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Vector3d>& points,
                                       const CadSurface& cad,
-                                      const std::vector<Eigen::Vector3d>& input);
+                                      const std::vector<Eigen::Vector3d>& input,
+                                      int* unparametrized = nullptr);
 
 void apply_updates(const ModelMesh& mm, const std::vector<NodeUpdate>& updates);
 

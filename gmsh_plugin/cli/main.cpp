@@ -1,0 +1,237 @@
+// hexframe-gmsh: open a CAD or mesh file with Gmsh, mesh it all-hex when
+// asked, optimize the hexes in place on the CAD, write the result with Gmsh.
+//
+//   hexframe-gmsh IN [-o OUT.msh] [--generate auto|subdivision|transfinite|none]
+//                 [--size H] [--save-all] [optimizer options] [--report R.json]
+//                 [--quiet] [--help]
+// IN: .geo, .step/.stp, .brep, .iges/.igs or .msh. Optimizer options are the
+// Options fields with dashes (--alpha 10, --max-iter 5, --method frame,
+// --boundary corners, ...). Prints quality before and after.
+// Exit codes: 0 done, 3 done but inverted hexes remain, 2 bad input or a Gmsh
+// error (one line on stderr), 1 internal error.
+#include <gmsh.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "hexframe/api.h"
+#include "hexframe_gmsh/gmsh_call.h"
+#include "hexframe_gmsh/optimize.h"
+#include "hexframe_gmsh/option_keys.h"
+
+namespace {
+
+namespace hg = hexframe::gmsh;
+using hexframe::Error;
+
+const char* kUsage =
+    "usage: hexframe-gmsh IN [-o OUT.msh] [--generate auto|subdivision|transfinite|none]\n"
+    "                     [--size H] [--save-all] [optimizer options] [--report R.json]\n"
+    "                     [--quiet] [--help]\n"
+    "\n"
+    "Opens IN (.geo, .step/.stp, .brep, .iges/.igs, .msh) with Gmsh, meshes it all-hex\n"
+    "when asked, optimizes the hexahedra in place keeping every boundary node on its\n"
+    "CAD entity, and writes OUT with Gmsh (default: IN's name with .hexframe.msh).\n"
+    "\n"
+    "  --generate M   auto (default: subdivision unless IN already has hexes),\n"
+    "                 subdivision (tets split into hexes, Mesh.SubdivisionAlgorithm=2),\n"
+    "                 transfinite (setTransfiniteAutomatic + recombine, 6-sided volumes),\n"
+    "                 none (use the mesh in IN)\n"
+    "  --size H       target element size (Mesh.MeshSizeMax) for generation\n"
+    "  --save-all     Mesh.SaveAll=1 (write elements outside physical groups too)\n"
+    "  --report F     write the report (JSON) to F\n"
+    "  --quiet        print nothing but errors\n"
+    "optimizer options (hexframe::Options):\n"
+    "  --method auto|frame|untangle|polish   --boundary features|corners|fixed\n"
+    "  --alpha A --beta B --max-iter N --w-orthogonality W --w-straightness W\n"
+    "  --w-align W --w-regularization W --untangle-max-iter N --polish-max-iter N\n"
+    "  --max-boundary-deviation D --time-limit-s T --threads N\n"
+    "exit: 0 done, 3 inverted hexes remain, 2 bad input or Gmsh error, 1 internal error\n";
+
+struct Args {
+  std::string in, out, generate = "auto", report;
+  double size = 0;
+  bool quiet = false, save_all = false;
+  hexframe::Options options;
+};
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  auto value = [&](int& i) -> std::string {
+    if (i + 1 >= argc) throw Error(std::string("option ") + argv[i] + " needs a value");
+    return argv[++i];
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-o" || arg == "--output") {
+      a.out = value(i);
+    } else if (arg == "--generate") {
+      a.generate = value(i);
+      if (a.generate != "auto" && a.generate != "subdivision" && a.generate != "transfinite" &&
+          a.generate != "none")
+        throw Error("--generate: expected auto, subdivision, transfinite or none, got \"" +
+                    a.generate + "\"");
+    } else if (arg == "--size") {
+      const std::string v = value(i);
+      char* end = nullptr;
+      a.size = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end || !(a.size > 0)) throw Error("--size: expected a positive number");
+    } else if (arg == "--report") {
+      a.report = value(i);
+    } else if (arg == "--quiet" || arg == "-q") {
+      a.quiet = true;
+    } else if (arg == "--save-all") {
+      a.save_all = true;
+    } else if (arg.rfind("--", 0) == 0) {
+      std::string key = arg.substr(2);
+      std::replace(key.begin(), key.end(), '-', '_');
+      const auto& keys = hg::option_keys();
+      if (std::find(keys.begin(), keys.end(), key) == keys.end())
+        throw Error("unknown option " + arg + " (see --help)");
+      hg::set_option(a.options, key, value(i));
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw Error("unknown option " + arg + " (see --help)");
+    } else if (a.in.empty()) {
+      a.in = arg;
+    } else {
+      throw Error("more than one input: " + a.in + " and " + arg);
+    }
+  }
+  if (a.in.empty()) throw Error("no input file (see --help)");
+  const std::string ext = lower(std::filesystem::path(a.in).extension().string());
+  static const std::vector<std::string> known = {".geo", ".step", ".stp", ".brep", ".iges", ".igs", ".msh"};
+  if (std::find(known.begin(), known.end(), ext) == known.end())
+    throw Error(a.in + ": unsupported input (expected .geo, .step, .stp, .brep, .iges, .igs or .msh)");
+  if (!std::filesystem::is_regular_file(a.in)) throw Error(a.in + ": no such file");
+  if (a.out.empty()) {
+    std::filesystem::path p(a.in);
+    a.out = (p.parent_path() / (p.stem().string() + ".hexframe.msh")).string();
+  }
+  if (lower(std::filesystem::path(a.out).extension().string()) != ".msh")
+    throw Error(a.out + ": the output must be a .msh file");
+  return a;
+}
+
+std::size_t count_hexes() {
+  std::vector<std::size_t> etags, ntags;
+  hg::gmsh_call("getElementsByType",
+                [&] { ::gmsh::model::mesh::getElementsByType(5, etags, ntags, -1); });
+  return etags.size();
+}
+
+void print_row(const char* name, const hexframe::QualitySummary& q) {
+  std::printf("  %-8s %9.4f %9.4f %9d %9d %9d\n", name, q.min_sj, q.mean_sj, q.inverted, q.below_0_2,
+              q.below_0_5);
+}
+
+int run(const Args& a) {
+  ::gmsh::initialize(0, nullptr, false);
+  ::gmsh::option::setNumber("General.Terminal", a.quiet ? 0 : 1);
+  ::gmsh::option::setNumber("General.Verbosity", a.quiet ? 1 : 2);
+  const auto t_open = std::chrono::steady_clock::now();
+  hg::gmsh_call("open", [&] { ::gmsh::open(a.in); });
+  const std::string open_error = hg::gmsh_last_error();
+  if (!open_error.empty()) throw Error(a.in + ": " + open_error);
+
+  std::string generate = a.generate;
+  if (generate == "auto") generate = count_hexes() > 0 ? "none" : "subdivision";
+  double seconds_generate = 0;
+  if (generate != "none") {
+    if (a.size > 0) ::gmsh::option::setNumber("Mesh.MeshSizeMax", a.size);
+    hg::gmsh_call("clear mesh", [] { ::gmsh::model::mesh::clear(); });
+    if (generate == "subdivision") {
+      ::gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 2);
+    } else {
+      hg::gmsh_call("setTransfiniteAutomatic", [] { ::gmsh::model::mesh::setTransfiniteAutomatic(); });
+      ::gmsh::option::setNumber("Mesh.RecombineAll", 1);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    hg::gmsh_call("generate", [] { ::gmsh::model::mesh::generate(3); });
+    seconds_generate = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string gen_error = hg::gmsh_last_error();
+    if (!gen_error.empty()) throw Error(a.in + ": mesh generation: " + gen_error);
+  }
+  (void)t_open;
+
+  hexframe::ProgressFn progress;
+  if (!a.quiet)
+    progress = [](const hexframe::Progress& p) {
+      std::fprintf(stderr, "  %-9s %3d/%-3d  min SJ %.4f  inverted %d\n", p.stage.c_str(), p.iteration,
+                   p.max_iter, p.min_sj, p.inverted);
+      return true;
+    };
+  hg::RunInfo info;
+  const hexframe::Report report = hg::optimize(a.options, progress, &info);
+
+  if (a.save_all) ::gmsh::option::setNumber("Mesh.SaveAll", 1);
+  hg::gmsh_call("write", [&] { ::gmsh::write(a.out); });
+
+  if (!a.report.empty()) {
+    std::string json = hexframe::report_json(report);
+    json.pop_back();
+    char extra[96];
+    std::snprintf(extra, sizeof extra, ",\"seconds_generate\":%.6g", seconds_generate);
+    json += extra + std::string(",\"gmsh\":") + hg::run_info_json(info) + "}\n";
+    std::ofstream f(a.report, std::ios::binary);
+    f << json;
+    if (!f) throw Error(a.report + ": cannot write the report");
+  }
+  if (!a.quiet) {
+    std::printf("%s: %d hexes, %d nodes (%d corner, %d feature, %d surface, %d interior, %d fixed)%s\n",
+                a.in.c_str(), info.nhexes, info.nverts, info.corners, info.features, info.surfaces,
+                info.interior, info.fixed,
+                info.discrete ? ", no CAD: mesh reference" : "");
+    if (generate != "none") std::printf("  generated (%s) in %.2f s\n", generate.c_str(), seconds_generate);
+    std::printf("  %-8s %9s %9s %9s %9s %9s\n", "", "min SJ", "mean SJ", "inverted", "SJ<0.2", "SJ<0.5");
+    print_row("before", report.input);
+    print_row("after", report.output);
+    for (const auto& s : report.stages)
+      std::printf("  stage %-24s %4d it %8.2f s  min SJ %.4f%s%s\n", s.name.c_str(), s.iterations,
+                  s.seconds, s.quality.min_sj, s.note.empty() ? "" : "  ", s.note.c_str());
+    std::printf("  optimized in %.2f s (read %.2f, core %.2f, write-back %.2f), %d nodes written\n",
+                info.seconds_read + info.seconds_core + info.seconds_write, info.seconds_read,
+                info.seconds_core, info.seconds_write, info.nodes_written);
+    if (report.kept_input || !report.message.empty()) std::printf("  %s\n", report.message.c_str());
+    std::printf("wrote %s\n", a.out.c_str());
+  }
+  ::gmsh::finalize();
+  return report.output.inverted > 0 ? 3 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  Args args;
+  try {
+    args = parse(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hexframe-gmsh: %s\n", e.what());
+    return 2;
+  }
+  try {
+    return run(args);
+  } catch (const hexframe::Error& e) {
+    std::fprintf(stderr, "hexframe-gmsh: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hexframe-gmsh: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,102 @@
+"""hexframe_gmsh: optimize the hexahedra of the current Gmsh model in place.
+
+Use it in a script that did ``import gmsh`` and meshed a model with hexahedra::
+
+    import gmsh, hexframe_gmsh
+    gmsh.initialize()
+    ...                                  # build or open a model
+    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+    gmsh.model.mesh.generate(3)
+    report = hexframe_gmsh.optimize(alpha=100, beta=100, max_iter=10)
+    print(report["input"]["min_sj"], "->", report["output"]["min_sj"])
+    gmsh.write("part.msh")
+
+``optimize(**options)`` takes the fields of hexframe::Options as keywords
+(method, boundary, alpha, beta, max_iter, w_orthogonality, w_straightness,
+w_align, w_regularization, untangle_max_iter, polish_max_iter,
+max_boundary_deviation, time_limit_s, threads, feature_angle_deg), moves the
+nodes of the same in-process Gmsh model with gmsh.model.mesh.setNode (with new
+parametric coordinates, every boundary node on its CAD entity) and returns the
+report as a dict: hexes, vertices, input/output quality (min_sj, avg_sj,
+inverted, below_0_2, below_0_5, histogram), stages, kept_input, and "gmsh"
+(classification counts, discrete, nodes_written, timings).
+
+Errors raise HexframeError (bad options: ValueError); the model is unchanged
+then. The shared library libhexframe_gmsh_c.so is found next to this file,
+in ../lib, or at $HEXFRAME_GMSH_LIB. It links the same libgmsh.so as Gmsh's
+Python module, so both see one Gmsh.
+"""
+
+import ctypes
+import json
+import os
+
+__all__ = ["optimize", "version", "HexframeError", "library_path"]
+
+
+class HexframeError(RuntimeError):
+    """A hexframe or Gmsh error reported by the optimizer."""
+
+
+_lib = None
+
+
+def library_path():
+    """The path of libhexframe_gmsh_c.so that optimize() loads."""
+    env = os.environ.get("HEXFRAME_GMSH_LIB")
+    if env:
+        return env
+    here = os.path.dirname(os.path.abspath(__file__))
+    for candidate in (os.path.join(here, "libhexframe_gmsh_c.so"),
+                      os.path.join(here, "..", "lib", "libhexframe_gmsh_c.so")):
+        if os.path.exists(candidate):
+            return os.path.normpath(candidate)
+    raise HexframeError("libhexframe_gmsh_c.so not found next to %s or in ../lib "
+                        "(set HEXFRAME_GMSH_LIB)" % here)
+
+
+def _load():
+    global _lib
+    if _lib is None:
+        import gmsh  # noqa: F401  load libgmsh first: the library must share it
+        lib = ctypes.CDLL(library_path(), mode=ctypes.RTLD_GLOBAL)
+        lib.hexframe_gmsh_optimize.argtypes = [ctypes.c_char_p, ctypes.POINTER(ctypes.c_void_p)]
+        lib.hexframe_gmsh_optimize.restype = ctypes.c_int
+        lib.hexframe_gmsh_free.argtypes = [ctypes.c_void_p]
+        lib.hexframe_gmsh_free.restype = None
+        lib.hexframe_gmsh_version.argtypes = []
+        lib.hexframe_gmsh_version.restype = ctypes.c_char_p
+        _lib = lib
+    return _lib
+
+
+def version():
+    """hexframe's version string."""
+    return _load().hexframe_gmsh_version().decode()
+
+
+def optimize(**options):
+    """Optimize the current Gmsh model's hexahedra in place; returns the report dict."""
+    lib = _load()
+    clean = {}
+    for key, value in options.items():
+        if value is None:
+            continue
+        if isinstance(value, bool):
+            value = int(value)
+        elif not isinstance(value, (int, float, str)):
+            raise ValueError("option %s: expected a number or a string, got %r" % (key, value))
+        clean[key] = value
+    out = ctypes.c_void_p()
+    code = lib.hexframe_gmsh_optimize(json.dumps(clean).encode(), ctypes.byref(out))
+    try:
+        text = ctypes.string_at(out.value).decode() if out.value else "{}"
+    finally:
+        if out.value:
+            lib.hexframe_gmsh_free(out)
+    report = json.loads(text)
+    if code == 2:
+        raise ValueError(report.get("error", "bad options"))
+    if code != 0:
+        raise HexframeError(report.get("error", "hexframe_gmsh_optimize failed (%d)" % code))
+    return report

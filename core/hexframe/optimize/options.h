@@ -33,6 +33,16 @@ struct Options {
   double beta = 100.0;            // E_conformity, surface vertices (eq. 3)
   double w_regularization = 1e-3; // pull toward the current centers (well-posedness)
   int max_iter = 10;              // frame-stage iterations (targets, solve, rebuild)
+  // Target lengths (docs/FRAME_ENERGY.md): hex extents smoothed along frame
+  // lines this many passes, and floored at frame_length_floor times the local
+  // mean edge length so collapsed hexes are pushed back open.
+  int frame_length_smoothing = 1;
+  double frame_length_floor = 0.2;
+  double frame_solver_tolerance = 1e-8;  // CG relative residual of each frame solve
+  // Rebuild: weight of the paper's "vertex = mean of its hexes' centers"
+  // (plus the current, smoothed offset from it) against fitting the new hex
+  // centers to the solved ones.
+  double frame_rebuild_weight = 0.02;
 
   // Untangle stage.
   int untangle_max_iter = 200;    // outer iterations (eps updates)

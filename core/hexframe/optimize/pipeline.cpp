@@ -1,6 +1,221 @@
-// PLACEHOLDER until its owner lands the real implementation.
 #include "hexframe/optimize/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/topology.h"
+#include "hexframe/optimize/frame_stage.h"
+#include "hexframe/optimize/polish_stage.h"
+#include "hexframe/optimize/stage.h"
+#include "hexframe/optimize/untangle_stage.h"
 #include "hexframe/util/error.h"
+
 namespace hexframe {
-Report run_pipeline(const HexMesh&, std::vector<Eigen::Vector3d>&, const Options&, const ProgressFn&, const BoundaryClasses*, const ReferenceSurface*) { throw Error("optimizer not built yet"); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Eigen::Vector3d;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+
+std::unique_ptr<Stage> make_stage(const std::string& name) {
+  if (name == "frame") return make_frame_stage();
+  if (name == "untangle") return make_untangle_stage();
+  return make_polish_stage();
+}
+
+// Largest distance of a boundary vertex from the reference surface: the
+// closest point over the patches of its boundary quads (its input position
+// when no patch is known). Absolute length.
+class DeviationMeter {
+ public:
+  DeviationMeter(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
+                 const ReferenceSurface& surface, const std::vector<Vector3d>& input)
+      : topo_(topo), surface_(surface), input_(input), vert_patches_(mesh.nverts()) {
+    const bool have_patches = static_cast<int>(classes.quad_patch.size()) == topo.nboundary();
+    for (int q = 0; q < topo.nboundary(); ++q) {
+      const int patch = have_patches ? classes.quad_patch[q] : -1;
+      if (patch < 0) continue;
+      for (int v : topo.boundary[q].verts) {
+        auto& list = vert_patches_[v];
+        if (std::find(list.begin(), list.end(), patch) == list.end()) list.push_back(patch);
+      }
+    }
+  }
+  double measure(const std::vector<Vector3d>& p) const {
+    double worst = 0;
+    for (int v = 0; v < static_cast<int>(p.size()); ++v) {
+      if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) continue;
+      double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
+      for (int patch : vert_patches_[v]) {
+        const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
+        d = d < 0 ? dp : std::min(d, dp);
+      }
+      worst = std::max(worst, d);
+    }
+    return worst;
+  }
+
+ private:
+  const HexTopology& topo_;
+  const ReferenceSurface& surface_;
+  const std::vector<Vector3d>& input_;
+  std::vector<std::vector<int>> vert_patches_;
+};
+
+double bbox_diagonal(const HexTopology& topo, const std::vector<Vector3d>& p) {
+  Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
+  bool any = false;
+  for (int v = 0; v < static_cast<int>(p.size()); ++v) {
+    if (topo.vert_nhexes(v) == 0) continue;
+    lo = lo.cwiseMin(p[v]);
+    hi = hi.cwiseMax(p[v]);
+    any = true;
+  }
+  return any ? (hi - lo).norm() : 0.0;
+}
+
+// Fewer inverted hexes, then a higher minimum SJ.
+bool worse(const QualityStats& a, const QualityStats& b) {
+  return a.inverted > b.inverted || (a.inverted == b.inverted && a.min_sj < b.min_sj);
+}
+
+std::string fmt(const char* format, double a, double b = 0) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, format, a, b);
+  return buf;
+}
+
+}  // namespace
+
+Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Options& options,
+                    const ProgressFn& progress, const BoundaryClasses* classes_in,
+                    const ReferenceSurface* surface_in) {
+  const Clock::time_point t0 = Clock::now();
+  if (static_cast<int>(points.size()) != mesh.nverts())
+    throw Error("run_pipeline: " + std::to_string(points.size()) + " points for a mesh of " +
+                std::to_string(mesh.nverts()) + " vertices");
+  std::vector<std::string> order;
+  if (options.method == "auto")
+    order = {"frame", "untangle", "polish"};
+  else if (options.method == "frame" || options.method == "untangle" || options.method == "polish")
+    order = {options.method};
+  else
+    throw Error("unknown method '" + options.method +
+                "' (expected auto, frame, untangle or polish)");
+
+  const HexTopology topo = build_topology(mesh);
+  BoundaryClasses own_classes;
+  if (!classes_in) own_classes = classify_boundary(mesh, topo, options.boundary);
+  const BoundaryClasses& classes = classes_in ? *classes_in : own_classes;
+  const std::vector<Vector3d> input = points;
+  std::unique_ptr<ReferenceSurface> own_surface;
+  if (!surface_in) own_surface = make_mesh_surface(mesh, input, topo, classes);
+  const ReferenceSurface& surface = surface_in ? *surface_in : *own_surface;
+
+  const double diagonal = bbox_diagonal(topo, input);
+  const double rel = diagonal > 0 ? 1.0 / diagonal : 0.0;
+  const double bound = options.max_boundary_deviation < 0
+                           ? -1.0
+                           : options.max_boundary_deviation * diagonal * (1 + 1e-12);
+  const DeviationMeter meter(mesh, topo, classes, surface, input);
+
+  Report report;
+  report.nhexes = mesh.nhexes();
+  report.nverts = mesh.nverts();
+  const QualityStats input_stats = quality_stats(mesh, input, 0);
+  report.input = summarize(input_stats);
+
+  bool cancelled = false;
+  auto out_of_time = [&]() {
+    return options.time_limit_s > 0 && seconds_since(t0) > options.time_limit_s;
+  };
+  auto wrapped = [&](const Progress& pr) {
+    if (out_of_time() || (progress && !progress(pr))) {
+      cancelled = true;
+      return false;
+    }
+    return true;
+  };
+  StageInput in{mesh, topo, classes, surface, input, options, diagonal, wrapped};
+
+  QualityStats current = input_stats;
+  double current_dev = 0;
+  for (const std::string& name : order) {
+    StageReport sr;
+    sr.name = name;
+    if (cancelled || out_of_time()) {
+      cancelled = true;
+      sr.note = "skipped: cancelled";
+    } else if (options.method == "auto" && name == "untangle" && current.inverted == 0) {
+      sr.note = "not needed";
+    } else {
+      std::unique_ptr<Stage> stage = make_stage(name);
+      const std::vector<Vector3d> before = points;
+      const Clock::time_point ts = Clock::now();
+      const StageResult r = stage->run(in, points);
+      sr.seconds = seconds_since(ts);
+      sr.iterations = r.iterations;
+      sr.note = r.note;
+      cancelled = cancelled || r.cancelled;
+      const QualityStats after = quality_stats(mesh, points, 0);
+      const double dev = meter.measure(points);
+      std::string rollback;
+      if (bound >= 0 && dev > bound)
+        rollback = "rolled back: boundary deviation " + fmt("%.3g", dev * rel) + " > bound " +
+                   fmt("%.3g", options.max_boundary_deviation);
+      else if (worse(after, current))
+        rollback = "rolled back: worse than its input (min SJ " + fmt("%.3f", after.min_sj) +
+                   ", " + std::to_string(after.inverted) + " inverted)";
+      if (!rollback.empty()) {
+        points = before;
+        sr.note += (sr.note.empty() ? "" : "; ") + rollback;
+      } else {
+        current = after;
+        current_dev = dev;
+      }
+    }
+    sr.quality = summarize(current);
+    sr.boundary_deviation = current_dev * rel;
+    report.stages.push_back(sr);
+  }
+
+  // Never worse than the input.
+  const QualityStats& final_stats = current;
+  const bool lower = final_stats.min_sj < input_stats.min_sj;
+  const bool more = final_stats.inverted > input_stats.inverted;
+  const bool off = bound >= 0 && current_dev > bound;
+  if (lower || more || off) {
+    points = input;
+    report.kept_input = true;
+    report.output = report.input;
+    report.boundary_deviation = 0;
+    report.message = "kept the input: the result (min SJ " + fmt("%.3f", final_stats.min_sj) +
+                     ", " + std::to_string(final_stats.inverted) +
+                     " inverted) was worse than the input (min SJ " +
+                     fmt("%.3f", input_stats.min_sj) + ", " +
+                     std::to_string(input_stats.inverted) + " inverted)";
+  } else {
+    report.output = summarize(final_stats);
+    report.boundary_deviation = current_dev * rel;
+    const bool changed = points != input;
+    report.message = std::string(changed ? "optimized" : "unchanged") + ": min SJ " +
+                     fmt("%.3f -> %.3f", input_stats.min_sj, final_stats.min_sj) +
+                     ", inverted " + std::to_string(input_stats.inverted) + " -> " +
+                     std::to_string(final_stats.inverted) + ", boundary deviation " +
+                     fmt("%.2g", report.boundary_deviation) + " of the diagonal";
+  }
+  report.cancelled = cancelled;
+  if (cancelled) report.message += " (stopped early: cancelled or time limit)";
+  report.seconds = seconds_since(t0);
+  return report;
+}
+
+}  // namespace hexframe

@@ -198,10 +198,8 @@ int Bvh::build_node(int first, int count, const PrimBoxes& boxes) {
   (chi - clo).maxCoeff(&axis);
   const int half = count / 2;
   std::nth_element(order_.begin() + first, order_.begin() + first + half,
-                   order_.begin() + first + count, [&](int a, int b) {
-                     return centroid[a][axis] < centroid[b][axis] ||
-                            (centroid[a][axis] == centroid[b][axis] && a < b);
-                   });
+                   order_.begin() + first + count,
+                   [&](int a, int b) { return centroid[a][axis] < centroid[b][axis]; });
   const int left = build_node(first, half, boxes);
   const int right = build_node(first + half, count - half, boxes);
   nodes_[id].left = left;

@@ -137,7 +137,7 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
   tris_ = Bvh::triangles(pts, tris, tri_patch);
   pts.resize(ncompact);
 
-  // Curves: orient the edges of each chain one way (breadth-first through
+  // Curves: orient the edges of each chain one way (walking through the
   // vertices where exactly two edges of one curve meet), then give each edge
   // end the mean direction of the two edges there when the vertex is
   // interior to its chain (exactly two feature edges, both of this curve).

@@ -121,11 +121,14 @@ TEST(MakeMeshSurface, BoxEdgesAreCurvesWithTheirTangent) {
   ASSERT_EQ(s.classes.vert_class[id(2, 0, 0)], VertClass::Feature);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> pos(-2, 6);
+  const double sign = s.surface->closest_on_curve(curve, Vector3d(0, 0, 0)).direction.x();
   for (int q = 0; q < 500; ++q) {
     const Vector3d p(pos(rng), pos(rng), pos(rng));
     const SurfacePoint sp = s.surface->closest_on_curve(curve, p);
     EXPECT_LT((sp.point - Vector3d(std::clamp(p.x(), 0.0, 4.0), 0, 0)).norm(), 1e-12);
-    EXPECT_NEAR(std::abs(sp.direction.x()), 1.0, 1e-12);
+    // The four segments of the edge are oriented one way.
+    EXPECT_NEAR(sp.direction.x(), sign, 1e-12);
+    EXPECT_NEAR(std::abs(sign), 1.0, 1e-12);
     // Unknown curve: the nearest of the twelve box edges.
     double best = 1e300;
     for (int a = 0; a < 3; ++a)

@@ -151,6 +151,12 @@ class Reader {
   int ival(const char* what) { return bin() ? cur_.bin_i32(what) : cur_.read_i32(what); }
   double dval(const char* what) { return bin() ? cur_.bin_f64(what) : cur_.read_double(what); }
 
+  // The position of the next value (past whitespace in text), for messages.
+  std::pair<std::size_t, long> mark() {
+    if (!bin()) cur_.skip_ws();
+    return {cur_.pos(), cur_.line()};
+  }
+
   void end_section(const std::string& name) {
     cur_.skip_ws();
     cur_.expect("$End" + name);
@@ -285,16 +291,15 @@ class Reader {
   // One node's coordinates, recorded with their span.
   void read_xyz() {
     Eigen::Vector3d p;
-    const std::size_t at0 = cur_.pos();
+    if (!bin()) cur_.skip_ws();
     const long line = cur_.line();
     std::size_t start;
     if (bin()) {
-      start = at0;
+      start = cur_.pos();
       p.x() = cur_.bin_f64("node coordinates");
       p.y() = cur_.bin_f64("node coordinates");
       p.z() = cur_.bin_f64("node coordinates");
     } else {
-      cur_.skip_ws();
       start = cur_.pos();
       p.x() = cur_.read_double("x coordinate");
       p.y() = cur_.read_double("y coordinate");
@@ -324,8 +329,7 @@ class Reader {
     std::uint64_t total = 0;
     for (std::uint64_t b = 0; b < nblocks; ++b) {
       MshNodeBlock blk;
-      const std::size_t at = cur_.pos();
-      const long line = cur_.line();
+      const auto [at, line] = mark();
       if (v41) {
         blk.dim = ival("entity dimension");
         blk.tag = ival("entity tag");
@@ -383,8 +387,7 @@ class Reader {
       const std::uint64_t t = tag("node tag");
       read_xyz();
       if (parametric) {
-        const std::size_t at = cur_.pos();
-        const long line = cur_.line();
+        const auto [at, line] = mark();
         const int dim = ival("node entity dimension");
         const int etag = ival("node entity tag");
         if (dim < 0 || dim > 3) cur_.fail_at(at, line, "entity dimension must be 0..3, not " + std::to_string(dim));
@@ -444,8 +447,7 @@ class Reader {
     std::uint64_t total = 0;
     for (std::uint64_t b = 0; b < nblocks; ++b) {
       MshElementBlock blk;
-      const std::size_t at = cur_.pos();
-      const long line = cur_.line();
+      const auto [at, line] = mark();
       if (v41) {
         blk.dim = ival("entity dimension");
         blk.entity_tag = ival("entity tag");
@@ -464,8 +466,7 @@ class Reader {
       blk.nodes.resize(static_cast<std::size_t>(n) * nn);
       std::uint64_t* nodes = blk.nodes.data();
       for (std::uint64_t i = 0; i < n; ++i, nodes += nn) {
-        const std::size_t eat = cur_.pos();
-        const long eline = cur_.line();
+        const auto [eat, eline] = mark();
         blk.tags[i] = tag("element tag");
         for (int k = 0; k < nn; ++k) nodes[k] = tag("element node tag");
         check_nodes(nodes, nn, blk.tags[i], eat, eline);
@@ -486,8 +487,7 @@ class Reader {
     std::vector<MshElementBlock> blocks;
     std::uint64_t done = 0;
     while (done < n) {
-      const std::size_t at = cur_.pos();
-      const long line = cur_.line();
+      const auto [at, line] = mark();
       std::uint64_t follow = 1;
       int type = 0, ntags = 0;
       std::uint64_t etag = 0;
@@ -515,8 +515,7 @@ class Reader {
       }
       MshElementBlock& blk = blocks.back();
       for (std::uint64_t i = 0; i < follow; ++i) {
-        const std::size_t eat = cur_.pos();
-        const long eline = cur_.line();
+        const auto [eat, eline] = mark();
         if (bin()) etag = cur_.bin_size(4, "element tag");
         else if (i > 0) etag = cur_.read_size("element tag");
         blk.tags.push_back(etag);
@@ -549,8 +548,7 @@ class Reader {
       if (text && model_->version_minor != 1) {
         // optional "Affine v1 ... v16" line
         cur_.skip_ws();
-        const std::size_t at = cur_.pos();
-        const long line = cur_.line();
+        const auto [at, line] = mark();
         if (cur_.read_token() == "Affine") {
           for (int k = 0; k < 16; ++k) l.affine.push_back(cur_.read_double("affine transform"));
         } else {
@@ -622,8 +620,7 @@ class Reader {
       d.tags[i] = bin() ? cur_.bin_size(4, "data tag") : cur_.read_size("data tag");
       int per = 1;
       if (enode) {
-        const std::size_t at = cur_.pos();
-        const long line = cur_.line();
+        const auto [at, line] = mark();
         per = ival("nodes per element");
         if (per < 1 || per > 1000) cur_.fail_at(at, line, "bad nodes-per-element count " + std::to_string(per));
         d.nper.push_back(per);

@@ -1,0 +1,570 @@
+// read_msh on files Gmsh makes at test time (a transfinite hex box with
+// physical groups, periodic, partitioned, second-order, hex-dominant, sparse
+// unordered tags, a $NodeData view; MSH 4.1 and 2.2 ASCII and binary, 4.0
+// ASCII), on hand-built big- and little-endian binary files, and on malformed
+// snippets that must each give a clear hexframe::Error.
+#include "hexframe/io/read_msh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+#include <string>
+
+#include "hexframe/io/msh_model.h"
+#include "hexframe/util/error.h"
+#include "support/temp_dir.h"
+
+namespace hexframe {
+namespace {
+
+// Writes KIND_VER_MODE.msh (VER 41, 40, 22; MODE asc, bin; 4.0 asc only) for
+// each kind given, into the directory argv[1].
+const char* kGenerator = R"PY(
+import sys, gmsh
+out = sys.argv[1]
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.option.setNumber("General.AbortOnError", 0)
+def box(n=3):
+    gmsh.model.occ.addBox(0, 0, 0, 1, 1, 1)
+    gmsh.model.occ.synchronize()
+    for d, t in gmsh.model.getEntities(1): gmsh.model.mesh.setTransfiniteCurve(t, n + 1)
+    for d, t in gmsh.model.getEntities(2):
+        gmsh.model.mesh.setTransfiniteSurface(t); gmsh.model.mesh.setRecombine(2, t)
+    gmsh.model.mesh.setTransfiniteVolume(1)
+def groups():
+    gmsh.model.addPhysicalGroup(3, [1], 7); gmsh.model.setPhysicalName(3, 7, "solid")
+    gmsh.model.addPhysicalGroup(2, [1, 2], 8); gmsh.model.setPhysicalName(2, 8, "two sides")
+def make(kind):
+    gmsh.model.add(kind)
+    save_all = 0
+    if kind == "box":
+        box(); groups(); gmsh.model.mesh.generate(3)
+    elif kind == "periodic":
+        box(); groups()
+        gmsh.model.mesh.setPeriodic(2, [2], [1], [1,0,0,1, 0,1,0,0, 0,0,1,0, 0,0,0,1])
+        gmsh.model.mesh.generate(3)
+    elif kind == "partitioned":
+        box(); groups(); gmsh.model.mesh.generate(3); gmsh.model.mesh.partition(2); save_all = 1
+    elif kind == "order2":
+        box(); groups(); gmsh.model.mesh.generate(3); gmsh.model.mesh.setOrder(2)
+    elif kind == "hexdom":
+        gmsh.model.occ.addRectangle(0, 0, 0, 1, 1, 1); gmsh.model.occ.addRectangle(1, 0, 0, 1, 1, 2)
+        gmsh.model.occ.fragment([(2, 1)], [(2, 2)]); gmsh.model.occ.synchronize()
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.34)
+        gmsh.model.mesh.setRecombine(2, 1)
+        gmsh.model.occ.extrude(gmsh.model.getEntities(2), 0, 0, 1, [3], recombine=True)
+        gmsh.model.occ.synchronize()
+        gmsh.model.mesh.generate(3); save_all = 1
+    elif kind == "sparse":
+        v = gmsh.model.addDiscreteEntity(3)
+        pts = [(i, j, k) for k in range(3) for j in range(3) for i in range(3)]
+        tags = [100000 * (len(pts) - i) + 3 for i in range(len(pts))]
+        gmsh.model.mesh.addNodes(3, v, tags, [float(c) for p in pts for c in p])
+        idx = lambda i, j, k: tags[i + 3 * (j + 3 * k)]
+        el = []
+        for k in range(2):
+            for j in range(2):
+                for i in range(2):
+                    el += [idx(i,j,k), idx(i+1,j,k), idx(i+1,j+1,k), idx(i,j+1,k),
+                           idx(i,j,k+1), idx(i+1,j,k+1), idx(i+1,j+1,k+1), idx(i,j+1,k+1)]
+        gmsh.model.mesh.addElementsByType(v, 5, [90 - 7 * e for e in range(8)], el)
+        save_all = 1
+    elif kind == "view":
+        box(); gmsh.model.mesh.generate(3); save_all = 1
+    gmsh.option.setNumber("Mesh.SaveAll", save_all)
+    for ver in (4.1, 4.0, 2.2):
+        for b in ((0,) if ver == 4.0 else (0, 1)):
+            gmsh.option.setNumber("Mesh.MshFileVersion", ver)
+            gmsh.option.setNumber("Mesh.Binary", b)
+            name = "%s/%s_%d_%s.msh" % (out, kind, int(round(ver * 10)), "bin" if b else "asc")
+            gmsh.write(name)
+            if kind == "view":
+                t = gmsh.view.add("x coordinate")
+                ntags, coord, _ = gmsh.model.mesh.getNodes()
+                gmsh.view.addModelData(t, 0, kind, "NodeData", list(ntags), [[c] for c in coord[0::3]])
+                gmsh.option.setNumber("PostProcessing.Binary", b)
+                gmsh.option.setNumber("PostProcessing.SaveMesh", 0)
+                gmsh.view.write(t, name, True)
+                gmsh.view.remove(t)
+    gmsh.model.remove()
+for kind in sys.argv[2:]:
+    make(kind)
+gmsh.finalize()
+)PY";
+
+const char* kPython = "/usr/bin/python3";
+
+bool have_gmsh_python() {
+  static const bool ok = test::run(std::string(kPython) + " -c 'import gmsh'") == 0;
+  return ok;
+}
+
+// One directory of generated files for the whole suite.
+class GmshFiles : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!have_gmsh_python()) return;
+    dir_ = new test::TempDir();
+    test::write_text(dir_->file("gen.py"), kGenerator);
+    std::string out;
+    const int rc = test::run(std::string(kPython) + " " + dir_->file("gen.py") + " " + dir_->path().string() +
+                                 " box periodic partitioned order2 hexdom sparse view",
+                             &out);
+    if (rc != 0) ADD_FAILURE() << "gmsh generator failed: " << out;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    if (!have_gmsh_python()) GTEST_SKIP() << "no gmsh Python module at " << kPython;
+  }
+  static std::string path(const std::string& kind, const std::string& variant) {
+    return dir_->file(kind + "_" + variant + ".msh");
+  }
+  static HexMesh read(const std::string& kind, const std::string& variant) {
+    const std::string p = path(kind, variant);
+    return read_msh(test::read_text(p), p);
+  }
+  static const MshModel& model(const HexMesh& m) { return *static_cast<const MshModel*>(m.source->model.get()); }
+
+  static test::TempDir* dir_;
+};
+test::TempDir* GmshFiles::dir_ = nullptr;
+
+const char* kVariants[] = {"41_asc", "41_bin", "40_asc", "22_asc", "22_bin"};
+
+TEST_F(GmshFiles, BoxCountsInEveryVersionAndMode) {
+  for (const char* var : kVariants) {
+    SCOPED_TRACE(var);
+    HexMesh m = read("box", var);
+    EXPECT_EQ(m.nverts(), 64);
+    EXPECT_EQ(m.nhexes(), 27);
+    EXPECT_EQ(m.quads.size(), 18u);  // the two sides of physical group 8, 3x3 each
+    EXPECT_TRUE(m.locked.empty());
+    ASSERT_NE(m.source, nullptr);
+    const bool v22 = std::string(var).compare(0, 2, "22") == 0;
+    EXPECT_EQ(m.source->msh_version_major, v22 ? 2 : 4);
+    EXPECT_EQ(m.source->binary, std::string(var).find("bin") != std::string::npos);
+    EXPECT_FALSE(m.source->big_endian);
+    // 4.x: the volume entity (1); 2.2: the first tag, the physical group (7).
+    for (int t : m.hex_tags) EXPECT_EQ(t, v22 ? 7 : 1);
+    // every corner of the unit cube appears, on a 1/3 lattice
+    for (const auto& p : m.points)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[c] * 3, std::round(p[c] * 3), 1e-12);
+    validate_mesh(m, var);
+  }
+}
+
+// Gmsh writes 16 significant digits in text and exact doubles in binary.
+std::array<double, 3> rounded(const Eigen::Vector3d& c) {
+  return {std::round(c.x() * 1e9) / 1e9, std::round(c.y() * 1e9) / 1e9, std::round(c.z() * 1e9) / 1e9};
+}
+
+TEST_F(GmshFiles, AllVariantsOfAKindReadToTheSameGeometry) {
+  for (const char* kind : {"box", "periodic", "partitioned", "hexdom", "sparse", "view"}) {
+    SCOPED_TRACE(kind);
+    HexMesh ref = read(kind, "41_asc");
+    std::multiset<std::array<double, 3>> ref_centres;
+    for (int h = 0; h < ref.nhexes(); ++h) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& p : ref.hex_corners(h)) c += p / 8;
+      ref_centres.insert(rounded(c));
+    }
+    for (const char* var : kVariants) {
+      SCOPED_TRACE(var);
+      HexMesh m = read(kind, var);
+      EXPECT_EQ(m.nverts(), ref.nverts());
+      EXPECT_EQ(m.nhexes(), ref.nhexes());
+      std::multiset<std::array<double, 3>> centres;
+      for (int h = 0; h < m.nhexes(); ++h) {
+        Eigen::Vector3d c = Eigen::Vector3d::Zero();
+        for (const auto& p : m.hex_corners(h)) c += p / 8;
+        centres.insert(rounded(c));
+      }
+      EXPECT_EQ(centres, ref_centres);
+    }
+  }
+}
+
+TEST_F(GmshFiles, CoordSpansHoldExactlyTheCoordinates) {
+  for (const char* var : kVariants) {
+    SCOPED_TRACE(var);
+    HexMesh m = read("periodic", var);
+    const SourceFile& s = *m.source;
+    ASSERT_EQ(s.coord_spans.size(), m.points.size());
+    for (int v = 0; v < m.nverts(); ++v) {
+      const CoordSpan& sp = s.coord_spans[v];
+      Eigen::Vector3d p;
+      if (s.binary) {
+        ASSERT_EQ(sp.length, 24u);
+        std::memcpy(p.data(), s.bytes.data() + sp.offset, 24);
+      } else {
+        const std::string text = s.bytes.substr(sp.offset, sp.length);
+        ASSERT_EQ(std::sscanf(text.c_str(), "%lf %lf %lf", &p.x(), &p.y(), &p.z()), 3) << text;
+        // the span is "x y z" only: no tag before, no u v after
+        int words = 0;
+        bool in = false;
+        for (char c : text) {
+          if (!std::isspace(static_cast<unsigned char>(c)) && !in) ++words;
+          in = !std::isspace(static_cast<unsigned char>(c));
+        }
+        EXPECT_EQ(words, 3) << text;
+      }
+      EXPECT_EQ(p, m.points[v]);
+      EXPECT_EQ(s.points[v], m.points[v]);
+    }
+  }
+}
+
+TEST_F(GmshFiles, SecondOrderHexesAreNotOptimizedAndLockTheirNodes) {
+  for (const char* var : kVariants) {
+    SCOPED_TRACE(var);
+    HexMesh m = read("order2", var);
+    EXPECT_EQ(m.nverts(), 7 * 7 * 7);
+    EXPECT_EQ(m.nhexes(), 0);   // all are 27-node hexes (type 12)
+    EXPECT_EQ(m.quads.size(), 0u);  // 9-node quads (type 10)
+    ASSERT_EQ(m.locked.size(), m.points.size());
+    for (int v = 0; v < m.nverts(); ++v) EXPECT_TRUE(m.vert_is_locked(v));
+    int hex27 = 0;
+    for (const auto& sec : model(m).elements)
+      for (const auto& b : sec)
+        if (b.type == 12) hex27 += static_cast<int>(b.tags.size());
+    EXPECT_EQ(hex27, 27);
+  }
+}
+
+TEST_F(GmshFiles, HexDominantLocksExactlyThePrismNodes) {
+  for (const char* var : kVariants) {
+    SCOPED_TRACE(var);
+    HexMesh m = read("hexdom", var);
+    EXPECT_GT(m.nhexes(), 0);
+    std::set<int> prism_nodes;
+    std::map<std::uint64_t, int> index_of;
+    for (const auto& sec : model(m).nodes)
+      for (const auto& b : sec)
+        for (std::size_t i = 0; i < b.tags.size(); ++i) index_of[b.tags[i]] = static_cast<int>(b.first + i);
+    int nprisms = 0;
+    for (const auto& sec : model(m).elements)
+      for (const auto& b : sec)
+        if (b.type == 6) {
+          nprisms += static_cast<int>(b.tags.size());
+          for (auto t : b.nodes) prism_nodes.insert(index_of.at(t));
+        }
+    EXPECT_GT(nprisms, 0);
+    ASSERT_EQ(m.locked.size(), m.points.size());
+    for (int v = 0; v < m.nverts(); ++v) EXPECT_EQ(m.vert_is_locked(v), prism_nodes.count(v) == 1) << v;
+    validate_mesh(m, var);
+  }
+}
+
+TEST_F(GmshFiles, SparseUnorderedTagsMapToTheRightNodes) {
+  for (const char* var : kVariants) {
+    SCOPED_TRACE(var);
+    HexMesh m = read("sparse", var);
+    ASSERT_EQ(m.nverts(), 27);
+    ASSERT_EQ(m.nhexes(), 8);
+    // each hex is a unit cube in local order 0-3 bottom, 4-7 top
+    for (int h = 0; h < 8; ++h) {
+      auto c = m.hex_corners(h);
+      EXPECT_EQ(c[1] - c[0], Eigen::Vector3d(1, 0, 0));
+      EXPECT_EQ(c[3] - c[0], Eigen::Vector3d(0, 1, 0));
+      EXPECT_EQ(c[4] - c[0], Eigen::Vector3d(0, 0, 1));
+      EXPECT_EQ(c[6] - c[0], Eigen::Vector3d(1, 1, 1));
+    }
+    // file order is kept: the first node of the file has the largest tag
+    EXPECT_EQ(m.points[0], Eigen::Vector3d(0, 0, 0));
+    // Gmsh renumbers nodes 1..n when it writes 2.2; 4.x keeps the tags
+    if (var[0] == '4') {
+      EXPECT_EQ(model(m).nodes[0][0].tags[0], 2700003u);
+    }
+  }
+}
+
+TEST_F(GmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
+  {
+    HexMesh m = read("periodic", "41_bin");
+    const MshModel& md = model(m);
+    ASSERT_EQ(md.periodic.size(), 1u);
+    EXPECT_FALSE(md.periodic[0].empty());
+    bool surface = false;
+    for (const auto& l : md.periodic[0])
+      if (l.dim == 2 && l.tag == 2 && l.master == 1) {
+        surface = true;
+        EXPECT_EQ(l.affine.size(), 16u);
+      }
+    EXPECT_TRUE(surface);
+    std::size_t pairs = 0;
+    for (const auto& l : md.periodic[0]) pairs += l.nodes.size();
+    EXPECT_EQ(pairs, 4u + 4 * 4);  // 4 corner points, 4 edges of 4 nodes
+    ASSERT_EQ(md.entities.size(), 1u);
+    EXPECT_EQ(md.entities[0].size(), 8u + 12 + 6 + 1);
+    ASSERT_EQ(md.physical_names.size(), 1u);
+    EXPECT_EQ(md.physical_names[0].size(), 2u);
+  }
+  {
+    HexMesh m = read("periodic", "22_bin");  // 2.2 binary keeps $Periodic as text
+    EXPECT_EQ(model(m).periodic.size(), 1u);
+  }
+  for (const char* var : {"41_asc", "41_bin", "40_asc"}) {
+    HexMesh m = read("partitioned", var);
+    const MshModel& md = model(m);
+    ASSERT_EQ(md.partitioned.size(), 1u) << var;
+    EXPECT_EQ(md.partitioned[0].npartitions, 2u);
+    std::set<int> parts;
+    for (const auto& e : md.partitioned[0].entities)
+      if (e.dim == 3) parts.insert(e.partitions.begin(), e.partitions.end());
+    EXPECT_EQ(parts, (std::set<int>{1, 2})) << var;
+  }
+  for (const char* var : kVariants) {
+    HexMesh m = read("view", var);
+    const MshModel& md = model(m);
+    ASSERT_EQ(md.data.size(), 1u) << var;
+    const MshData& d = md.data[0];
+    EXPECT_EQ(d.kind, "NodeData");
+    EXPECT_EQ(d.string_tags, std::vector<std::string>{"\"x coordinate\""});
+    ASSERT_EQ(d.tags.size(), 64u);
+    // the value is the node's x coordinate
+    std::map<std::uint64_t, int> index_of;
+    for (const auto& sec : md.nodes)
+      for (const auto& b : sec)
+        for (std::size_t i = 0; i < b.tags.size(); ++i) index_of[b.tags[i]] = static_cast<int>(b.first + i);
+    for (std::size_t i = 0; i < d.tags.size(); ++i) EXPECT_EQ(d.values[i], m.points[index_of.at(d.tags[i])].x());
+    // $InterpolationScheme is not parsed: kept verbatim
+    bool raw = false;
+    for (const auto& r : md.raw) raw = raw || r.name == "InterpolationScheme";
+    EXPECT_TRUE(raw) << var;
+  }
+}
+
+// ---- hand-built files -------------------------------------------------------
+
+// A 4.1 binary file with one hex on nodes tagged 10..17, in either byte order.
+std::string binary41(bool big_endian) {
+  auto put = [&](std::string& s, const void* p, std::size_t n) {
+    std::string b(static_cast<const char*>(p), n);
+    const std::uint32_t one = 1;
+    const bool host_big = *reinterpret_cast<const unsigned char*>(&one) == 0;
+    if (host_big != big_endian) std::reverse(b.begin(), b.end());
+    s += b;
+  };
+  auto i32 = [&](std::string& s, std::int32_t v) { put(s, &v, 4); };
+  auto u64 = [&](std::string& s, std::uint64_t v) { put(s, &v, 8); };
+  auto f64 = [&](std::string& s, double v) { put(s, &v, 8); };
+  std::string s = "$MeshFormat\n4.1 1 8\n";
+  i32(s, 1);
+  s += "\n$EndMeshFormat\n$Nodes\n";
+  u64(s, 1), u64(s, 8), u64(s, 10), u64(s, 17);
+  i32(s, 3), i32(s, 1), i32(s, 0), u64(s, 8);
+  for (int i = 0; i < 8; ++i) u64(s, 10 + i);
+  const double xyz[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1.5}};
+  for (const auto& p : xyz)
+    for (double c : p) f64(s, c);
+  s += "\n$EndNodes\n$Elements\n";
+  u64(s, 1), u64(s, 1), u64(s, 1), u64(s, 1);
+  i32(s, 3), i32(s, 1), i32(s, 5), u64(s, 1);
+  u64(s, 1);
+  for (int i = 0; i < 8; ++i) u64(s, 10 + i);
+  s += "\n$EndElements\n";
+  return s;
+}
+
+TEST(ReadMsh, ReadsBothByteOrders) {
+  for (bool big : {false, true}) {
+    HexMesh m = read_msh(binary41(big), "one.msh");
+    ASSERT_EQ(m.nverts(), 8);
+    ASSERT_EQ(m.nhexes(), 1);
+    EXPECT_EQ(m.points[7], Eigen::Vector3d(0, 1, 1.5));
+    EXPECT_EQ(m.hexes[0], (std::array<int, 8>{0, 1, 2, 3, 4, 5, 6, 7}));
+    EXPECT_EQ(m.source->big_endian, big);
+    EXPECT_TRUE(m.source->binary);
+  }
+}
+
+const std::string kHeader41 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+
+// One hex, 4.1 ASCII, with sparse unordered node tags.
+const std::string kHex41 = kHeader41 + R"($Nodes
+1 8 1 80
+3 1 0 8
+80
+10
+20
+30
+40
+50
+60
+70
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+0 0 1
+1 0 1
+1 1 1
+0 1 1
+$EndNodes
+$Elements
+1 1 1 1
+3 1 5 1
+1 80 10 20 30 40 50 60 70
+$EndElements
+)";
+
+const std::string kHex22 = R"($MeshFormat
+2.2 0 8
+$EndMeshFormat
+$Nodes
+8
+1 0 0 0
+2 1 0 0
+3 1 1 0
+4 0 1 0
+5 0 0 1
+6 1 0 1
+7 1 1 1
+8 0 1 1
+$EndNodes
+$Elements
+1
+1 5 2 4 1 1 2 3 4 5 6 7 8
+$EndElements
+)";
+
+TEST(ReadMsh, SnippetsRead) {
+  HexMesh a = read_msh(kHex41, "a.msh");
+  EXPECT_EQ(a.nhexes(), 1);
+  EXPECT_EQ(a.points[a.hexes[0][0]], Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(a.points[a.hexes[0][6]], Eigen::Vector3d(1, 1, 1));
+  HexMesh b = read_msh(kHex22, "b.msh");
+  EXPECT_EQ(b.nhexes(), 1);
+  EXPECT_EQ(b.hex_tags[0], 4);
+  // CRLF line ends and an unknown section are accepted; the section is kept
+  std::string crlf;
+  for (char c : kHex22 + "$Comments\nmade by hand\n$EndComments\n") {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  HexMesh c = read_msh(crlf, "c.msh");
+  EXPECT_EQ(c.nhexes(), 1);
+  const auto& md = *static_cast<const MshModel*>(c.source->model.get());
+  ASSERT_EQ(md.raw.size(), 1u);
+  EXPECT_EQ(md.raw[0].name, "Comments");
+  EXPECT_EQ(md.raw[0].body, "made by hand\r\n");
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+// Expects read_msh to throw an Error naming the file, the place kind
+// ("line" or "byte") and containing `cause`.
+void expect_error(const std::string& bytes, const std::string& place, const std::string& cause) {
+  try {
+    read_msh(bytes, "bad.msh");
+    ADD_FAILURE() << "no error; expected: " << cause;
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    const bool numbered = place.find_first_of("0123456789") != std::string::npos;
+    EXPECT_EQ(what.rfind("bad.msh:" + place + (numbered ? ":" : " "), 0), 0u) << what;
+    EXPECT_NE(what.find(cause), std::string::npos) << what << "\n  expected: " << cause;
+  }
+}
+
+TEST(ReadMsh, MalformedTextInputsThrowWithLine) {
+  expect_error("", "line", "no $MeshFormat");
+  expect_error("$Nodes\n", "line 1", "missing $MeshFormat");
+  expect_error("$MeshFormat\n3.0 0 8\n$EndMeshFormat\n", "line 2", "unsupported MSH version");
+  expect_error(kHeader41, "line", "missing $Nodes");
+  expect_error(kHex41.substr(0, kHex41.find("$Elements")), "line", "missing $Elements");
+  // truncated inside the coordinates
+  expect_error(kHex41.substr(0, kHex41.find("1 0 1\n")), "line 6", "declared node count 8 exceeds");
+  expect_error(kHex41.substr(0, kHex41.find("60 70\n")), "line 27",
+               "expected an integer (element node tag), found end of file");
+  // wrong counts
+  expect_error(replace(kHex41, "1 8 1 80\n3 1 0 8", "1 9 1 80\n3 1 0 8"), "line", "declared 9 nodes, the blocks hold 8");
+  expect_error(replace(kHex41, "1 8 1 80\n3 1 0 8", "1 8 1 80\n3 1 0 9"), "line 6", "more nodes than the declared 8");
+  // bad numbers, NaN
+  expect_error(replace(kHex41, "1 1 0\n0 1 0", "1 1 0\n0 x1 0"), "line 18", "expected a number (y coordinate), found 'x1'");
+  expect_error(replace(kHex41, "1 1 0\n0 1 0", "1 1 0\n0 nan 0"), "line 18", "non-finite node coordinate");
+  expect_error(replace(kHex41, "1 80 10 20", "1 80 1o 20"), "line 27", "expected an integer");
+  // unknown element type, missing node, absurd counts, missing $End
+  expect_error(replace(kHex41, "3 1 5 1\n", "3 1 77 1\n"), "line 26", "unknown element type 77");
+  expect_error(replace(kHex41, "1 80 10 20", "1 80 11 20"), "line 27", "element 1 refers to node tag 11 that does not exist");
+  expect_error(replace(kHex41, "1 8 1 80\n", "1 1000000000000000000 1 80\n"), "line", "node count 1000000000000000000 exceeds");
+  expect_error(replace(kHex41, "3 1 5 1\n", "3 1 5 1000000000000000000\n"), "line", "exceeds");
+  expect_error(replace(kHex41, "$EndNodes", "$EndNode"), "line 23", "expected '$EndNodes', found '$EndNode'");
+  expect_error(kHex41 + "$Comments\nno end\n", "line 29", "section $Comments has no $EndComments");
+  expect_error(replace(kHex41, "70\n0 0 0", "40\n0 0 0"), "line", "duplicate node tag 40");
+  // 2.2
+  expect_error(replace(kHex22, "1 5 2 4 1", "1 199 2 4 1"), "line 17", "unknown element type 199");
+  expect_error(replace(kHex22, "1 5 2 4 1 1 2", "1 5 2 4 1 9 2"), "line 17", "refers to node tag 9");
+  expect_error(replace(kHex22, "$Nodes\n8\n", "$Nodes\n800000000000\n"), "line", "exceeds");
+  expect_error(replace(kHex22, "7 1 1 1", "7 1 1 inf"), "line 12", "non-finite");
+  expect_error(replace(kHex22, "$Elements\n1\n", "$Elements\n2\n"), "line", "expected an integer");
+  expect_error(replace(kHex22, "2.2 0 8", "2.2 0 4"), "line 2", "data size must be 8");
+}
+
+TEST(ReadMsh, MalformedBinaryInputsThrowWithByte) {
+  const std::string good = binary41(false);
+  ASSERT_NO_THROW(read_msh(good, "good.msh"));
+  // truncated anywhere inside the binary data
+  for (std::size_t cut : {good.size() - 20, good.size() / 2, good.find("$Nodes") + 12}) {
+    SCOPED_TRACE(cut);
+    expect_error(good.substr(0, cut), "byte", "");
+  }
+  // a node count of 10^18 must be refused before allocating
+  std::string huge = good;
+  const std::size_t nodes_at = huge.find("$Nodes\n") + 7;
+  const std::uint64_t big = 1000000000000000000ull;
+  std::memcpy(&huge[nodes_at + 8], &big, 8);
+  expect_error(huge, "byte", "node count 1000000000000000000 exceeds");
+  // an element type that does not exist
+  std::string type = good;
+  const std::size_t el_at = type.find("$Elements\n") + 10 + 32 + 8;
+  const std::int32_t t77 = 77;
+  std::memcpy(&type[el_at], &t77, 4);
+  expect_error(type, "byte " + std::to_string(el_at - 8), "unknown element type 77");
+  // a hex node tag that does not exist
+  std::string tag = good;
+  const std::uint64_t t99 = 99;
+  std::memcpy(&tag[el_at + 4 + 8 + 8], &t99, 8);
+  expect_error(tag, "byte " + std::to_string(el_at + 12), "refers to node tag 99");
+  // NaN coordinate
+  std::string nan = good;
+  const double q = std::nan("");
+  const std::size_t xyz_at = nodes_at + 32 + 20 + 64;
+  std::memcpy(&nan[xyz_at + 8], &q, 8);
+  expect_error(nan, "byte " + std::to_string(xyz_at), "non-finite node coordinate");
+  // bad endianness marker
+  std::string marker = good;
+  marker[good.find("4.1 1 8\n") + 8] = 7;
+  expect_error(marker, "byte", "endianness marker");
+  // missing $EndElements
+  expect_error(good.substr(0, good.rfind("$EndElements")), "byte", "expected '$EndElements'");
+}
+
+TEST(ReadMsh, SharedDataFilesRead) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(HEXFRAME_SHARED_DATA)) GTEST_SKIP() << "no " << HEXFRAME_SHARED_DATA;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(HEXFRAME_SHARED_DATA)) {
+    if (e.path().extension() != ".msh") continue;
+    SCOPED_TRACE(e.path().string());
+    HexMesh m = read_msh(test::read_text(e.path().string()), e.path().string());
+    EXPECT_GT(m.nhexes(), 0);
+    EXPECT_NO_THROW(validate_mesh(m, e.path().string()));
+    ++n;
+  }
+  EXPECT_GT(n, 0);
+}
+
+}  // namespace
+}  // namespace hexframe

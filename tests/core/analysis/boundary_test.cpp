@@ -4,9 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <filesystem>
 #include <map>
+#include <set>
 
+#include "hexframe/io/by_extension.h"
+#include "hexframe/io/file_io.h"
 #include "hexframe/util/error.h"
 #include "support/mesh_builders.h"
 
@@ -68,6 +73,103 @@ std::vector<int> quads_on_plane(const HexMesh& m, const HexTopology& t, int axis
     if (on) out.push_back(q);
   }
   return out;
+}
+
+// The rules of boundary.h, checked edge by edge and vertex by vertex against
+// an independent re-derivation of the feature edges (angle and tags).
+void expect_class_invariants(const HexMesh& m, const HexTopology& t, const BoundaryClasses& c,
+                             double angle_deg, const std::string& name) {
+  SCOPED_TRACE(name);
+  const int nv = m.nverts(), nb = t.nboundary();
+  ASSERT_EQ(static_cast<int>(c.vert_class.size()), nv);
+  ASSERT_EQ(static_cast<int>(c.vert_entity.size()), nv);
+  ASSERT_EQ(static_cast<int>(c.quad_patch.size()), nb);
+  ASSERT_EQ(c.edge_curve.size(), c.feature_edges.size());
+  std::set<int> patches(c.quad_patch.begin(), c.quad_patch.end());
+  EXPECT_EQ(static_cast<int>(patches.size()), c.npatches);
+  if (nb > 0) {
+    EXPECT_EQ(*patches.begin(), 0);
+    EXPECT_EQ(*patches.rbegin(), c.npatches - 1);
+  }
+  std::set<int> curves(c.edge_curve.begin(), c.edge_curve.end());
+  EXPECT_EQ(static_cast<int>(curves.size()), c.ncurves);
+  if (c.ncurves > 0) {
+    EXPECT_EQ(*curves.begin(), 0);
+    EXPECT_EQ(*curves.rbegin(), c.ncurves - 1);
+  }
+  // Boundary edges and their quads.
+  std::map<std::array<int, 2>, std::vector<int>> edge_quads;
+  for (int q = 0; q < nb; ++q)
+    for (int i = 0; i < 4; ++i) {
+      const int a = t.boundary[q].verts[i], b = t.boundary[q].verts[(i + 1) % 4];
+      edge_quads[{std::min(a, b), std::max(a, b)}].push_back(q);
+    }
+  std::map<std::array<int, 4>, int> file_tag;
+  for (size_t i = 0; i < m.quads.size(); ++i) {
+    std::array<int, 4> key = m.quads[i];
+    std::sort(key.begin(), key.end());
+    const int tag = m.quad_tags.size() == m.quads.size() ? m.quad_tags[i] : 0;
+    auto it = file_tag.find(key);
+    if (it == file_tag.end() || tag < it->second) file_tag[key] = tag;
+  }
+  auto region = [&](int q) {
+    std::array<int, 4> key = t.boundary[q].verts;
+    std::sort(key.begin(), key.end());
+    auto it = file_tag.find(key);
+    return it == file_tag.end() ? std::make_pair(0, 0) : std::make_pair(1, it->second);
+  };
+  auto normal = [&](int q) {
+    const auto& v = t.boundary[q].verts;
+    return Vector3d((m.points[v[2]] - m.points[v[0]]).cross(m.points[v[3]] - m.points[v[1]]));
+  };
+  std::map<std::array<int, 2>, int> curve_of_edge;
+  for (size_t e = 0; e < c.feature_edges.size(); ++e) curve_of_edge[c.feature_edges[e]] = c.edge_curve[e];
+  std::vector<std::vector<std::array<int, 2>>> vert_features(nv);
+  for (const auto& [edge, quads] : edge_quads) {
+    bool feature = quads.size() != 2;
+    if (!feature) {
+      const Vector3d n0 = normal(quads[0]), n1 = normal(quads[1]);
+      if (n0.norm() > 0 && n1.norm() > 0) {
+        const double cosine = std::clamp(n0.normalized().dot(n1.normalized()), -1.0, 1.0);
+        // Away from the threshold, where rounding could go either way.
+        if (std::abs(std::acos(cosine) * 180 / kPi - angle_deg) < 1e-6) continue;
+        feature = std::acos(cosine) * 180 / kPi > angle_deg;
+      }
+      const bool hex_tags = static_cast<int>(m.hex_tags.size()) == m.nhexes();
+      feature = feature || region(quads[0]) != region(quads[1]) ||
+                (hex_tags &&
+                 m.hex_tags[t.boundary[quads[0]].hex] != m.hex_tags[t.boundary[quads[1]].hex]);
+    }
+    EXPECT_EQ(feature, curve_of_edge.count(edge) == 1) << edge[0] << "-" << edge[1];
+    if (feature) {
+      for (int v : edge) vert_features[v].push_back(edge);
+    } else {
+      EXPECT_EQ(c.quad_patch[quads[0]], c.quad_patch[quads[1]]);
+    }
+  }
+  for (int v = 0; v < nv; ++v) {
+    const VertClass k = c.vert_class[v];
+    if (!t.vert_is_boundary[v] || t.vert_nhexes(v) == 0 || m.vert_is_locked(v)) continue;
+    const auto& fe = vert_features[v];
+    if (k == VertClass::Surface) {
+      EXPECT_TRUE(fe.empty()) << v;
+    } else if (k == VertClass::Feature) {
+      ASSERT_EQ(fe.size(), 2u) << v;
+      EXPECT_EQ(curve_of_edge[fe[0]], c.vert_entity[v]);
+      EXPECT_EQ(curve_of_edge[fe[1]], c.vert_entity[v]);
+    } else {
+      EXPECT_EQ(k, VertClass::Corner) << v;
+      EXPECT_FALSE(fe.empty()) << v;
+      // On two feature edges only where the line turns.
+      if (fe.size() == 2) {
+        const int a = fe[0][0] == v ? fe[0][1] : fe[0][0], b = fe[1][0] == v ? fe[1][1] : fe[1][0];
+        const Vector3d d0 = m.points[v] - m.points[a], d1 = m.points[b] - m.points[v];
+        const double turn =
+            std::acos(std::clamp(d0.normalized().dot(d1.normalized()), -1.0, 1.0)) * 180 / kPi;
+        EXPECT_GT(turn, angle_deg - 1e-6) << v;
+      }
+    }
+  }
 }
 
 TEST(ClassifyBoundary, GridBoxHasSixPatchesTwelveCurvesEightCorners) {
@@ -315,6 +417,38 @@ TEST(ClassifyBoundary, LockedAndUnreferencedVerticesAreFixedInEveryMode) {
   const BoundaryClasses c = classify(m);
   EXPECT_EQ(c.ncurves, 12);
   EXPECT_EQ(c.vert_class[id(2, 0, 0)], VertClass::Feature);
+}
+
+TEST(ClassifyBoundary, SyntheticMeshesSatisfyTheClassInvariants) {
+  HexMesh tagged = test::make_grid(4, 4, 4);
+  for (int h = 0; h < tagged.nhexes(); ++h) tagged.hex_tags[h] = (h % 4) < 2 ? 1 : 2;
+  for (const auto& [name, mesh] : std::vector<std::pair<std::string, HexMesh>>{
+           {"grid", test::make_grid(3, 4, 5)}, {"ring", make_ring(2, 32, 3)},
+           {"coarse ring", make_ring(1, 8, 2)}, {"tagged", tagged}})
+    for (double angle : {10.0, 35.0, 60.0}) {
+      const HexTopology t = build_topology(mesh);
+      expect_class_invariants(mesh, t, classify_boundary(mesh, t, {BoundaryMode::Features, angle}),
+                              angle, name);
+    }
+}
+
+TEST(ClassifyBoundary, PublishedMeshesSatisfyTheClassInvariants) {
+  namespace fs = std::filesystem;
+  const fs::path dir = HEXFRAME_SHARED_DATA;
+  if (!fs::exists(dir)) GTEST_SKIP() << "no " << dir;
+  int checked = 0;
+  for (const char* file : {"block_in.mesh", "cap_in.mesh", "dragon_in.mesh", "hanger.mesh",
+                           "Double_hinge_NH.mesh", "joint.vtk", "hex_N4.msh", "mesh_hexa_3.msh"}) {
+    const fs::path path = dir / file;
+    if (!fs::exists(path)) continue;
+    const HexMesh m = read_by_format(format_of_name(path.string()), read_file(path.string()),
+                                     path.string());
+    const HexTopology t = build_topology(m, path.string());
+    const BoundaryClasses c = classify_boundary(m, t, {});
+    expect_class_invariants(m, t, c, 35.0, file);
+    ++checked;
+  }
+  if (checked == 0) GTEST_SKIP() << "none of the meshes is in " << dir;
 }
 
 TEST(ClassifyBoundary, RejectsMismatchedInput) {

@@ -9,9 +9,9 @@
 
 target_compile_options(hexframe_core PUBLIC -fexceptions)
 target_link_options(hexframe_core PUBLIC -fexceptions)
-# Emscripten 3.1.6's libc++ has no from_chars for double (see the header).
+# Emscripten 3.1.6's libc++ has no from_chars/to_chars for double (see the header).
 target_compile_options(hexframe_core PRIVATE
-  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/compat_from_chars.h")
+  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/compat_charconv.h")
 
 add_executable(hexframe_wasm hexframe_wasm.cpp)
 target_link_libraries(hexframe_wasm PRIVATE hexframe_core)

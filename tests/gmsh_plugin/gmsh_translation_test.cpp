@@ -1,0 +1,336 @@
+// The Gmsh layer's translation, without the core's numerics: classification
+// from Gmsh's entities, CAD queries and their orientation, write-back with
+// parametric coordinates (through substitute optimizers), discrete and
+// partitioned models, locked nodes of mixed meshes.
+#include <Eigen/Geometry>
+#include <set>
+
+#include "gmsh_plugin/gmsh_fixtures.h"
+#include "hexframe_gmsh/cad_surface.h"
+#include "hexframe_gmsh/model_mesh.h"
+#include "hexframe_gmsh/optimize.h"
+
+namespace hexframe::test {
+namespace {
+
+namespace hg = hexframe::gmsh;
+
+using GmshTranslation = GmshTest;
+
+Report identity_core(HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses*,
+                     const ReferenceSurface*) {
+  Report r;
+  r.nhexes = mesh.nhexes();
+  r.nverts = mesh.nverts();
+  return r;
+}
+
+TEST_F(GmshTranslation, ClassesFollowGmshEntities) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  ASSERT_GT(mm.mesh.nhexes(), 100);
+
+  // Every hex node of each entity gets the class of the entity's dimension.
+  const VertClass expected[4] = {VertClass::Corner, VertClass::Feature, VertClass::Surface,
+                                 VertClass::Interior};
+  std::map<std::size_t, int> index;
+  for (int v = 0; v < mm.mesh.nverts(); ++v) index[mm.node_tags[v]] = v;
+  int seen = 0;
+  for (int dim = 0; dim <= 3; ++dim) {
+    ::gmsh::vectorpair ents;
+    ::gmsh::model::getEntities(ents, dim);
+    for (const auto& e : ents) {
+      std::vector<std::size_t> tags;
+      std::vector<double> x, p;
+      ::gmsh::model::mesh::getNodes(tags, x, p, dim, e.second, false, false);
+      for (std::size_t i = 0; i < tags.size(); ++i) {
+        auto it = index.find(tags[i]);
+        if (it == index.end()) continue;
+        const int v = it->second;
+        ++seen;
+        EXPECT_EQ(mm.mesh.points[v], Eigen::Vector3d(x[3 * i], x[3 * i + 1], x[3 * i + 2]));
+        EXPECT_EQ(mm.classes.vert_class[v], expected[dim]) << "node " << tags[i];
+        EXPECT_EQ(mm.entity[v].dim, dim);
+        EXPECT_EQ(mm.entity[v].tag, e.second);
+        if (dim == 1) {
+          EXPECT_EQ(mm.curve_tag[mm.classes.vert_entity[v]], e.second);
+        }
+        if (dim == 2) {
+          EXPECT_EQ(mm.patch_tag[mm.classes.vert_entity[v]], e.second);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(seen, mm.mesh.nverts());
+  EXPECT_EQ(mm.classes.npatches, 7);  // 6 box faces and the hole's wall
+  EXPECT_EQ(mm.classes.ncurves, 15);
+
+  // Each boundary quad's patch is the surface its surface nodes are on, and
+  // every vertex of the quad lies on that surface.
+  ASSERT_EQ(static_cast<int>(mm.classes.quad_patch.size()), mm.topo.nboundary());
+  for (int q = 0; q < mm.topo.nboundary(); ++q) {
+    const int patch = mm.classes.quad_patch[q];
+    ASSERT_GE(patch, 0);
+    const int tag = mm.patch_tag[patch];
+    ASSERT_GT(tag, 0);
+    for (int v : mm.topo.boundary[q].verts) {
+      if (mm.entity[v].dim == 2) {
+        EXPECT_EQ(mm.entity[v].tag, tag);
+      }
+      std::vector<double> closest, uv;
+      const auto& p = mm.mesh.points[v];
+      ::gmsh::model::getClosestPoint(2, tag, {p.x(), p.y(), p.z()}, closest, uv);
+      EXPECT_LT((Eigen::Vector3d(closest[0], closest[1], closest[2]) - p).norm(), 1e-9);
+    }
+  }
+  EXPECT_TRUE(mm.periodic.empty());
+  EXPECT_EQ(mm.nlocked, 0);
+  EXPECT_FALSE(mm.partitioned);
+}
+
+TEST_F(GmshTranslation, CadQueriesAnswerWithOutwardNormals) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  const hg::CadSurface cad(mm);
+  EXPECT_EQ(cad.n_mesh_only_patches(), 0);
+  EXPECT_EQ(cad.n_mesh_only_curves(), 0);
+  EXPECT_TRUE(cad.any_cad());
+
+  const Eigen::Vector3d centre(1, 0.5, 0.5);
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const Eigen::Vector3d& p = mm.mesh.points[v];
+    if (mm.classes.vert_class[v] == VertClass::Surface) {
+      const int patch = mm.classes.vert_entity[v];
+      // A point lifted off the surface comes back to the node.
+      const SurfacePoint on = cad.closest_on_patch(patch, p);
+      EXPECT_LT((on.point - p).norm(), 1e-9);
+      const SurfacePoint off = cad.closest_on_patch(patch, p + 0.01 * on.direction);
+      EXPECT_LT((off.point - p).norm(), 1e-9);
+      EXPECT_NEAR(on.direction.norm(), 1.0, 1e-12);
+      // Outward: box faces point away from the centre, the hole's wall
+      // toward the axis.
+      const Eigen::Vector3d radial(p.x() - 1, p.y() - 0.5, 0);
+      const bool on_hole = std::abs(radial.norm() - 0.25) < 1e-9;
+      if (on_hole) {
+        EXPECT_LT(on.direction.dot(radial), -0.99 * radial.norm()) << "hole normal at " << p.transpose();
+      } else {
+        EXPECT_GT(on.direction.dot(p - centre), 0) << "box normal at " << p.transpose();
+      }
+    } else if (mm.classes.vert_class[v] == VertClass::Feature) {
+      const int curve = mm.classes.vert_entity[v];
+      const SurfacePoint on = cad.closest_on_curve(curve, p);
+      EXPECT_LT((on.point - p).norm(), 1e-9);
+      EXPECT_NEAR(on.direction.norm(), 1.0, 1e-12);
+      // Off the curve, perpendicular to the tangent: back to the node.
+      const Eigen::Vector3d any = std::abs(on.direction.x()) < 0.9 ? Eigen::Vector3d::UnitX()
+                                                                    : Eigen::Vector3d::UnitY();
+      const Eigen::Vector3d perp = on.direction.cross(any).normalized();
+      const SurfacePoint off = cad.closest_on_curve(curve, p + 1e-3 * perp);
+      EXPECT_LT((off.point - p).norm(), 1e-6);
+    }
+  }
+}
+
+TEST_F(GmshTranslation, IdentityWritesNothing) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const auto before = node_positions();
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info, &identity_core);
+  EXPECT_EQ(info.nodes_written, 0);
+  EXPECT_FALSE(r.kept_input);
+  EXPECT_EQ(r.input.min_sj, r.output.min_sj);
+  EXPECT_EQ(node_positions(), before);
+  EXPECT_EQ(info.nhexes, r.nhexes);
+  EXPECT_EQ(info.corners + info.features + info.surfaces + info.interior + info.fixed, info.nverts);
+}
+
+// A stand-in optimizer that puts interior nodes back where they were before
+// a perturbation and slides every surface/feature node along its CAD, a
+// little off it: the layer must snap them back with consistent parameters.
+struct RestoreAndSlide {
+  std::map<std::size_t, Eigen::Vector3d> original;  // by node tag
+  const hg::ModelMesh* tags = nullptr;
+  Report operator()(HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
+                    const ReferenceSurface* surface) const {
+    const hg::ModelMesh mm = hg::read_model_mesh();  // same numbering
+    for (int v = 0; v < mesh.nverts(); ++v) {
+      const Eigen::Vector3d p = mesh.points[v];
+      switch (bc->vert_class[v]) {
+        case VertClass::Interior: mesh.points[v] = original.at(mm.node_tags[v]); break;
+        case VertClass::Surface: {
+          const SurfacePoint sp = surface->closest_on_patch(bc->vert_entity[v], p);
+          const Eigen::Vector3d t = sp.direction.unitOrthogonal();
+          mesh.points[v] = p + 2e-3 * t + 1e-3 * sp.direction;
+          break;
+        }
+        case VertClass::Feature: {
+          const SurfacePoint sp = surface->closest_on_curve(bc->vert_entity[v], p);
+          mesh.points[v] = p + 2e-3 * sp.direction + 1e-3 * sp.direction.unitOrthogonal();
+          break;
+        }
+        default: break;
+      }
+    }
+    Report r;
+    r.nhexes = mesh.nhexes();
+    return r;
+  }
+};
+
+TEST_F(GmshTranslation, WriteBackSnapsToCadWithParameters) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  RestoreAndSlide core;
+  core.original = node_positions();
+  perturb_volume_nodes(0.25, 0.3, 7);
+  const QualityStats perturbed = model_quality();
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info, std::ref(core));
+  ASSERT_FALSE(r.kept_input) << r.message;
+  EXPECT_GT(info.nodes_written, info.interior);
+  EXPECT_EQ(info.nodes_unparametrized, 0);
+  EXPECT_GT(r.output.min_sj, perturbed.min_sj);
+  int with_param = 0;
+  const int checked = expect_nodes_on_cad(1e-9, &with_param);
+  EXPECT_GT(checked, info.surfaces);
+  EXPECT_EQ(with_param, checked);  // every curve/surface node has uv/t
+  // Surface nodes really moved along the surface.
+  const auto after = node_positions();
+  int slid = 0;
+  for (const auto& [tag, p] : after)
+    if ((p - core.original.at(tag)).norm() > 1e-4) ++slid;
+  EXPECT_GT(slid, info.surfaces / 2);
+  // The reported output is what Gmsh holds now.
+  EXPECT_NEAR(model_quality().min_sj, r.output.min_sj, 1e-12);
+}
+
+TEST_F(GmshTranslation, WorseResultIsNotWritten) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const auto before = node_positions();
+  auto crush = [](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
+                  const ReferenceSurface*) {
+    for (int v = 0; v < mesh.nverts(); ++v)
+      if (bc->vert_class[v] == VertClass::Interior) mesh.points[v] = Eigen::Vector3d(1, 0.1, 0.5);
+    return Report{};
+  };
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info, crush);
+  EXPECT_TRUE(r.kept_input);
+  EXPECT_EQ(info.nodes_written, 0);
+  EXPECT_EQ(node_positions(), before);
+}
+
+TEST_F(GmshTranslation, DiscreteModelUsesMeshReference) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const std::string path = ::testing::TempDir() + "/hexframe_gmsh_discrete.msh";
+  ::gmsh::write(path);
+  ::gmsh::clear();
+  ::gmsh::open(path);
+  std::string type;
+  ::gmsh::model::getType(2, 1, type);
+  EXPECT_EQ(type, "Discrete surface");
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  EXPECT_EQ(mm.classes.npatches, 7);
+  EXPECT_EQ(mm.classes.ncurves, 15);
+  const hg::CadSurface cad(mm);
+  EXPECT_FALSE(cad.any_cad());
+  EXPECT_EQ(cad.n_mesh_only_patches(), mm.classes.npatches);
+  EXPECT_EQ(cad.n_mesh_only_curves(), mm.classes.ncurves);
+  // The mesh reference answers: a node lifted off a plane comes back to it.
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    if (mm.classes.vert_class[v] != VertClass::Surface) continue;
+    const Eigen::Vector3d& p = mm.mesh.points[v];
+    if (std::abs(p.x()) > 1e-12) continue;  // the x = 0 face
+    const SurfacePoint sp = cad.closest_on_patch(mm.classes.vert_entity[v], p + Eigen::Vector3d(0.01, 0, 0));
+    EXPECT_NEAR(sp.point.x(), 0.0, 1e-12);
+    EXPECT_NEAR(sp.direction.x(), -1.0, 1e-9);
+  }
+  hg::RunInfo info;
+  hg::optimize(Options{}, {}, &info, &identity_core);
+  EXPECT_TRUE(info.discrete);
+  std::remove(path.c_str());
+}
+
+TEST_F(GmshTranslation, PartitionEntitiesResolveToParents) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const hg::ModelMesh whole = hg::read_model_mesh();
+  ::gmsh::model::mesh::partition(2);
+  const hg::ModelMesh parts = hg::read_model_mesh();
+  EXPECT_TRUE(parts.partitioned);
+  ASSERT_EQ(parts.node_tags, whole.node_tags);
+  EXPECT_EQ(parts.mesh.nhexes(), whole.mesh.nhexes());
+  for (int v = 0; v < whole.mesh.nverts(); ++v) {
+    EXPECT_EQ(parts.entity[v].dim, whole.entity[v].dim) << "node " << whole.node_tags[v];
+    EXPECT_EQ(parts.entity[v].tag, whole.entity[v].tag) << "node " << whole.node_tags[v];
+    EXPECT_EQ(parts.classes.vert_class[v], whole.classes.vert_class[v]);
+  }
+  std::set<int> tags(parts.mesh.hex_tags.begin(), parts.mesh.hex_tags.end());
+  EXPECT_EQ(tags, std::set<int>{1});
+  const hg::CadSurface cad(parts);
+  EXPECT_EQ(cad.n_mesh_only_patches(), 0);
+}
+
+TEST_F(GmshTranslation, NodesSharedWithTetsAreLocked) {
+  // Two boxes glued by a face: one transfinite (hexes), one meshed with tets.
+  ::gmsh::model::add("mixed");
+  ::gmsh::model::occ::addBox(0, 0, 0, 1, 1, 1, 1);
+  ::gmsh::model::occ::addBox(1, 0, 0, 1, 1, 1, 2);
+  ::gmsh::vectorpair out;
+  std::vector<::gmsh::vectorpair> map;
+  ::gmsh::model::occ::fragment({{3, 1}}, {{3, 2}}, out, map);
+  ::gmsh::model::occ::synchronize();
+  ::gmsh::vectorpair surfaces, curves;
+  ::gmsh::model::getEntities(curves, 1);
+  for (const auto& c : curves) ::gmsh::model::mesh::setTransfiniteCurve(c.second, 5);
+  ::gmsh::model::getEntities(surfaces, 2);
+  for (const auto& s : surfaces) {
+    ::gmsh::model::mesh::setTransfiniteSurface(s.second);
+    ::gmsh::model::mesh::setRecombine(2, s.second);
+  }
+  ::gmsh::model::mesh::setTransfiniteVolume(1);
+  ::gmsh::model::mesh::generate(3);
+  std::vector<int> types;
+  ::gmsh::model::mesh::getElementTypes(types, 3);
+  ASSERT_GE(types.size(), 2u) << "expected hexes and other 3D types (tets, pyramids)";
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  EXPECT_EQ(mm.mesh.nhexes(), 64);
+  // The shared face x = 1 has 5 x 5 nodes: all locked and Fixed.
+  EXPECT_EQ(mm.nlocked, 25);
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const bool shared = std::abs(mm.mesh.points[v].x() - 1) < 1e-12;
+    EXPECT_EQ(mm.mesh.vert_is_locked(v), shared);
+    if (shared) {
+      EXPECT_EQ(mm.classes.vert_class[v], VertClass::Fixed);
+    }
+  }
+}
+
+TEST_F(GmshTranslation, ErrorsAreClearAndLeaveGmshUsable) {
+  ::gmsh::model::add("empty");
+  ::gmsh::model::occ::addBox(0, 0, 0, 1, 1, 1);
+  ::gmsh::model::occ::synchronize();
+  try {
+    hg::optimize(Options{}, {}, nullptr, &identity_core);
+    FAIL() << "no hexes must throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no 8-node hexahedra"), std::string::npos) << e.what();
+  }
+  // Gmsh still answers afterwards.
+  make_transfinite_box(2);
+  hg::RunInfo info;
+  hg::optimize(Options{}, {}, &info, &identity_core);
+  EXPECT_EQ(info.nhexes, 8);
+}
+
+TEST(GmshNotInitialized, Throws) {
+  EXPECT_THROW(hg::optimize(Options{}, {}, nullptr, &identity_core), Error);
+}
+
+}  // namespace
+}  // namespace hexframe::test

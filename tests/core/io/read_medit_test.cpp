@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <map>
+#include <random>
 #include <string>
 
 #include "hexframe/io/file_io.h"
@@ -229,6 +230,28 @@ TEST(ReadMedit, RejectsElementsBeforeVertices) {
       "MeshVersionFormatted 1\nDimension 3\nHexahedra\n1\n1 2 3 4 5 6 7 8 0\nEnd\n";
   const std::string e = error_of(text);
   EXPECT_NE(e.find("bad.mesh:line 3:"), std::string::npos) << e;
+}
+
+TEST(ReadMedit, EveryTruncationAndCorruptionGivesAnErrorOrAMesh) {
+  // No crash, no other exception type, whatever the cut or the damage.
+  auto check = [](const std::string& text) {
+    try {
+      const HexMesh m = read_medit(text, "cut");
+      for (const auto& hex : m.hexes)
+        for (int v : hex) ASSERT_TRUE(v >= 0 && v < m.nverts());
+      ASSERT_EQ(m.source->coord_spans.size(), m.points.size());
+    } catch (const Error&) {
+    }
+  };
+  for (std::size_t n = 0; n <= kGrid.size(); ++n) check(kGrid.substr(0, n));
+  std::mt19937 rng(5);
+  const std::string junk = "x-+.e9#\n\r \t0";
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text = kGrid;
+    for (int k = 0; k < 3; ++k)
+      text[rng() % text.size()] = junk[rng() % junk.size()];
+    check(text);
+  }
 }
 
 // --- the shared data set -----------------------------------------------------

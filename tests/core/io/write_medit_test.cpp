@@ -59,7 +59,8 @@ TEST(WriteMedit, MovedVertexChangesOnlyItsCoordinates) {
   const HexMesh back = read_medit(out, "out.mesh");
   EXPECT_EQ(back.points[4], moved);
   for (int v = 0; v < m.nverts(); ++v) {
-    if (v != 4) EXPECT_EQ(back.points[v], m.points[v]);
+    if (v == 4) continue;
+    EXPECT_EQ(back.points[v], m.points[v]);
   }
   EXPECT_EQ(back.hexes, m.hexes);
   EXPECT_EQ(back.hex_tags, m.hex_tags);

@@ -140,6 +140,10 @@ class FrameSystem {
   // Vertex positions from solved unknowns z (see frame_stage.h, step 3);
   // `p` holds the current positions on entry.
   void rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) const;
+  // Step control: where a hex valid in `cur` is inverted in `next`, its
+  // vertices' steps are halved (then undone) until no valid hex inverts.
+  // Returns how many vertices had their step cut.
+  int limit_steps(const std::vector<Vector3d>& cur, std::vector<Vector3d>& next) const;
 
  private:
   // The endpoint of frame vector (h, lf) in h's local nodes.
@@ -173,6 +177,9 @@ class FrameSystem {
   // Reconstruction of the Interior vertices (docs/FRAME_ENERGY.md): index
   // among them, their edge neighbours, and the fixed matrix
   // sum_h (1/64) P_h^T P_h + lambda I of the least-squares fit.
+  // Boundary edges with at least one unknown end, for the surface
+  // membrane term on boundary displacements.
+  std::vector<std::array<int, 2>> surface_edges_;
   std::vector<int> vert_int_;               // per vertex, its row or -1
   std::vector<int> int_vert_;               // per row, its vertex
   std::vector<std::vector<int>> vert_adj_;  // per row, Interior edge neighbours (rows)
@@ -294,6 +301,16 @@ FrameSystem::FrameSystem(const StageInput& in) : in_(in) {
     A_.insert(adof, adof) = 0.0;
   }
   A_.makeCompressed();
+
+  for (const auto& q : topo.boundary)
+    for (int i = 0; i < 4; ++i) {
+      int a = q.verts[i], b = q.verts[(i + 1) % 4];
+      if (a > b) std::swap(a, b);
+      if (vert_node_[a] >= 0 || vert_node_[b] >= 0) surface_edges_.push_back({a, b});
+    }
+  std::sort(surface_edges_.begin(), surface_edges_.end());
+  surface_edges_.erase(std::unique(surface_edges_.begin(), surface_edges_.end()),
+                       surface_edges_.end());
 
   vert_int_.assign(nv, -1);
   for (int v = 0; v < nv; ++v)
@@ -561,6 +578,31 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
     if (vert_adof_[v] >= 0) z0_[vert_adof_[v]] = 0.0;
     add_vertex_terms(v, p);
   }
+  // Surface membrane: w |d_a - d_b|^2 / L^2 over boundary edges, d = x - x_cur.
+  const double ws = o.frame_surface_smoothing;
+  if (ws > 0)
+    for (const auto& e : surface_edges_) {
+      const int ka = vert_node_[e[0]], kb = vert_node_[e[1]];
+      const double L = 0.5 * (vert_scale_[e[0]] + vert_scale_[e[1]]);
+      const double w = ws / (L * L);
+      // residual (x_a - x_b) - (p_a - p_b), unknown ends only.
+      const Vector3d t = p[e[0]] - p[e[1]];
+      for (int c = 0; c < 3; ++c) {
+        if (ka >= 0) A_.coeffRef(3 * ka + c, 3 * ka + c) += w;
+        if (kb >= 0) A_.coeffRef(3 * kb + c, 3 * kb + c) += w;
+        if (ka >= 0 && kb >= 0) {
+          A_.coeffRef(3 * ka + c, 3 * kb + c) -= w;
+          A_.coeffRef(3 * kb + c, 3 * ka + c) -= w;
+        }
+      }
+      // Constant ends keep x = p, so the target of the unknown end is its p.
+      const Vector3d ta = ka >= 0 && kb >= 0 ? Vector3d(t) : Vector3d(p[e[0]]);
+      const Vector3d tb = ka >= 0 && kb >= 0 ? Vector3d(-t) : Vector3d(p[e[1]]);
+      if (ka >= 0) b_.segment<3>(3 * ka) += w * ta;
+      if (kb >= 0) b_.segment<3>(3 * kb) += w * tb;
+      constant_ += w * (ka >= 0 && kb >= 0 ? t.squaredNorm()
+                                            : (ka >= 0 ? p[e[0]] : p[e[1]]).squaredNorm());
+    }
   return true;
 }
 
@@ -630,6 +672,52 @@ void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) co
   }
 }
 
+int FrameSystem::limit_steps(const std::vector<Vector3d>& cur,
+                             std::vector<Vector3d>& next) const {
+  const HexMesh& mesh = in_.mesh;
+  const HexTopology& topo = in_.topo;
+  const int nv = mesh.nverts();
+  std::vector<double> sj_cur(nh_), sj_next(nh_);
+  std::vector<int> bad;
+  for (int h = 0; h < nh_; ++h) {
+    sj_cur[h] = hex_scaled_jacobian(mesh, cur, h);
+    sj_next[h] = hex_scaled_jacobian(mesh, next, h);
+    if (sj_cur[h] > 0 && sj_next[h] <= 0) bad.push_back(h);
+  }
+  const std::vector<Vector3d> target = next;
+  std::vector<double> step(nv, 1.0);
+  std::vector<int> stamp(nh_, -1);
+  int cut = 0;
+  for (int round = 0; !bad.empty(); ++round) {
+    std::vector<int> touched;
+    for (int h : bad)
+      for (int v : mesh.hexes[h]) {
+        if (step[v] == 0.0 || next[v] == cur[v]) continue;
+        if (step[v] == 1.0) ++cut;
+        step[v] = round >= 4 ? 0.0 : 0.5 * step[v];
+        Vector3d x = cur[v] + step[v] * (target[v] - cur[v]);
+        if (role_[v] == Role::Surface)
+          x = in_.surface.closest_on_patch(in_.classes.vert_entity[v], x).point;
+        else if (role_[v] == Role::Feature)
+          x = in_.surface.closest_on_curve(in_.classes.vert_entity[v], x).point;
+        if (step[v] == 0.0) x = cur[v];
+        next[v] = x;
+        touched.push_back(v);
+      }
+    bad.clear();
+    for (int v : touched)
+      for (int k = topo.vert_hex_start[v]; k < topo.vert_hex_start[v + 1]; ++k) {
+        const int h = topo.vert_hexes[k];
+        if (stamp[h] == round) continue;
+        stamp[h] = round;
+        sj_next[h] = hex_scaled_jacobian(mesh, next, h);
+        if (sj_cur[h] > 0 && sj_next[h] <= 0) bad.push_back(h);
+      }
+    if (touched.empty()) break;
+  }
+  return cut;
+}
+
 // Lexicographic: fewer inverted hexes, then a higher minimum SJ.
 bool better(int inv_a, double min_a, int inv_b, double min_b) {
   return inv_a < inv_b || (inv_a == inv_b && min_a > min_b);
@@ -652,8 +740,8 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
   std::vector<Vector3d> best;
   int best_inv = 0;
   double best_min = 0;
-  int last_cg = 0;
   bool solver_ok = true;
+  int cut_total = 0;
   for (int it = 1; it <= max_iter; ++it) {
     if (!sys.assemble(points)) {
       result.note = "not run: every edge has zero length";
@@ -661,10 +749,10 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     }
     Eigen::VectorXd z = sys.current();
     const SolveInfo info = sys.solve(z);
-    last_cg = info.iterations;
     solver_ok = solver_ok && info.converged;
     std::vector<Vector3d> next = points;
     sys.rebuild(z, next);
+    if (in.options.frame_step_control) cut_total += sys.limit_steps(points, next);
     points.swap(next);
     const QualityStats stats = quality_stats(in.mesh, points, 0);
     result.iterations = it;
@@ -691,9 +779,10 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
       result.note = best_inv == 0 ? "no inverted hex" : std::to_string(best_inv) + " inverted remain";
       if (result.cancelled) result.note += ", cancelled";
       if (!solver_ok) result.note += ", a linear solve did not converge";
+      if (cut_total > 0)
+        result.note += ", step control shortened " + std::to_string(cut_total) + " vertex moves";
     }
   }
-  (void)last_cg;
   return result;
 }
 

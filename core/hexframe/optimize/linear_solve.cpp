@@ -72,10 +72,13 @@ SolveInfo solve_spd(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd&
     // Not positive definite enough for LDLT: fall through to CG.
   }
 
-  bool failed = false;
-  SolveInfo info = run_cg<Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>(
-      A, b, x, options, "cg+ichol", &failed);
-  if (!failed) return info;
+  if (options.preconditioner == Preconditioner::IncompleteCholesky) {
+    bool failed = false;
+    SolveInfo info =
+        run_cg<Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>(
+            A, b, x, options, "cg+ichol", &failed);
+    if (!failed) return info;
+  }
   return run_cg<Eigen::DiagonalPreconditioner<double>>(A, b, x, options, "cg+diag", nullptr);
 }
 

@@ -24,10 +24,13 @@
 
 namespace hexframe {
 
+enum class Preconditioner { Diagonal, IncompleteCholesky };
+
 struct SolveOptions {
+  Preconditioner preconditioner = Preconditioner::Diagonal;
   double tolerance = 1e-9;          // CG: stop when |b - A x| / |b| <= tolerance
   int max_iterations = 2000;        // CG iteration cap
-  int direct_max_unknowns = 3000;   // at most this many unknowns: direct solve
+  int direct_max_unknowns = 1000;   // at most this many unknowns: direct solve
 };
 
 struct SolveInfo {

@@ -38,11 +38,17 @@ struct Options {
   // mean edge length so collapsed hexes are pushed back open.
   int frame_length_smoothing = 1;
   double frame_length_floor = 0.2;
-  double frame_solver_tolerance = 1e-8;  // CG relative residual of each frame solve
+  double frame_solver_tolerance = 1e-6;  // CG relative residual of each frame solve
   // Rebuild: weight of the paper's "vertex = mean of its hexes' centers"
   // (plus the current, smoothed offset from it) against fitting the new hex
   // centers to the solved ones.
   double frame_rebuild_weight = 0.02;
+  // Membrane stiffness of boundary-vertex displacements along boundary
+  // edges (damps the tangential modes the face centers do not see).
+  double frame_surface_smoothing = 1.0;
+  // Step control (beyond the paper): a rebuild may not invert a hex that was
+  // valid; the moves of its vertices are halved, then undone, until none is.
+  bool frame_step_control = true;
 
   // Untangle stage.
   int untangle_max_iter = 200;    // outer iterations (eps updates)

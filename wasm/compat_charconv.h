@@ -7,7 +7,7 @@
 // success ptr points past it; values that become 0 or infinite give
 // errc::result_out_of_range (subnormals are in range). Conversion is musl's
 // strtod, correctly rounded like the native libstdc++ from_chars, so both
-// builds read the same doubles. Cost: one copy of the token.
+// builds read the same doubles. Cost: one copy of the number's characters.
 //
 // to_chars(first, last, double): C++17's shortest round-trip form: the fewest
 // significant digits that read back to the same double (the nearest such
@@ -39,9 +39,15 @@ inline from_chars_result from_chars(const char* first, const char* last, double&
   if (!(c == '-' || c == '.' || (c >= '0' && c <= '9') || c == 'i' || c == 'I' || c == 'n' ||
         c == 'N'))
     return fail;
-  for (const char* p = first; p != last; ++p)
-    if (*p == 'x' || *p == 'X' || *p == 'p' || *p == 'P') return fail;
-  const std::string copy(first, last);
+  // Callers pass the rest of the buffer as [first, last): copy only the run
+  // of characters a decimal number, "inf", "infinity" or "nan" can use (no
+  // 'x' or 'p', so strtod cannot read a hex float), else parsing a file
+  // would cost its size squared.
+  const char* end_of_run = first;
+  while (end_of_run != last && std::strchr("0123456789+-.eEiInNfFtTyYaA", *end_of_run) != nullptr &&
+         *end_of_run != '\0')
+    ++end_of_run;
+  const std::string copy(first, end_of_run);
   char* end = nullptr;
   errno = 0;
   const double x = std::strtod(copy.c_str(), &end);

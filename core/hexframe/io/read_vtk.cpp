@@ -19,6 +19,12 @@
 // find a POINT_DATA scalar named "fixed"; at the first keyword after the cells
 // that is not one of these (or a string array), parsing stops. Nothing is
 // lost by stopping: all those bytes stay in `source` and are written back.
+//
+// Coordinate spans: VTK writers put any number of values on a line (3 or 9
+// is usual). A point's span runs from its x to the end of its z, so when a
+// point is split across a line break the span includes that break; a moved
+// point is then written back as "x y z" on one line. That layout change
+// touches only moved points and changes no value.
 
 namespace hexframe {
 

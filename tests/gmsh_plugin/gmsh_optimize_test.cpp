@@ -1,0 +1,222 @@
+// hexframe::gmsh::optimize end to end with the core's optimizer, on models
+// the Gmsh API builds and meshes: quality raised with every node kept on its
+// CAD entity, perturbed transfinite box made valid, periodicity kept,
+// physical groups and entity tags unchanged through gmsh::write.
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "gmsh_plugin/gmsh_fixtures.h"
+#include "hexframe_gmsh/optimize.h"
+
+namespace hexframe::test {
+namespace {
+
+namespace hg = hexframe::gmsh;
+
+using GmshOptimize = GmshTest;
+
+TEST_F(GmshOptimize, BoxMinusCylinderSubdivisionImprovesOnCad) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.35);
+  const QualityStats before = model_quality();
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  EXPECT_FALSE(info.discrete);
+  EXPECT_EQ(info.mesh_only_patches, 0);
+  EXPECT_EQ(r.input.min_sj, before.min_sj);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_GT(r.output.min_sj, before.min_sj) << r.message;
+  EXPECT_GT(info.nodes_written, 0);
+  EXPECT_EQ(info.nodes_unparametrized, 0);
+  int with_param = 0;
+  const int checked = expect_nodes_on_cad(1e-9, &with_param);
+  EXPECT_EQ(with_param, checked);
+  // What the report says is what Gmsh holds.
+  const QualityStats after = model_quality();
+  EXPECT_NEAR(after.min_sj, r.output.min_sj, 1e-12);
+  EXPECT_EQ(after.inverted, 0);
+}
+
+TEST_F(GmshOptimize, PerturbedTransfiniteBoxComesBackValid) {
+  make_transfinite_box(6);
+  perturb_volume_nodes(0.45, 1.0 / 6, 11);
+  const QualityStats before = model_quality();
+  ASSERT_GT(before.inverted, 0) << "the perturbation must invert some hexes";
+  const auto boundary_before = node_positions();
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  EXPECT_EQ(r.output.inverted, 0) << r.message;
+  EXPECT_EQ(model_quality().inverted, 0);
+  EXPECT_GT(r.output.min_sj, 0.2);
+  expect_nodes_on_cad(1e-9);
+  // Box faces stay planar: nodes on x = 0 stay there, and so on.
+  for (const auto& [tag, p] : node_positions()) {
+    const Eigen::Vector3d& q = boundary_before.at(tag);
+    for (int d = 0; d < 3; ++d)
+      if (q[d] == 0.0 || q[d] == 1.0) {
+        EXPECT_NEAR(p[d], q[d], 1e-12) << "node " << tag;
+      }
+  }
+}
+
+// The box's x = 1 face as the periodic image of x = 0 (translation by +x):
+// Gmsh 4.8.4 keeps no node correspondence for transfinite or subdivided
+// periodic faces, so the mesh is written, given a $Periodic section, and
+// merged back onto the same OpenCASCADE box.
+int face_at_x(double x) {
+  ::gmsh::vectorpair s;
+  ::gmsh::model::getEntitiesInBoundingBox(x - 1e-3, -1e-3, -1e-3, x + 1e-3, 1.001, 1.001, s, 2);
+  return s.at(0).second;
+}
+
+void make_periodic_box(const std::string& path) {
+  make_transfinite_box(6);
+  const int f0 = face_at_x(0), f1 = face_at_x(1);
+  ::gmsh::write(path);
+  std::vector<std::size_t> t0, t1;
+  std::vector<double> x0, x1, p;
+  ::gmsh::model::mesh::getNodes(t0, x0, p, 2, f0, true, false);
+  ::gmsh::model::mesh::getNodes(t1, x1, p, 2, f1, true, false);
+  std::ostringstream per;
+  per << "$Periodic\n1\n2 " << f1 << " " << f0 << "\n16 1 0 0 1 0 1 0 0 0 0 1 0 0 0 0 1\n" << t1.size() << "\n";
+  for (std::size_t i = 0; i < t1.size(); ++i) {
+    std::size_t best = 0;
+    double dbest = 1e300;
+    for (std::size_t j = 0; j < t0.size(); ++j) {
+      const double d = std::abs(x1[3 * i] - 1 - x0[3 * j]) + std::abs(x1[3 * i + 1] - x0[3 * j + 1]) +
+                       std::abs(x1[3 * i + 2] - x0[3 * j + 2]);
+      if (d < dbest) {
+        dbest = d;
+        best = j;
+      }
+    }
+    per << t1[i] << " " << t0[best] << "\n";
+  }
+  per << "$EndPeriodic\n";
+  std::ofstream(path, std::ios::app) << per.str();
+  ::gmsh::clear();
+  ::gmsh::model::add("periodic_box");
+  ::gmsh::model::occ::addBox(0, 0, 0, 1, 1, 1);
+  ::gmsh::model::occ::synchronize();
+  ::gmsh::merge(path);
+}
+
+TEST_F(GmshOptimize, PeriodicBoxKeepsPeriodicity) {
+  const std::string path = ::testing::TempDir() + "/hexframe_gmsh_periodic.msh";
+  make_periodic_box(path);
+  const int f0 = face_at_x(0), f1 = face_at_x(1);
+  int master = -1;
+  std::vector<std::size_t> slaves, masters;
+  std::vector<double> affine;
+  ::gmsh::model::mesh::getPeriodicNodes(2, f1, master, slaves, masters, affine);
+  ASSERT_EQ(master, f0);
+  ASSERT_EQ(slaves.size(), 49u);
+
+  // Break the master face's mesh in its plane, and the interior.
+  {
+    std::vector<std::size_t> tags;
+    std::vector<double> x, p;
+    ::gmsh::model::mesh::getNodes(tags, x, p, 2, f0, false, false);
+    for (std::size_t i = 0; i < tags.size(); ++i)
+      ::gmsh::model::mesh::setNode(tags[i], {x[3 * i], x[3 * i + 1] + 0.05 * ((i % 3) - 1.0),
+                                             x[3 * i + 2] + 0.04 * ((i % 2) - 0.5)}, {});
+  }
+  perturb_volume_nodes(0.3, 1.0 / 6, 5);
+  const auto perturbed = node_positions();
+
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  EXPECT_EQ(info.periodic_slaves, 49);
+  EXPECT_TRUE(info.periodic_second_pass);
+  EXPECT_FALSE(r.kept_input) << r.message;
+  EXPECT_EQ(r.output.inverted, 0);
+  const auto after = node_positions();
+  int masters_moved = 0;
+  for (std::size_t i = 0; i < slaves.size(); ++i) {
+    const Eigen::Vector3d& s = after.at(slaves[i]);
+    const Eigen::Vector3d& m = after.at(masters[i]);
+    EXPECT_LT((s - (m + Eigen::Vector3d(1, 0, 0))).norm(), 1e-12) << "slave " << slaves[i];
+    if ((m - perturbed.at(masters[i])).norm() > 1e-6) ++masters_moved;
+  }
+  EXPECT_GT(masters_moved, 0);
+  expect_nodes_on_cad(1e-9);
+  std::remove(path.c_str());
+}
+
+TEST_F(GmshOptimize, PhysicalGroupsAndTagsUnchangedAfterWrite) {
+  make_box_minus_cylinder();
+  ::gmsh::model::addPhysicalGroup(3, {1}, 10);
+  ::gmsh::model::setPhysicalName(3, 10, "part");
+  ::gmsh::model::addPhysicalGroup(2, {7}, 20);
+  ::gmsh::model::setPhysicalName(2, 20, "hole");
+  mesh_subdivision(0.4);
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  ASSERT_GT(info.nodes_written, 0) << r.message;
+
+  ::gmsh::vectorpair ents_before, groups_before;
+  ::gmsh::model::getEntities(ents_before);
+  ::gmsh::model::getPhysicalGroups(groups_before);
+  std::vector<std::size_t> hexes_before, hex_nodes_before;
+  ::gmsh::model::mesh::getElementsByType(5, hexes_before, hex_nodes_before);
+  const auto positions = node_positions();
+
+  const std::string path = ::testing::TempDir() + "/hexframe_gmsh_groups.msh";
+  ::gmsh::write(path);
+  ::gmsh::clear();
+  ::gmsh::open(path);
+  ::gmsh::vectorpair ents_after, groups_after;
+  ::gmsh::model::getEntities(ents_after);
+  ::gmsh::model::getPhysicalGroups(groups_after);
+  EXPECT_EQ(ents_after, ents_before);
+  EXPECT_EQ(groups_after, groups_before);
+  std::string name;
+  ::gmsh::model::getPhysicalName(3, 10, name);
+  EXPECT_EQ(name, "part");
+  ::gmsh::model::getPhysicalName(2, 20, name);
+  EXPECT_EQ(name, "hole");
+  std::vector<std::size_t> hexes_after, hex_nodes_after;
+  ::gmsh::model::mesh::getElementsByType(5, hexes_after, hex_nodes_after);
+  EXPECT_EQ(hexes_after, hexes_before);
+  EXPECT_EQ(hex_nodes_after, hex_nodes_before);
+  // The written coordinates are the optimized ones (16 significant digits).
+  for (const auto& [tag, p] : node_positions()) {
+    auto it = positions.find(tag);
+    if (it == positions.end()) continue;
+    EXPECT_LT((p - it->second).norm(), 1e-13) << "node " << tag;
+  }
+  std::remove(path.c_str());
+}
+
+TEST_F(GmshOptimize, DiscreteMshTakesTheMeshPath) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.4);
+  const std::string path = ::testing::TempDir() + "/hexframe_gmsh_discrete2.msh";
+  ::gmsh::write(path);
+  ::gmsh::clear();
+  ::gmsh::open(path);
+  const auto before = node_positions();
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  EXPECT_TRUE(info.discrete);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_GE(r.output.min_sj, r.input.min_sj);
+  // Nodes on the planar faces stay on their planes.
+  for (const auto& [tag, p] : node_positions()) {
+    const Eigen::Vector3d& q = before.at(tag);
+    if (q.x() == 0.0 || q.x() == 2.0) {
+      EXPECT_NEAR(p.x(), q.x(), 1e-9) << "node " << tag;
+    }
+    if (q.y() == 0.0 || q.y() == 1.0) {
+      EXPECT_NEAR(p.y(), q.y(), 1e-9) << "node " << tag;
+    }
+    if (q.z() == 0.0 || q.z() == 1.0) {
+      EXPECT_NEAR(p.z(), q.z(), 1e-9) << "node " << tag;
+    }
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace hexframe::test

@@ -1,0 +1,88 @@
+"""hexframe_gmsh from Python (/usr/bin/python3 with Debian's python3-gmsh).
+
+Drives hexframe_gmsh.optimize on the in-process Gmsh model after
+gmsh.model.mesh.generate(3), and checks the report, the model's nodes on the
+CAD, option errors and a failing call that leaves Gmsh usable. Needs
+PYTHONPATH=<build>/python (set by ctest).
+"""
+import math
+import sys
+import unittest
+
+import gmsh
+import hexframe_gmsh
+
+
+def box_minus_cylinder(size):
+    gmsh.model.add("box_minus_cylinder")
+    box = gmsh.model.occ.addBox(0, 0, 0, 2, 1, 1)
+    cyl = gmsh.model.occ.addCylinder(1, 0.5, -0.5, 0, 0, 2, 0.25)
+    gmsh.model.occ.cut([(3, box)], [(3, cyl)])
+    gmsh.model.occ.synchronize()
+    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+    gmsh.model.mesh.generate(3)
+
+
+class OptimizeInProcess(unittest.TestCase):
+    def setUp(self):
+        gmsh.initialize()
+        gmsh.option.setNumber("General.Terminal", 0)
+
+    def tearDown(self):
+        gmsh.finalize()
+
+    def test_report_and_nodes_on_cad(self):
+        box_minus_cylinder(0.4)
+        hex_tags, _ = gmsh.model.mesh.getElementsByType(5)
+        report = hexframe_gmsh.optimize(alpha=100, beta=100, max_iter=10)
+        self.assertIsInstance(report, dict)
+        self.assertEqual(report["hexes"], len(hex_tags))
+        self.assertEqual(report["output"]["inverted"], 0)
+        self.assertGreater(report["output"]["min_sj"], report["input"]["min_sj"])
+        self.assertFalse(report["kept_input"])
+        g = report["gmsh"]
+        self.assertFalse(g["discrete"])
+        self.assertGreater(g["nodes_written"], 0)
+        self.assertEqual(g["corners"] + g["features"] + g["surfaces"] + g["interior"] + g["fixed"],
+                         report["vertices"])
+        # Every surface node is on its surface, and its uv gives its position.
+        for dim, tag in gmsh.model.getEntities(2):
+            tags, xyz, uv = gmsh.model.mesh.getNodes(dim, tag)
+            if len(tags) == 0:
+                continue
+            closest, _ = gmsh.model.getClosestPoint(dim, tag, xyz)
+            value = gmsh.model.getValue(dim, tag, uv)
+            for i in range(len(xyz)):
+                self.assertLess(abs(closest[i] - xyz[i]), 1e-9)
+                self.assertLess(abs(value[i] - xyz[i]), 1e-9)
+
+    def test_bad_options(self):
+        box_minus_cylinder(0.6)
+        with self.assertRaises(ValueError):
+            hexframe_gmsh.optimize(no_such_option=1)
+        with self.assertRaises(ValueError):
+            hexframe_gmsh.optimize(method="sideways")
+        with self.assertRaises(ValueError):
+            hexframe_gmsh.optimize(max_iter=[1, 2])
+
+    def test_error_leaves_gmsh_usable(self):
+        gmsh.model.add("no_mesh")
+        gmsh.model.occ.addBox(0, 0, 0, 1, 1, 1)
+        gmsh.model.occ.synchronize()
+        with self.assertRaises(hexframe_gmsh.HexframeError) as ctx:
+            hexframe_gmsh.optimize()
+        self.assertIn("no 8-node hexahedra", str(ctx.exception))
+        gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.6)
+        gmsh.model.mesh.generate(3)
+        report = hexframe_gmsh.optimize(method="polish", polish_max_iter=5)
+        self.assertGreater(report["hexes"], 0)
+        self.assertTrue(math.isfinite(report["output"]["min_sj"]))
+
+    def test_version(self):
+        self.assertRegex(hexframe_gmsh.version(), r"^\d+\.\d+\.\d+$")
+
+
+if __name__ == "__main__":
+    sys.exit(0 if unittest.main(exit=False, verbosity=2).result.wasSuccessful() else 1)

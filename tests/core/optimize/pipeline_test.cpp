@@ -1,0 +1,205 @@
+// run_pipeline: stage order, per-stage reports, never-worse guard, boundary
+// bound, cancellation, and results on grids and (when present) shared meshes.
+#include "hexframe/optimize/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/topology.h"
+#include "hexframe/api.h"
+#include "support/mesh_builders.h"
+
+namespace hexframe {
+namespace {
+
+using Eigen::Vector3d;
+
+double max_move(const std::vector<Vector3d>& a, const std::vector<Vector3d>& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).norm());
+  return m;
+}
+
+TEST(Pipeline, PerfectGridIsAFixedPointOfTheWholePipeline) {
+  const HexMesh mesh = test::make_grid(5, 4, 3, 0.25);
+  for (const char* method : {"auto", "frame", "untangle", "polish"}) {
+    std::vector<Vector3d> pts = mesh.points;
+    Options o;
+    o.method = method;
+    const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+    EXPECT_LT(max_move(pts, mesh.points), 1e-9) << method;
+    EXPECT_FALSE(r.kept_input) << method;
+    EXPECT_EQ(r.output.inverted, 0);
+    EXPECT_NEAR(r.output.min_sj, 1.0, 1e-9);
+  }
+}
+
+TEST(Pipeline, AutoRunsFrameUntangleIfNeededThenPolish) {
+  const HexMesh mesh = test::make_grid(3, 3, 3);
+  std::vector<Vector3d> pts = mesh.points;
+  const Report r = run_pipeline(mesh, pts, Options{}, {}, nullptr, nullptr);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[0].name, "frame");
+  EXPECT_EQ(r.stages[1].name, "untangle");
+  EXPECT_EQ(r.stages[1].note, "not needed");
+  EXPECT_EQ(r.stages[2].name, "polish");
+  EXPECT_EQ(r.nhexes, 27);
+  EXPECT_EQ(r.nverts, 64);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_EQ(r.message.find('\n'), std::string::npos);
+}
+
+TEST(Pipeline, PerturbedGridComesBackValid) {
+  for (BoundaryMode mode : {BoundaryMode::Corners, BoundaryMode::Features}) {
+    HexMesh mesh = test::make_grid(8, 8, 8);
+    perturb(mesh, 0.5, 21);
+    const QualityStats before = quality_stats(mesh);
+    ASSERT_GT(before.inverted, 0);
+    std::vector<Vector3d> pts = mesh.points;
+    Options o;
+    o.boundary.mode = mode;
+    const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+    const QualityStats after = quality_stats(mesh, pts);
+    EXPECT_EQ(after.inverted, 0);
+    EXPECT_EQ(r.output.inverted, 0);
+    EXPECT_GT(after.min_sj, before.min_sj);
+    EXPECT_NEAR(r.output.min_sj, after.min_sj, 1e-12);
+    EXPECT_EQ(r.input.inverted, before.inverted);
+    EXPECT_FALSE(r.kept_input);
+  }
+}
+
+TEST(Pipeline, OneDisplacedVertexIsFixedByTheFrameStageAlone) {
+  HexMesh mesh = test::make_grid(6, 6, 6);
+  mesh.points[3 + 7 * (3 + 7 * 3)] += Vector3d(0.9, 0.8, 0.85);
+  ASSERT_GT(quality_stats(mesh).inverted, 0);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.method = "frame";
+  const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+  ASSERT_EQ(r.stages.size(), 1u);
+  EXPECT_EQ(r.stages[0].quality.inverted, 0);
+  EXPECT_LE(r.stages[0].iterations, 2);
+  EXPECT_EQ(quality_stats(mesh, pts).inverted, 0);
+}
+
+TEST(Pipeline, CornersModeKeepsEveryBoundaryVertex) {
+  HexMesh mesh = test::make_grid(6, 5, 4);
+  perturb(mesh, 0.6, 4);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.boundary.mode = BoundaryMode::Corners;
+  const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+  const HexTopology topo = build_topology(mesh);
+  for (int v = 0; v < mesh.nverts(); ++v)
+    if (topo.vert_is_boundary[v]) {
+      EXPECT_EQ(pts[v], mesh.points[v]) << v;
+    }
+  EXPECT_EQ(r.boundary_deviation, 0.0);
+}
+
+TEST(Pipeline, FeaturesModeStaysWithinTheDeviationBound) {
+  // A grid bent into a quarter annulus: curved boundary patches.
+  HexMesh mesh = test::make_grid(4, 6, 3);
+  for (auto& p : mesh.points) {
+    const double r = 2.0 + p.x() * 0.5, a = p.y() / 6.0 * 1.5707963;
+    p = Vector3d(r * std::cos(a), r * std::sin(a), p.z() * 0.5);
+  }
+  ASSERT_EQ(quality_stats(mesh).inverted, 0);
+  perturb(mesh, 0.4, 8);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+  EXPECT_LE(r.boundary_deviation, o.max_boundary_deviation);
+  for (const auto& s : r.stages) EXPECT_LE(s.boundary_deviation, o.max_boundary_deviation);
+  EXPECT_EQ(r.output.inverted, 0) << r.message << " | " << r.stages[0].note << " | "
+                                  << r.stages[1].note << " | " << r.stages[2].note;
+}
+
+TEST(Pipeline, NeverWorseReturnsAnUnimprovableInputUnchanged) {
+  // One hex, every vertex on the boundary, Fixed mode: nothing can move, and
+  // the hex is inverted (a vertex pushed through the opposite face).
+  auto c = test::unit_cube();
+  c[6] = Vector3d(0.2, 0.2, -0.5);
+  const HexMesh mesh = test::make_hex(c);
+  ASSERT_EQ(quality_stats(mesh).inverted, 1);
+  for (const char* method : {"auto", "frame", "untangle", "polish"}) {
+    std::vector<Vector3d> pts = mesh.points;
+    Options o;
+    o.method = method;
+    o.boundary.mode = BoundaryMode::Fixed;
+    const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+    EXPECT_EQ(pts, mesh.points) << method;
+    EXPECT_EQ(r.output.inverted, 1);
+    EXPECT_EQ(r.output.min_sj, r.input.min_sj);
+    EXPECT_TRUE(r.kept_input || r.message.rfind("unchanged", 0) == 0) << r.message;
+  }
+}
+
+TEST(Pipeline, ResultIsNeverWorseOnASingleInvertedHex) {
+  // Features mode, default options: whatever the stages do, the result is
+  // not worse than the input.
+  auto c = test::unit_cube();
+  c[6] = Vector3d(0.3, 0.3, 0.3);
+  const HexMesh mesh = test::make_hex(c);
+  std::vector<Vector3d> pts = mesh.points;
+  const Report r = run_pipeline(mesh, pts, Options{}, {}, nullptr, nullptr);
+  EXPECT_LE(quality_stats(mesh, pts).inverted, quality_stats(mesh).inverted);
+  EXPECT_GE(quality_stats(mesh, pts).min_sj, quality_stats(mesh).min_sj);
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST(Pipeline, ProgressCanCancel) {
+  HexMesh mesh = test::make_grid(6, 6, 6);
+  perturb(mesh, 0.8, 2);
+  std::vector<Vector3d> pts = mesh.points;
+  int calls = 0;
+  const Report r = run_pipeline(
+      mesh, pts, Options{},
+      [&](const Progress&) {
+        ++calls;
+        return false;
+      },
+      nullptr, nullptr);
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[2].note, "skipped: cancelled");
+  // Never worse holds for a cancelled run too.
+  EXPECT_LE(r.output.inverted, r.input.inverted);
+  EXPECT_GE(r.output.min_sj, r.input.min_sj);
+}
+
+TEST(Pipeline, TimeLimitStopsTheRun) {
+  HexMesh mesh = test::make_grid(6, 6, 6);
+  perturb(mesh, 0.8, 2);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.time_limit_s = 1e-9;
+  const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+  EXPECT_TRUE(r.cancelled);
+}
+
+TEST(Pipeline, RejectsAnUnknownMethod) {
+  const HexMesh mesh = test::make_grid(1, 1, 1);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.method = "laplace";
+  EXPECT_THROW(run_pipeline(mesh, pts, o, {}, nullptr, nullptr), Error);
+}
+
+TEST(Pipeline, SharedEdgeConeInputComesBackValid) {
+  const std::string path = std::string(HEXFRAME_SHARED_DATA) + "/block_in.mesh";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared data";
+  const HexMesh mesh = read_mesh(path);
+  std::vector<Vector3d> pts = mesh.points;
+  const Report r = run_pipeline(mesh, pts, Options{}, {}, nullptr, nullptr);
+  EXPECT_GT(r.input.inverted, 0);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_LE(r.boundary_deviation, 0.005);
+}
+
+}  // namespace
+}  // namespace hexframe

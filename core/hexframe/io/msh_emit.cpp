@@ -363,6 +363,17 @@ void emit_data(Out& o, const MshData& d) {
   o.close(d.kind);
 }
 
+// Whether a verbatim section still means the same in the output: its body is
+// mode-dependent when it holds binary bytes, and $Parametrizations (a 4.1
+// section whose numbers follow the file's mode) only fits 4.1 of the same mode.
+bool raw_survives(const MshRaw& r, bool mode_changed, int version) {
+  if (r.name == "Parametrizations") return !mode_changed && version == 41;
+  if (!mode_changed) return true;
+  for (unsigned char c : r.body)
+    if (c < 9 || (c > 13 && c < 32) || c == 127) return false;
+  return true;
+}
+
 void emit_raw(Out& o, const MshRaw& r) {
   o.open(r.name);
   o.s += r.body;
@@ -456,6 +467,10 @@ std::vector<Element22> elements22_from_v4(const MshModel& m, const std::vector<M
     for (const auto& e : sec) info[{e.dim, e.tag}] = {e.physicals, e.tag, {}};
   for (const auto& p : m.partitioned)
     for (const auto& e : p.entities) info[{e.dim, e.tag}] = {e.physicals, e.parent_tag, e.partitions};
+  // ghost cells: 2.2 lists their other partitions as negative partition tags
+  std::unordered_map<std::uint64_t, const std::vector<int>*> ghost_of;
+  for (const auto& sec : m.ghosts)
+    for (const auto& g : sec) ghost_of[g.tag] = &g.ghost_partitions;
   std::vector<Element22> out;
   for (const auto& b : blocks) {
     auto it = info.find({b.dim, b.entity_tag});
@@ -467,8 +482,15 @@ std::vector<Element22> elements22_from_v4(const MshModel& m, const std::vector<M
         etags.push_back(static_cast<int>(inf.parts.size()));
         etags.insert(etags.end(), inf.parts.begin(), inf.parts.end());
       }
-      for (std::size_t e = 0; e < b.tags.size(); ++e)
+      for (std::size_t e = 0; e < b.tags.size(); ++e) {
         out.push_back({b.type, b.tags[e], etags, b.nodes.data() + e * b.nnodes, b.nnodes});
+        auto g = ghost_of.find(b.tags[e]);
+        if (g != ghost_of.end() && !inf.parts.empty()) {
+          std::vector<int>& t = out.back().etags;
+          t[2] += static_cast<int>(g->second->size());
+          for (int p : *g->second) t.push_back(-p);
+        }
+      }
     }
   }
   return out;
@@ -673,8 +695,17 @@ MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) 
   return r;
 }
 
+// A size hint for the output buffer: about the text size of nodes and elements.
+std::size_t size_hint(const MshModel& m, std::size_t npoints) {
+  std::size_t n = npoints * 64;
+  for (const auto& sec : m.elements)
+    for (const auto& b : sec) n += b.nodes.size() * 8 + b.tags.size() * 8;
+  return n;
+}
+
 std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, int version, bool binary) {
   Out o(binary);
+  o.s.reserve(size_hint(m, pts.size()));
   emit_format(o, version);
   for (const auto& [kind, idx] : m.sections) {
     switch (kind) {
@@ -686,7 +717,9 @@ std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
       case MshSection::Periodic: emit_periodic(o, m.periodic[idx], version); break;
       case MshSection::GhostElements: emit_ghosts(o, m.ghosts[idx], version); break;
       case MshSection::Data: emit_data(o, m.data[idx]); break;
-      case MshSection::Raw: emit_raw(o, m.raw[idx]); break;
+      case MshSection::Raw:
+        if (raw_survives(m.raw[idx], m.binary != binary, version)) emit_raw(o, m.raw[idx]);
+        break;
     }
   }
   return o.s;
@@ -694,6 +727,7 @@ std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
 
 std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, bool binary) {
   Out o(binary);
+  o.s.reserve(size_hint(m, pts.size()));
   emit_format(o, 22);
   bool nodes_done = false, elements_done = false;
   for (const auto& [kind, idx] : m.sections) {
@@ -716,8 +750,10 @@ std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
         break;
       case MshSection::Periodic: emit_periodic(o, m.periodic[idx], 22); break;
       case MshSection::Data: emit_data(o, m.data[idx]); break;
-      case MshSection::Raw: emit_raw(o, m.raw[idx]); break;
-      default: break;  // entities, partitioned entities, ghost elements: no 2.2 form
+      case MshSection::Raw:
+        if (raw_survives(m.raw[idx], m.binary != binary, 22)) emit_raw(o, m.raw[idx]);
+        break;
+      default: break;  // entities, partitioned entities: no 2.2 form
     }
   }
   return o.s;

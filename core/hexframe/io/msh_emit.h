@@ -10,10 +10,11 @@
 //   Returns the file's bytes. Text doubles are the shortest strings that read
 //   back to the same double (std::to_chars), so values survive exactly.
 //   Sections keep the model's order. What a version change cannot carry:
-//   - to 2.2: $Entities, $PartitionedEntities and $GhostElements are dropped
-//     (2.2 has none); each element is written once per physical group of its
-//     entity with tags (physical, elementary[, npartitions, partitions...]),
-//     elementary = the parent entity for partitioned entities, as Gmsh does;
+//   - to 2.2: $Entities and $PartitionedEntities are dropped (2.2 has
+//     none); each element is written once per physical group of its entity
+//     with tags (physical, elementary[, npartitions, partitions...]),
+//     elementary = the parent entity for partitioned entities, as Gmsh does,
+//     and ghost cells ($GhostElements) as negative partition tags;
 //     parametric coordinates go to $ParametricNodes (only u of curves and
 //     u v of surfaces: 2.2 has no volume parametrization); bounding entities lost.
 //   - from 2.2: entities are rebuilt from the elementary tags (physical tags
@@ -22,8 +23,14 @@
 //     using it (unreferenced nodes to the first entity of highest dimension),
 //     repeated element lines (one per physical group) are merged, partition
 //     tags are dropped.
-//   - unknown sections are copied verbatim, so a binary-only unknown section
-//     does not change mode.
+//   - unknown sections ($InterpolationScheme, comments...) are copied
+//     verbatim; on a mode change those holding binary bytes are dropped, and
+//     $Parametrizations (4.1, mode-dependent, not parsed) is kept only for
+//     4.1 output of the same mode.
+//   - Gmsh's own 2.2 reader drops periodic links on entities that own no
+//     elements, and rebuilds partition entities from 2.2 partition tags;
+//     read_msh reads what the file holds.
+//   - "locked" flags are not part of MSH: nothing is written for them.
 // Cost O(model size).
 //
 // msh_model_from_mesh(mesh): a 4.1 model for a mesh with no MSH source: one

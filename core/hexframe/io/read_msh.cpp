@@ -662,6 +662,16 @@ class Reader {
   HexMesh assemble() {
     ensure_lookup();
     HexMesh mesh;
+    std::size_t nhex = 0, nquad = 0;
+    for (const auto& sec : model_->elements)
+      for (const auto& blk : sec) {
+        if (blk.type == 5) nhex += blk.tags.size();
+        if (blk.type == 3) nquad += blk.tags.size();
+      }
+    mesh.hexes.reserve(nhex);
+    mesh.hex_tags.reserve(nhex);
+    mesh.quads.reserve(nquad);
+    mesh.quad_tags.reserve(nquad);
     std::vector<std::uint8_t> locked(points_.size(), 0);
     bool any_locked = false;
     std::unordered_set<std::uint64_t> seen;  // 2.2 repeats an element once per physical group

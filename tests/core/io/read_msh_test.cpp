@@ -48,7 +48,9 @@ def make(kind):
         gmsh.model.mesh.setPeriodic(2, [2], [1], [1,0,0,1, 0,1,0,0, 0,0,1,0, 0,0,0,1])
         gmsh.model.mesh.generate(3)
     elif kind == "partitioned":
-        box(); groups(); gmsh.model.mesh.generate(3); gmsh.model.mesh.partition(2); save_all = 1
+        box(); groups(); gmsh.model.mesh.generate(3)
+        gmsh.option.setNumber("Mesh.PartitionCreateGhostCells", 1)
+        gmsh.model.mesh.partition(2); save_all = 1
     elif kind == "order2":
         box(); groups(); gmsh.model.mesh.generate(3); gmsh.model.mesh.setOrder(2)
     elif kind == "hexdom":
@@ -83,13 +85,20 @@ def make(kind):
             name = "%s/%s_%d_%s.msh" % (out, kind, int(round(ver * 10)), "bin" if b else "asc")
             gmsh.write(name)
             if kind == "view":
+                # views follow Mesh.Binary; one of each data kind
+                gmsh.option.setNumber("PostProcessing.SaveMesh", 0)
                 t = gmsh.view.add("x coordinate")
                 ntags, coord, _ = gmsh.model.mesh.getNodes()
                 gmsh.view.addModelData(t, 0, kind, "NodeData", list(ntags), [[c] for c in coord[0::3]])
-                gmsh.option.setNumber("PostProcessing.Binary", b)
-                gmsh.option.setNumber("PostProcessing.SaveMesh", 0)
-                gmsh.view.write(t, name, True)
-                gmsh.view.remove(t)
+                _, et, _ = gmsh.model.mesh.getElements(3)
+                t2 = gmsh.view.add("hex tag")
+                gmsh.view.addModelData(t2, 0, kind, "ElementData", list(et[0]), [[float(e)] for e in et[0]])
+                t3 = gmsh.view.add("corner")
+                gmsh.view.addModelData(t3, 0, kind, "ElementNodeData", list(et[0]),
+                                       [[e + 0.125 * k for k in range(8)] for e in et[0]])
+                for v in (t, t2, t3):
+                    gmsh.view.write(v, name, True)
+                    gmsh.view.remove(v)
     gmsh.model.remove()
 for kind in sys.argv[2:]:
     make(kind)
@@ -323,7 +332,14 @@ TEST_F(GmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
   for (const char* var : kVariants) {
     HexMesh m = read("view", var);
     const MshModel& md = model(m);
-    ASSERT_EQ(md.data.size(), 1u) << var;
+    ASSERT_EQ(md.data.size(), 3u) << var;
+    EXPECT_EQ(md.data[1].kind, "ElementData");
+    EXPECT_EQ(md.data[1].tags.size(), 27u);
+    for (std::size_t i = 0; i < 27; ++i) EXPECT_EQ(md.data[1].values[i], static_cast<double>(md.data[1].tags[i]));
+    EXPECT_EQ(md.data[2].kind, "ElementNodeData");
+    ASSERT_EQ(md.data[2].nper, std::vector<int>(27, 8));
+    for (std::size_t i = 0; i < 27 * 8; ++i)
+      EXPECT_EQ(md.data[2].values[i], static_cast<double>(md.data[2].tags[i / 8]) + 0.125 * (i % 8));
     const MshData& d = md.data[0];
     EXPECT_EQ(d.kind, "NodeData");
     EXPECT_EQ(d.string_tags, std::vector<std::string>{"\"x coordinate\""});
@@ -338,6 +354,12 @@ TEST_F(GmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
     bool raw = false;
     for (const auto& r : md.raw) raw = raw || r.name == "InterpolationScheme";
     EXPECT_TRUE(raw) << var;
+  }
+  for (const char* var : {"41_asc", "41_bin"}) {
+    HexMesh m = read("partitioned", var);
+    ASSERT_EQ(model(m).ghosts.size(), 1u) << var;
+    EXPECT_GT(model(m).ghosts[0].size(), 0u);
+    for (const auto& g : model(m).ghosts[0]) EXPECT_EQ(g.ghost_partitions.size(), 1u);
   }
 }
 

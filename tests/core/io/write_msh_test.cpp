@@ -54,7 +54,9 @@ def make(kind):
         gmsh.model.mesh.setPeriodic(2, [2], [1], [1,0,0,1, 0,1,0,0, 0,0,1,0, 0,0,0,1])
         gmsh.model.mesh.generate(3)
     elif kind == "partitioned":
-        box(); groups(); gmsh.model.mesh.generate(3); gmsh.model.mesh.partition(2); save_all = 1
+        box(); groups(); gmsh.model.mesh.generate(3)
+        gmsh.option.setNumber("Mesh.PartitionCreateGhostCells", 1)
+        gmsh.model.mesh.partition(2); save_all = 1
     elif kind == "order2":
         box(); groups(); gmsh.model.mesh.generate(3); gmsh.model.mesh.setOrder(2)
     elif kind == "hexdom":
@@ -89,13 +91,20 @@ def make(kind):
             name = "%s/%s_%d_%s.msh" % (out, kind, int(round(ver * 10)), "bin" if b else "asc")
             gmsh.write(name)
             if kind == "view":
+                # views follow Mesh.Binary; one of each data kind
+                gmsh.option.setNumber("PostProcessing.SaveMesh", 0)
                 t = gmsh.view.add("x coordinate")
                 ntags, coord, _ = gmsh.model.mesh.getNodes()
                 gmsh.view.addModelData(t, 0, kind, "NodeData", list(ntags), [[c] for c in coord[0::3]])
-                gmsh.option.setNumber("PostProcessing.Binary", b)
-                gmsh.option.setNumber("PostProcessing.SaveMesh", 0)
-                gmsh.view.write(t, name, True)
-                gmsh.view.remove(t)
+                _, et, _ = gmsh.model.mesh.getElements(3)
+                t2 = gmsh.view.add("hex tag")
+                gmsh.view.addModelData(t2, 0, kind, "ElementData", list(et[0]), [[float(e)] for e in et[0]])
+                t3 = gmsh.view.add("corner")
+                gmsh.view.addModelData(t3, 0, kind, "ElementNodeData", list(et[0]),
+                                       [[e + 0.125 * k for k in range(8)] for e in et[0]])
+                for v in (t, t2, t3):
+                    gmsh.view.write(v, name, True)
+                    gmsh.view.remove(v)
     gmsh.model.remove()
 for kind in sys.argv[2:]:
     make(kind)
@@ -312,8 +321,9 @@ TEST_F(GmshFiles, VersionConversionsReadByGmshToTheSameModel) {
         // Partitioned meshes across 2.2 <-> 4.x: the nodes and volume
         // elements survive, but reading 2.2 partition tags Gmsh rebuilds
         // partition entities and adds their boundary elements and groups (its
-        // own 4.1 -> 2.2 conversion does not keep the groups either): compare
-        // nodes and hexes.
+        // own 4.1 -> 2.2 conversion does not keep the groups either), and
+        // ghost cells are negative partition tags in 2.2: compare nodes and
+        // distinct hexes.
         const bool across = (version == 22) != (var.compare(0, 2, "22") == 0);
         const int filter = kind == "partitioned" && across ? 2 : version == 22 && var[0] == '4' ? 1 : 0;
         cases.push_back({src, out, filter});
@@ -348,6 +358,9 @@ TEST_F(GmshFiles, VersionConversionsReadByGmshToTheSameModel) {
       };
       drop(a, bad);
       drop(b, bad);
+      // ghost cells come back as second copies of their hexes in 4.1 only
+      a.erase(std::unique(a.begin(), a.end()), a.end());
+      b.erase(std::unique(b.begin(), b.end()), b.end());
     }
     ASSERT_GT(a.size(), 0u);
     EXPECT_EQ(a[0].rfind("ERROR", 0), std::string::npos) << a[0];
@@ -431,6 +444,41 @@ TEST_F(GmshFiles, MeshWithoutSourceIsWrittenAsClean41) {
     EXPECT_EQ(groups, (std::vector<std::string>{"G 2 5 : 5 6", "G 3 1 : 1 2", "G 3 2 : 3 4"}));
     EXPECT_EQ(d, dumps[files[0]]);
   }
+}
+
+TEST(WriteMsh, VerbatimSectionsFollowTheirMode) {
+  const std::string text = R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$Nodes
+1 1 1 1
+0 1 0 1
+1
+0.5 0 0
+$EndNodes
+$Elements
+1 1 1 1
+0 1 15 1
+1 1
+$EndElements
+$Comments
+made by hand
+$EndComments
+$Parametrizations
+0 0
+$EndParametrizations
+)";
+  HexMesh m = read_msh(text, "raw.msh");
+  EXPECT_EQ(write_msh(m), text);
+  for (int version : {41, 22}) {
+    const std::string bin = write_msh(m, version, 1);
+    EXPECT_NE(bin.find("\n$Comments\nmade by hand\n$EndComments\n"), std::string::npos);
+    // $Parametrizations holds mode-dependent numbers: not copied into binary
+    EXPECT_EQ(bin.find("Parametrizations"), std::string::npos);
+    HexMesh back = read_msh(bin, "raw_bin.msh");
+    EXPECT_EQ(back.points, m.points);
+  }
+  EXPECT_EQ(write_msh(m, 22, 0).find("Parametrizations"), std::string::npos);
 }
 
 TEST(WriteMsh, RejectsUnsupportedVersionsAndModes) {

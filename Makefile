@@ -17,7 +17,7 @@ build: setup
 	@cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
-	@bash scripts/demo.sh $(BUILD)
+	@sh scripts/demo_gmsh.sh $(BUILD)
 
 test: setup
 	@bash scripts/test_all.sh

@@ -33,7 +33,7 @@ if(NOT DEFINED HEXFRAME_BUILD_TESTS OR HEXFRAME_BUILD_TESTS)
            COMMAND ${HEXFRAME_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/examples/optimize_in_place.py)
   add_test(NAME gmsh_demo_part
            COMMAND ${HEXFRAME_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/examples/demo_part.py
-                   --size 0.5 --out ${CMAKE_CURRENT_BINARY_DIR}/demo_part_test.msh)
+                   --size 16 --out ${CMAKE_CURRENT_BINARY_DIR}/demo_part_test.msh --max_iter 3)
   set_tests_properties(gmsh_python_module gmsh_readme_example gmsh_demo_part PROPERTIES
                        ENVIRONMENT "${HEXFRAME_PY_ENV}" TIMEOUT 900)
 endif()

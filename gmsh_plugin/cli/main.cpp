@@ -199,9 +199,11 @@ int run(const Args& a) {
     for (const auto& s : report.stages)
       std::printf("  stage %-24s %4d it %8.2f s  min SJ %.4f%s%s\n", s.name.c_str(), s.iterations,
                   s.seconds, s.quality.min_sj, s.note.empty() ? "" : "  ", s.note.c_str());
-    std::printf("  optimized in %.2f s (read %.2f, core %.2f, write-back %.2f), %d nodes written\n",
+    std::printf("  optimized in %.2f s (read %.2f, core %.2f of which %ld CAD queries %.2f, "
+                "write-back %.2f), %d nodes written\n",
                 info.seconds_read + info.seconds_core + info.seconds_write, info.seconds_read,
-                info.seconds_core, info.seconds_write, info.nodes_written);
+                info.seconds_core, info.cad_queries, info.seconds_cad, info.seconds_write,
+                info.nodes_written);
     if (report.kept_input || !report.message.empty()) std::printf("  %s\n", report.message.c_str());
     std::printf("wrote %s\n", a.out.c_str());
   }

@@ -5,7 +5,9 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <string>
 
 #include "hexframe_gmsh/gmsh_call.h"
 
@@ -16,6 +18,22 @@ namespace {
 constexpr double kOnEntityTol = 1e-6;  // relative to the diagonal
 constexpr int kSamples = 4;            // nodes tried per entity
 constexpr int kSignSamples = 24;       // quads voting per patch
+
+// Counts one CAD query and its duration.
+class QueryClock {
+ public:
+  QueryClock(std::atomic<long>& n, std::atomic<long long>& ns)
+      : n_(n), ns_(ns), t0_(std::chrono::steady_clock::now()) {}
+  ~QueryClock() {
+    ++n_;
+    ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  std::atomic<long>& n_;
+  std::atomic<long long>& ns_;
+  std::chrono::steady_clock::time_point t0_;
+};
 
 Eigen::Vector3d vec(const std::vector<double>& a, std::size_t i = 0) {
   return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
@@ -33,6 +51,7 @@ std::vector<int> spread(const std::vector<int>& items, int n) {
 }  // namespace
 
 bool CadSurface::cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& sp) const {
+  const QueryClock clock(queries_, nanoseconds_);
   std::vector<double> closest, uv_bad, uv, normal;
   try {
     std::lock_guard<std::mutex> lock(gmsh_mutex());
@@ -58,6 +77,7 @@ bool CadSurface::cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& sp) 
 
 bool CadSurface::cad_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& sp) const {
   const int tag = mm_.curve_tag[curve];
+  const QueryClock clock(queries_, nanoseconds_);
   std::vector<double> closest, t_bad, t, d, value;
   try {
     std::lock_guard<std::mutex> lock(gmsh_mutex());
@@ -166,6 +186,50 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
     }
   }
 
+  // Closed forms for planes and lines, kept only when every sampled node
+  // agrees with them.
+  planes_.assign(bc.npatches, Plane{});
+  lines_.assign(bc.ncurves, Line{});
+  auto type_of = [](int dim, int tag) {
+    std::string type;
+    try {
+      gmsh_call("getType", [&] { ::gmsh::model::getType(dim, tag, type); });
+    } catch (const Error&) {
+    }
+    return type;
+  };
+  for (int patch = 0; patch < bc.npatches; ++patch) {
+    if (!patch_cad_[patch] || type_of(2, mm.patch_tag[patch]) != "Plane") continue;
+    const std::vector<int> samples = spread(patch_verts[patch], 64);
+    SurfacePoint first;
+    if (!cad_patch(mm.patch_tag[patch], mm.mesh.points[samples[0]], first)) continue;
+    bool flat = true;
+    for (int v : samples) flat = flat && std::abs(first.direction.dot(mm.mesh.points[v] - first.point)) <= tol;
+    SurfacePoint other;
+    if (flat && cad_patch(mm.patch_tag[patch], mm.mesh.points[samples.back()], other))
+      flat = other.direction.dot(first.direction) > 1 - 1e-12;
+    if (flat) planes_[patch] = {true, first.point, first.direction};
+  }
+  for (int curve = 0; curve < bc.ncurves; ++curve) {
+    const auto [t0, t1] = curve_bounds_[curve];
+    if (!curve_cad_[curve] || !(t0 < t1) || type_of(1, mm.curve_tag[curve]) != "Line") continue;
+    std::vector<double> ends;
+    try {
+      gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, mm.curve_tag[curve], {t0, t1}, ends); });
+    } catch (const Error&) {
+      continue;
+    }
+    if (ends.size() != 6) continue;
+    Line line{true, vec(ends, 0), vec(ends, 1)};
+    if (!((line.b - line.a).norm() > tol)) continue;
+    const Eigen::Vector3d d = (line.b - line.a).normalized();
+    for (int v : spread(curve_verts[curve], 64)) {
+      const Eigen::Vector3d r = mm.mesh.points[v] - line.a;
+      line.on = line.on && (r - r.dot(d) * d).norm() <= tol;
+    }
+    lines_[curve] = line;
+  }
+
   // Always built: it answers mesh-only entities, and CAD queries that fail
   // (a point past the edge of a trimmed face) retry from its answer.
   fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes);
@@ -186,6 +250,10 @@ SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) c
   if (patch < 0 || patch >= static_cast<int>(patch_cad_.size()))
     throw Error("gmsh: closest_on_patch: no patch " + std::to_string(patch));
   if (!patch_cad_[patch]) return fallback_->closest_on_patch(patch, p);
+  if (planes_[patch].on) {
+    const Plane& pl = planes_[patch];
+    return {p - pl.n * pl.n.dot(p - pl.p0), pl.n * patch_sign_[patch]};
+  }
   SurfacePoint sp;
   if (!cad_patch(mm_.patch_tag[patch], p, sp)) {
     // Past the face's bounds: retry from the mesh reference's answer, which
@@ -201,6 +269,12 @@ SurfacePoint CadSurface::closest_on_curve(int curve, const Eigen::Vector3d& p) c
   if (curve < 0 || curve >= static_cast<int>(curve_cad_.size()))
     throw Error("gmsh: closest_on_curve: no curve " + std::to_string(curve));
   if (!curve_cad_[curve]) return fallback_->closest_on_curve(curve, p);
+  if (lines_[curve].on) {
+    const Line& l = lines_[curve];
+    const Eigen::Vector3d ab = l.b - l.a;
+    const double t = std::clamp((p - l.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return {l.a + t * ab, ab.normalized()};
+  }
   SurfacePoint sp;
   if (!cad_curve(curve, p, sp)) return fallback_->closest_on_curve(curve, p);
   return sp;

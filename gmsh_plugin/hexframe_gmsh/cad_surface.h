@@ -16,11 +16,15 @@
 // than 1e-6 of the diagonal, or a zero normal/tangent, marks the entity
 // "mesh only", and its queries go to the core's make_mesh_surface over the
 // input boundary instead (Gmsh's S/F/C classification is kept either way).
+// Planes and straight lines (entity types "Plane" and "Line", checked
+// against the entity's nodes) are answered in closed form, without Gmsh:
+// mechanical parts are mostly planar and this is the hot query.
 // Thread-safe: every Gmsh call holds gmsh_mutex(). Construction: a few Gmsh
 // queries per entity plus, when needed, make_mesh_surface (O(n log n)).
 // Query: one to three Gmsh calls. Gmsh errors throw hexframe::Error.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -45,6 +49,9 @@ class CadSurface final : public ReferenceSurface {
   int n_mesh_only_patches() const;
   int n_mesh_only_curves() const;
   bool any_cad() const;
+  // Gmsh CAD queries made so far, and the time spent in them (lock included).
+  long cad_queries() const { return queries_.load(); }
+  double cad_seconds() const { return 1e-9 * static_cast<double>(nanoseconds_.load()); }
 
  private:
   // CAD answers; false when Gmsh fails or answers nothing usable.
@@ -56,7 +63,21 @@ class CadSurface final : public ReferenceSurface {
   std::vector<char> patch_cad_, curve_cad_;
   std::vector<int> patch_sign_;
   std::vector<std::pair<double, double>> curve_bounds_;  // t range per curve
+  // Planes and straight lines (Gmsh types "Plane", "Line"), verified on the
+  // entity's nodes, are answered in closed form without Gmsh or the lock.
+  struct Plane {
+    bool on = false;
+    Eigen::Vector3d p0, n;  // a point and the CAD unit normal (before the sign)
+  };
+  struct Line {
+    bool on = false;
+    Eigen::Vector3d a, b;  // the ends at t0 and t1
+  };
+  std::vector<Plane> planes_;
+  std::vector<Line> lines_;
   std::unique_ptr<ReferenceSurface> fallback_;
+  mutable std::atomic<long> queries_{0};
+  mutable std::atomic<long long> nanoseconds_{0};
 };
 
 }  // namespace hexframe::gmsh

@@ -116,6 +116,8 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
     info.periodic_second_pass = true;
   }
   info.seconds_core = seconds_since(t0);
+  info.cad_queries = cad.cad_queries();
+  info.seconds_cad = cad.cad_seconds();
 
   t0 = std::chrono::steady_clock::now();
   std::vector<Eigen::Vector3d> written = mm.mesh.points;
@@ -152,7 +154,8 @@ std::string run_info_json(const RunInfo& i) {
     << ",\"partitioned\":" << b(i.partitioned)
     << ",\"periodic_second_pass\":" << b(i.periodic_second_pass)
     << ",\"nodes_written\":" << i.nodes_written
-    << ",\"nodes_unparametrized\":" << i.nodes_unparametrized << ",\"seconds_read\":" << i.seconds_read
+    << ",\"nodes_unparametrized\":" << i.nodes_unparametrized << ",\"cad_queries\":" << i.cad_queries << ",\"seconds_cad\":" << i.seconds_cad
+    << ",\"seconds_read\":" << i.seconds_read
     << ",\"seconds_core\":" << i.seconds_core << ",\"seconds_write\":" << i.seconds_write << "}";
   return o.str();
 }

@@ -43,6 +43,8 @@ struct RunInfo {
   bool periodic_second_pass = false;
   int nodes_written = 0;     // setNode calls
   int nodes_unparametrized = 0;  // written without uv/t (Gmsh could not parametrize)
+  long cad_queries = 0;      // CAD closest-point queries made for the core
+  double seconds_cad = 0;    // time in them (part of seconds_core)
   double seconds_read = 0, seconds_core = 0, seconds_write = 0;
 };
 

@@ -451,6 +451,29 @@ TEST(ClassifyBoundary, PublishedMeshesSatisfyTheClassInvariants) {
   if (checked == 0) GTEST_SKIP() << "none of the meshes is in " << dir;
 }
 
+TEST(ClassifyBoundary, ResultDoesNotDependOnScale) {
+  const HexMesh ring = make_ring(2, 20, 2);
+  const BoundaryClasses ref = classify(ring);
+  for (double scale : {1e-5, 1e5}) {
+    HexMesh m = ring;
+    for (Vector3d& p : m.points) p = scale * p + Vector3d(3 * scale, -scale, 0);
+    const BoundaryClasses c = classify(m);
+    EXPECT_EQ(c.vert_class, ref.vert_class) << scale;
+    EXPECT_EQ(c.vert_entity, ref.vert_entity) << scale;
+    EXPECT_EQ(c.quad_patch, ref.quad_patch) << scale;
+  }
+}
+
+TEST(ClassifyBoundary, CollapsedMeshHasNoAngleFeatures) {
+  // Every vertex at one point: no quad has a normal, so no dihedral feature.
+  HexMesh m = test::make_grid(2, 2, 2);
+  for (Vector3d& p : m.points) p = Vector3d(1, 2, 3);
+  const BoundaryClasses c = classify(m);
+  EXPECT_EQ(c.npatches, 1);
+  EXPECT_EQ(c.ncurves, 0);
+  EXPECT_EQ(count_classes(c).surface, 27 - 1);
+}
+
 TEST(ClassifyBoundary, RejectsMismatchedInput) {
   const HexMesh m = test::make_grid(2, 2, 2);
   const HexTopology other = build_topology(test::make_grid(3, 2, 2));

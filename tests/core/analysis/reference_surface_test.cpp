@@ -265,6 +265,27 @@ TEST(MakeMeshSurface, ConcurrentQueriesMatchSerialOnes) {
   for (size_t q = 0; q < queries.size(); ++q) EXPECT_EQ(serial[q], parallel[q]);
 }
 
+TEST(MakeMeshSurface, CollapsedAndFlatMeshesGiveFiniteAnswers) {
+  HexMesh m = test::make_grid(2, 2, 2);
+  for (Vector3d& p : m.points) p = Vector3d(1, 2, 3);
+  const SurfaceCase s = make_case(m);
+  const SurfacePoint sp = s.surface->closest_on_patch(0, Vector3d(5, 5, 5));
+  EXPECT_EQ(sp.point, Vector3d(1, 2, 3));
+  EXPECT_TRUE(sp.direction.allFinite());
+  const SurfacePoint sc = s.surface->closest_on_curve(0, Vector3d(5, 5, 5));
+  EXPECT_TRUE(sc.point.allFinite());
+  EXPECT_TRUE(sc.direction.allFinite());
+  // A grid squashed flat in z: top and bottom coincide, normals still finite.
+  HexMesh flat = test::make_grid(3, 3, 1);
+  for (Vector3d& p : flat.points) p.z() = 0;
+  const SurfaceCase f = make_case(flat);
+  for (int patch = -1; patch < f.classes.npatches; ++patch) {
+    const SurfacePoint q = f.surface->closest_on_patch(patch, Vector3d(1.5, 1.5, 1));
+    EXPECT_TRUE(q.point.allFinite());
+    EXPECT_TRUE(q.direction.allFinite());
+  }
+}
+
 TEST(MakeMeshSurface, RejectsMismatchedInput) {
   const HexMesh m = test::make_grid(2, 2, 2);
   const HexTopology t = build_topology(m);

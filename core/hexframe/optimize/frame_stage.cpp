@@ -686,13 +686,14 @@ int FrameSystem::limit_steps(const std::vector<Vector3d>& cur,
   }
   const std::vector<Vector3d> target = next;
   std::vector<double> step(nv, 1.0);
-  std::vector<int> stamp(nh_, -1);
+  std::vector<int> stamp(nh_, -1), vstamp(nv, -1);
   int cut = 0;
   for (int round = 0; !bad.empty(); ++round) {
     std::vector<int> touched;
     for (int h : bad)
       for (int v : mesh.hexes[h]) {
-        if (step[v] == 0.0 || next[v] == cur[v]) continue;
+        if (vstamp[v] == round || step[v] == 0.0 || next[v] == cur[v]) continue;
+        vstamp[v] = round;
         if (step[v] == 1.0) ++cut;
         step[v] = round >= 4 ? 0.0 : 0.5 * step[v];
         Vector3d x = cur[v] + step[v] * (target[v] - cur[v]);
@@ -752,9 +753,22 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     solver_ok = solver_ok && info.converged;
     std::vector<Vector3d> next = points;
     sys.rebuild(z, next);
-    if (in.options.frame_step_control) cut_total += sys.limit_steps(points, next);
+    QualityStats stats = quality_stats(in.mesh, next, 0);
+    if (in.options.frame_step_control && stats.inverted > 0) {
+      // The controlled step wins only when it is better: on heavily
+      // perturbed meshes, untangling may pass through inverting valid hexes.
+      std::vector<Vector3d> controlled = next;
+      const int cut = sys.limit_steps(points, controlled);
+      if (cut > 0) {
+        QualityStats cs = quality_stats(in.mesh, controlled, 0);
+        if (better(cs.inverted, cs.min_sj, stats.inverted, stats.min_sj)) {
+          next.swap(controlled);
+          stats = std::move(cs);
+          cut_total += cut;
+        }
+      }
+    }
     points.swap(next);
-    const QualityStats stats = quality_stats(in.mesh, points, 0);
     result.iterations = it;
     if (best.empty() || better(stats.inverted, stats.min_sj, best_inv, best_min)) {
       best = points;

@@ -198,10 +198,10 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     report.output = report.input;
     report.boundary_deviation = 0;
     report.message = "kept the input: the result (min SJ " + fmt("%.3f", final_stats.min_sj) +
-                     ", " + std::to_string(final_stats.inverted) +
-                     " inverted) was worse than the input (min SJ " +
-                     fmt("%.3f", input_stats.min_sj) + ", " +
-                     std::to_string(input_stats.inverted) + " inverted)";
+                     ", " + std::to_string(final_stats.inverted) + " inverted" +
+                     (off ? ", boundary deviation " + fmt("%.3g", current_dev * rel) : "") +
+                     ") was worse than the input (min SJ " + fmt("%.3f", input_stats.min_sj) +
+                     ", " + std::to_string(input_stats.inverted) + " inverted)";
   } else {
     report.output = summarize(final_stats);
     report.boundary_deviation = current_dev * rel;

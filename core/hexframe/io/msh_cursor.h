@@ -119,13 +119,23 @@ class MshCursor {
     return static_cast<int>(v);
   }
 
-  // A count or tag: a non-negative integer.
+  // A count or tag: a non-negative integer (up to 2^64 - 1, as size_t tags).
   std::uint64_t read_size(const char* what) {
-    const std::size_t at = pos_;
-    const long line = line_;
-    const long long v = read_int(what);
-    if (v < 0) fail_at(at, line, std::string(what) + " is negative: " + std::to_string(v));
-    return static_cast<std::uint64_t>(v);
+    skip_ws();
+    const char* first = data_ + pos_;
+    const char* last = data_ + size_;
+    if (first < last && *first == '+') ++first;
+    if (first < last && *first == '-') {
+      const std::size_t at = pos_;
+      const long line = line_;
+      std::string_view tok = read_token();
+      fail_at(at, line, std::string(what) + " is negative: " + describe(tok));
+    }
+    std::uint64_t value = 0;
+    auto [ptr, ec] = std::from_chars(first, last, value);
+    if (ec != std::errc() || (ptr < last && !is_space(*ptr))) bad_token(what, "an integer");
+    pos_ = static_cast<std::size_t>(ptr - data_);
+    return value;
   }
 
   double read_double(const char* what) {

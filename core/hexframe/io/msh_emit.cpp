@@ -21,6 +21,7 @@ class Out {
 
   std::string s;
   bool bin;
+  std::uint64_t tag_limit = UINT64_MAX;  // INT32_MAX for 2.2 and 4.0
 
   // text tokens, in any mode
   void t_int(long long v) {
@@ -54,6 +55,8 @@ class Out {
   void cnt(std::uint64_t v) { bin ? raw(&v, 8) : t_u64(v); }
   void i32(int v) { bin ? raw(&v, 4) : t_int(v); }
   void tag(std::uint64_t v, int width) {
+    if (v > tag_limit)
+      throw Error("write_msh: tag " + std::to_string(v) + " does not fit the 32-bit tags of MSH 2.2 and 4.0");
     if (!bin) return t_u64(v);
     if (width == 8) return raw(&v, 8);
     const std::int32_t w = static_cast<std::int32_t>(v);
@@ -281,6 +284,7 @@ void emit_periodic(Out& o, const std::vector<MshPeriodicLink>& links, int versio
   // 4.1 in the file's mode; 2.2 and 4.0 always text with an "Affine" line.
   const bool text = version != 41;
   Out t(false);
+  t.tag_limit = o.tag_limit;
   Out& w = text ? t : o;
   w.cnt(links.size());
   w.rec();
@@ -705,6 +709,7 @@ std::size_t size_hint(const MshModel& m, std::size_t npoints) {
 
 std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, int version, bool binary) {
   Out o(binary);
+  if (version == 40) o.tag_limit = INT32_MAX;
   o.s.reserve(size_hint(m, pts.size()));
   emit_format(o, version);
   for (const auto& [kind, idx] : m.sections) {
@@ -727,6 +732,7 @@ std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
 
 std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, bool binary) {
   Out o(binary);
+  o.tag_limit = INT32_MAX;
   o.s.reserve(size_hint(m, pts.size()));
   emit_format(o, 22);
   bool nodes_done = false, elements_done = false;

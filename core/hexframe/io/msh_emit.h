@@ -31,6 +31,8 @@
 //     elements, and rebuilds partition entities from 2.2 partition tags;
 //     read_msh reads what the file holds.
 //   - "locked" flags are not part of MSH: nothing is written for them.
+//   Throws hexframe::Error when a node or element tag above 2^31 - 1 (fine
+//   in 4.1's size_t tags) must go to 2.2 or 4.0, whose tags are int.
 // Cost O(model size).
 //
 // msh_model_from_mesh(mesh): a 4.1 model for a mesh with no MSH source: one

@@ -503,7 +503,7 @@ class Reader {
       const int nn = checked_type(type, at, line);
       if (ntags < 0) cur_.fail_at(at, line, "negative tag count");
       if (follow > n - done) cur_.fail_at(at, line, "element group holds more elements than the declared " + std::to_string(n));
-      cur_.check_count(follow, bin() ? 4 * (1 + ntags + nn) : 2 * (nn + 1), "element");
+      cur_.check_count(follow, bin() ? 4 * (1 + static_cast<std::size_t>(ntags) + nn) : 2 * (nn + 1), "element");
       if (blocks.empty() || blocks.back().type != type || blocks.back().ntags != ntags) {
         MshElementBlock blk;
         blk.type = type;
@@ -680,7 +680,8 @@ class Reader {
       for (const auto& blk : sec) {
         const auto [at, line] = block_pos_[bi++];
         const int nn = blk.nnodes;
-        const bool hex = blk.type == 5, quad = blk.type == 3, other3d = blk.dim == 3 && !hex;
+        // the type decides, not the block's declared dimension
+        const bool hex = blk.type == 5, quad = blk.type == 3, other3d = msh_type_dim(blk.type) == 3 && !hex;
         if (!hex && !quad && !other3d) continue;
         for (std::size_t e = 0; e < blk.tags.size(); ++e) {
           int idx[8];

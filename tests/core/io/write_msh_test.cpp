@@ -481,6 +481,39 @@ $EndParametrizations
   EXPECT_EQ(write_msh(m, 22, 0).find("Parametrizations"), std::string::npos);
 }
 
+// 4.1 tags are size_t: a tag above 2^63 reads and survives 4.1 text and
+// binary; 2.2 and 4.0 have int tags, so converting it is refused.
+TEST(WriteMsh, SixtyFourBitTagsSurvive41AndAreRefusedBy22) {
+  std::string text = R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$Nodes
+1 2 1 18446744073709551615
+0 1 0 2
+1
+18446744073709551615
+0 0 0
+1 0 0
+$EndNodes
+$Elements
+1 1 1 1
+1 1 1 1
+9223372036854775809 1 18446744073709551615
+$EndElements
+)";
+  HexMesh m = read_msh(text, "big_tags.msh");
+  for (int binary : {0, 1}) {
+    HexMesh back = read_msh(write_msh(m, 41, binary == 0 ? 1 : 0), "back.msh");
+    const auto& md = *static_cast<const MshModel*>(back.source->model.get());
+    EXPECT_EQ(md.nodes[0][0].tags[1], 18446744073709551615ull);
+    EXPECT_EQ(md.elements[0][0].tags[0], 9223372036854775809ull);
+    EXPECT_EQ(md.elements[0][0].nodes[1], 18446744073709551615ull);
+  }
+  EXPECT_THROW(write_msh(m, 22, 0), Error);
+  EXPECT_THROW(write_msh(m, 22, 1), Error);
+  EXPECT_THROW(write_msh(m, 40, 0), Error);
+}
+
 TEST(WriteMsh, RejectsUnsupportedVersionsAndModes) {
   HexMesh m = test::make_grid(1, 1, 1);
   EXPECT_THROW(write_msh(m, 30), Error);

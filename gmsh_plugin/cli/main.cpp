@@ -3,7 +3,7 @@
 //
 //   hexframe-gmsh IN [-o OUT.msh] [--generate auto|subdivision|transfinite|none]
 //                 [--size H] [--save-all] [optimizer options] [--report R.json]
-//                 [--quiet] [--help]
+//                 [--quiet] [--verbose] [--help]
 // IN: .geo, .step/.stp, .brep, .iges/.igs or .msh. Optimizer options are the
 // Options fields with dashes (--alpha 10, --max-iter 5, --method frame,
 // --boundary corners, ...). Prints quality before and after.
@@ -33,7 +33,7 @@ using hexframe::Error;
 const char* kUsage =
     "usage: hexframe-gmsh IN [-o OUT.msh] [--generate auto|subdivision|transfinite|none]\n"
     "                     [--size H] [--save-all] [optimizer options] [--report R.json]\n"
-    "                     [--quiet] [--help]\n"
+    "                     [--quiet] [--verbose] [--help]\n"
     "\n"
     "Opens IN (.geo, .step/.stp, .brep, .iges/.igs, .msh) with Gmsh, meshes it all-hex\n"
     "when asked, optimizes the hexahedra in place keeping every boundary node on its\n"
@@ -47,6 +47,7 @@ const char* kUsage =
     "  --save-all     Mesh.SaveAll=1 (write elements outside physical groups too)\n"
     "  --report F     write the report (JSON) to F\n"
     "  --quiet        print nothing but errors\n"
+    "  --verbose      also print Gmsh's own log\n"
     "optimizer options (hexframe::Options):\n"
     "  --method auto|frame|untangle|polish   --boundary features|corners|fixed\n"
     "  --alpha A --beta B --max-iter N --w-orthogonality W --w-straightness W\n"
@@ -57,7 +58,7 @@ const char* kUsage =
 struct Args {
   std::string in, out, generate = "auto", report;
   double size = 0;
-  bool quiet = false, save_all = false;
+  bool quiet = false, save_all = false, verbose = false;
   hexframe::Options options;
 };
 
@@ -91,6 +92,8 @@ Args parse(int argc, char** argv) {
       a.report = value(i);
     } else if (arg == "--quiet" || arg == "-q") {
       a.quiet = true;
+    } else if (arg == "--verbose") {
+      a.verbose = true;
     } else if (arg == "--save-all") {
       a.save_all = true;
     } else if (arg.rfind("--", 0) == 0) {
@@ -137,12 +140,19 @@ void print_row(const char* name, const hexframe::QualitySummary& q) {
 
 int run(const Args& a) {
   ::gmsh::initialize(0, nullptr, false);
-  ::gmsh::option::setNumber("General.Terminal", a.quiet ? 0 : 1);
-  ::gmsh::option::setNumber("General.Verbosity", a.quiet ? 1 : 2);
-  const auto t_open = std::chrono::steady_clock::now();
+  // Gmsh's own log only with --verbose; its errors come back as exceptions
+  // and are printed once, on one line.
+  ::gmsh::option::setNumber("General.Terminal", a.verbose ? 1 : 0);
+  ::gmsh::option::setNumber("General.Verbosity", a.verbose ? 5 : 0);
   hg::gmsh_call("open", [&] { ::gmsh::open(a.in); });
-  const std::string open_error = hg::gmsh_last_error();
-  if (!open_error.empty()) throw Error(a.in + ": " + open_error);
+  {
+    ::gmsh::vectorpair entities;
+    hg::gmsh_call("getEntities", [&] { ::gmsh::model::getEntities(entities); });
+    if (entities.empty()) {
+      const std::string last = hg::gmsh_last_error();
+      throw Error(a.in + ": Gmsh read no model" + (last.empty() ? "" : " (" + last + ")"));
+    }
+  }
 
   std::string generate = a.generate;
   if (generate == "auto") generate = count_hexes() > 0 ? "none" : "subdivision";
@@ -159,10 +169,7 @@ int run(const Args& a) {
     const auto t0 = std::chrono::steady_clock::now();
     hg::gmsh_call("generate", [] { ::gmsh::model::mesh::generate(3); });
     seconds_generate = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::string gen_error = hg::gmsh_last_error();
-    if (!gen_error.empty()) throw Error(a.in + ": mesh generation: " + gen_error);
   }
-  (void)t_open;
 
   hexframe::ProgressFn progress;
   if (!a.quiet)

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -22,8 +23,17 @@ constexpr double kEpsFloor = 1e-9;
 // The starting eps makes the worst frame weigh as a frame of this determinant.
 constexpr double kChiStart = 0.1;
 // Outer iterations without a better (inverted count, smallest determinant)
-// before the stage gives up.
-constexpr int kPatience = 30;
+// before a pass gives up.
+constexpr int kPatience = 20;
+// A vertex that moves less than this (times its edge length) does not wake
+// its neighbours.
+constexpr double kMoveTol = 1e-4;
+// The region worked on grows by one layer after every kGrowEvery outer
+// iterations without progress.
+constexpr int kGrowEvery = 4;
+// Sweeps within an outer iteration stop when one gains less than this
+// fraction of the first.
+constexpr double kSweepGain = 0.05;
 
 // chi(D, eps) and its first two derivatives in D, without cancellation.
 struct Chi {
@@ -47,6 +57,7 @@ double frame_barrier(const Eigen::Matrix3d& j, double eps, double lambda) {
 struct Untangler {
   // Inputs.
   const StageInput& in;
+  const BoundaryClasses& classes;  // in.classes, or a copy with the boundary pinned
   std::vector<Eigen::Vector3d>& x;
   // Parameters.
   double lambda = 1.0;
@@ -58,9 +69,13 @@ struct Untangler {
   std::vector<std::array<int, 2>> inc;
   std::vector<double> vert_size;
   std::vector<int> movable;
+  // Vertices to visit in the next sweep (a neighbour moved, or eps changed
+  // near them), and per hex its smallest frame determinant (total_energy).
+  std::vector<std::uint8_t> dirty;
+  std::vector<double> hex_dmin;
 
-  Untangler(const StageInput& input, std::vector<Eigen::Vector3d>& points)
-      : in(input), x(points) {}
+  Untangler(const StageInput& input, const BoundaryClasses& cls, std::vector<Eigen::Vector3d>& points)
+      : in(input), classes(cls), x(points) {}
 
   std::array<Eigen::Vector3d, 8> corners(int h) const {
     std::array<Eigen::Vector3d, 8> p;
@@ -81,10 +96,15 @@ struct Untangler {
     return e;
   }
 
-  double total_energy(double& dmin) const {
+  double total_energy(double& dmin) {
     dmin = std::numeric_limits<double>::infinity();
     double e = 0;
-    for (int h = 0; h < in.mesh.nhexes(); ++h) e += hex_energy(h, dmin);
+    hex_dmin.resize(in.mesh.nhexes());
+    for (int h = 0; h < in.mesh.nhexes(); ++h) {
+      hex_dmin[h] = std::numeric_limits<double>::infinity();
+      e += hex_energy(h, hex_dmin[h]);
+      dmin = std::min(dmin, hex_dmin[h]);
+    }
     return e;
   }
 
@@ -138,8 +158,8 @@ struct Untangler {
   // One damped Newton step for vertex v within its allowed directions.
   // Returns the change of the total energy (<= 0).
   double relax_vertex(int v) {
-    const VertClass cls = in.classes.vert_class[v];
-    const int entity = in.classes.vert_entity.empty() ? -1 : in.classes.vert_entity[v];
+    const VertClass cls = classes.vert_class[v];
+    const int entity = classes.vert_entity.empty() ? -1 : classes.vert_entity[v];
     const Eigen::Vector3d x0 = x[v];
     const VertexMotion motion = vertex_motion(cls, entity, in.surface, x0);
     if (motion.dims == 0) return 0;
@@ -161,30 +181,82 @@ struct Untangler {
     const SmallVec coef = vecs * (vecs.transpose() * gr).cwiseQuotient(lam);
     Eigen::Vector3d step = -(basis * coef);
     const double cap = 0.5 * vert_size[v];
-    const double len = step.norm();
+    double len = step.norm();
     if (!(len > 0)) return 0;
-    if (len > cap) step *= cap / len;
+    if (len > cap) {
+      step *= cap / len;
+      len = cap;
+    }
     const double slope = g.dot(step);
     if (!(slope < 0)) return 0;
     double alpha = 1.0;
     for (int it = 0; it < 24; ++it, alpha *= 0.5) {
-      Eigen::Vector3d cand = x0 + alpha * step;
-      if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
+      const Eigen::Vector3d raw = x0 + alpha * step;
+      Eigen::Vector3d cand = raw;
+      if (cls != VertClass::Interior) {
+        cand = vertex_project(cls, entity, in.surface, raw);
+        // A projection that takes back much of the step means the patch or
+        // curve ends there: parking the vertex on its rim would flatten the
+        // hexes around it, so shorten the step instead.
+        if ((cand - raw).norm() > 0.25 * alpha * len) continue;
+      }
       const double e1 = vertex_energy(v, cand, nullptr, nullptr);
       const bool ok = cls == VertClass::Interior ? e1 <= e0 + 1e-4 * alpha * slope : e1 < e0;
       if (ok && std::isfinite(e1)) {
         x[v] = cand;
+        if ((cand - x0).norm() > kMoveTol * vert_size[v]) mark_star(v);
         return e1 - e0;
       }
     }
     return 0;
   }
 
+  // Marks v and every vertex sharing a hex with it for the next sweep.
+  void mark_star(int v) {
+    for (int i = inc_start[v]; i < inc_start[v + 1]; ++i)
+      for (int w : in.mesh.hexes[inc[i][0]]) dirty[w] = 1;
+  }
+
+  // Marks the region that needs work: the hexes with an inverted frame
+  // (Verdict SJ <= 0), grown by `rings` layers of hexes sharing a vertex.
+  // The rest of the mesh is left as it is.
+  void mark_region(int rings) {
+    const HexMesh& mesh = in.mesh;
+    std::vector<std::uint8_t> vert_in(mesh.nverts(), 0);
+    for (int h = 0; h < mesh.nhexes(); ++h)
+      if (hex_dmin[h] <= 0)
+        for (int v : mesh.hexes[h]) vert_in[v] = 1;
+    for (int r = 0; r < rings; ++r) {
+      std::vector<std::uint8_t> next = vert_in;
+      for (int v = 0; v < mesh.nverts(); ++v)
+        if (vert_in[v])
+          for (int i = inc_start[v]; i < inc_start[v + 1]; ++i)
+            for (int w : mesh.hexes[inc[i][0]]) next[w] = 1;
+      vert_in.swap(next);
+    }
+    for (int v = 0; v < mesh.nverts(); ++v)
+      if (vert_in[v]) dirty[v] = 1;
+  }
+
+  // One sweep over the dirty movable vertices, in index order. Returns the
+  // energy change and the number of vertices visited.
+  double sweep(int& nvisited) {
+    double de = 0;
+    nvisited = 0;
+    for (int v : movable) {
+      if (!dirty[v]) continue;
+      dirty[v] = 0;
+      ++nvisited;
+      de += relax_vertex(v);
+    }
+    return de;
+  }
+
   void setup() {
     const HexMesh& mesh = in.mesh;
     const int nv = mesh.nverts(), nh = mesh.nhexes();
     HF_ASSERT(static_cast<int>(x.size()) == nv);
-    HF_ASSERT(static_cast<int>(in.classes.vert_class.size()) == nv);
+    HF_ASSERT(static_cast<int>(classes.vert_class.size()) == nv);
     lambda = in.options.untangle_lambda;
     vert_size = vertex_mean_edge_length(mesh, x);
     double mean_size = 0;
@@ -215,10 +287,11 @@ struct Untangler {
     }
     movable.clear();
     for (int v = 0; v < nv; ++v) {
-      const VertClass c = in.classes.vert_class[v];
+      const VertClass c = classes.vert_class[v];
       const bool moves = c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature;
       if (moves && !mesh.vert_is_locked(v) && inc_start[v + 1] > inc_start[v]) movable.push_back(v);
     }
+    dirty.assign(nv, 0);
   }
 };
 
@@ -234,6 +307,111 @@ int count_inverted(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& x, d
   return inverted;
 }
 
+// One untangling pass from `points` with the given classes: outer
+// iterations of (sweeps at fixed eps, eps update) until untangled, stuck or
+// out of iterations. Progress iterations are numbered from iter_offset + 1.
+struct PassOutcome {
+  int iterations = 0;
+  int inverted = 0;
+  double min_sj = 0;
+  bool cancelled = false;
+  std::string note;
+};
+
+PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
+                          std::vector<Eigen::Vector3d>& points, int iter_offset,
+                          int report_max_iter) {
+  PassOutcome out;
+  out.inverted = count_inverted(in.mesh, points, out.min_sj);
+  Untangler u(in, classes, points);
+  u.setup();
+  if (u.movable.empty()) {
+    out.note = "nothing can move";
+    return out;
+  }
+  // The best state seen (fewest inverted, then highest min SJ) is what the
+  // pass returns if it stops before untangling everything.
+  std::vector<Eigen::Vector3d> best_points = points;
+  int best_count = out.inverted;
+  double best_sj = out.min_sj;
+
+  double dmin = 0;
+  u.eps = 1.0;
+  u.total_energy(dmin);
+  // Start so that the worst frame weighs like one of determinant kChiStart.
+  u.eps = dmin < kChiStart ? 2.0 * std::sqrt(kChiStart * (kChiStart - dmin)) : kEpsFloor;
+  double energy = u.total_energy(dmin);
+  int rings = std::max(0, in.options.untangle_rings);
+  u.mark_region(rings);
+
+  const int max_iter = std::max(0, in.options.untangle_max_iter);
+  const int sweeps = std::max(1, in.options.untangle_sweeps);
+  int since_best = 0;
+  double stall_dmin = dmin;
+  int stall_inverted = out.inverted;
+  out.note = "iteration limit";
+  for (int iter = 1; iter <= max_iter; ++iter) {
+    const double e_prev = energy;
+    double de_first = 0;
+    for (int s = 0; s < sweeps; ++s) {
+      int nvisited = 0;
+      const double de = u.sweep(nvisited);
+      energy += de;
+      if (s == 0) de_first = de;
+      // Later sweeps only revisit the neighbours of vertices that moved;
+      // stop when they gain little next to the first sweep.
+      if (nvisited == 0 || -de <= kSweepGain * -de_first) break;
+    }
+    energy = u.total_energy(dmin);
+    const double sigma = std::max(1.0 - energy / e_prev, 0.1);
+    const double mu = (1.0 - sigma) * chi_of(dmin, u.eps).c;
+    u.eps = dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
+    out.inverted = count_inverted(in.mesh, points, out.min_sj);
+    out.iterations = iter;
+    if (out.inverted < best_count || (out.inverted == best_count && out.min_sj > best_sj)) {
+      best_points = points;
+      best_count = out.inverted;
+      best_sj = out.min_sj;
+    }
+
+    Progress pr;
+    pr.stage = "untangle";
+    pr.iteration = iter_offset + iter;
+    pr.max_iter = report_max_iter;
+    pr.min_sj = out.min_sj;
+    pr.inverted = out.inverted;
+    if (in.progress && !in.progress(pr)) {
+      out.cancelled = true;
+      out.note = "cancelled";
+      break;
+    }
+    if (out.inverted == 0) {
+      out.note = "untangled";
+      break;
+    }
+    // Progress: fewer inverted, or the worst determinant up by 1 %.
+    if (out.inverted < stall_inverted ||
+        (out.inverted == stall_inverted && dmin > stall_dmin + 0.01 * std::abs(stall_dmin) + 1e-12)) {
+      stall_inverted = out.inverted;
+      stall_dmin = dmin;
+      since_best = 0;
+    } else if (++since_best >= kPatience) {
+      out.note = "no progress";
+      break;
+    } else if (since_best % kGrowEvery == 0) {
+      ++rings;  // stuck: give the region more room
+    }
+    energy = u.total_energy(dmin);
+    u.mark_region(rings);
+  }
+  if (out.inverted > best_count || (out.inverted == best_count && out.min_sj < best_sj)) {
+    points = best_points;
+    out.inverted = best_count;
+    out.min_sj = best_sj;
+  }
+  return out;
+}
+
 class UntangleStage : public Stage {
  public:
   std::string name() const override { return "untangle"; }
@@ -245,90 +423,44 @@ class UntangleStage : public Stage {
       return result;
     }
     double min_sj = 0;
-    int inverted = count_inverted(in.mesh, points, min_sj);
-    if (inverted == 0) {
+    const int inverted0 = count_inverted(in.mesh, points, min_sj);
+    if (inverted0 == 0) {
       result.note = "not needed: no inverted hex";
       return result;
     }
-    Untangler u(in, points);
-    u.setup();
-    if (u.movable.empty()) {
-      result.note = "nothing can move: " + std::to_string(inverted) + " inverted remain";
-      return result;
-    }
-
-    double dmin = 0;
-    u.eps = 1.0;
-    u.total_energy(dmin);
-    // Start so that the worst frame weighs like one of determinant kChiStart.
-    u.eps = dmin < kChiStart ? 2.0 * std::sqrt(kChiStart * (kChiStart - dmin)) : kEpsFloor;
-    double energy = u.total_energy(dmin);
-
-    // The best state seen (fewest inverted, then highest min SJ) is what the
-    // stage returns if it stops before untangling everything.
-    std::vector<Eigen::Vector3d> best_points = points;
-    int best_count = inverted;
-    double best_sj = min_sj;
-    auto finish = [&](StageResult& r) {
-      if (inverted > best_count || (inverted == best_count && min_sj < best_sj)) {
-        points = best_points;
-        r.note += " (returned the best iteration: " + std::to_string(best_count) + " inverted)";
-      }
-      return r;
-    };
-
     const int max_iter = std::max(0, in.options.untangle_max_iter);
-    const int sweeps = std::max(1, in.options.untangle_sweeps);
-    int best_inverted = inverted, since_best = 0;
-    double best_dmin = dmin;
-    for (int iter = 1; iter <= max_iter; ++iter) {
-      const double e_prev = energy;
-      for (int s = 0; s < sweeps; ++s) {
-        double de = 0;
-        for (int v : u.movable) de += u.relax_vertex(v);
-        energy += de;
-        if (-de <= 1e-4 * std::abs(energy)) break;
-      }
-      energy = u.total_energy(dmin);
-      const double sigma = std::max(1.0 - energy / e_prev, 0.1);
-      const double mu = (1.0 - sigma) * chi_of(dmin, u.eps).c;
-      u.eps = dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
-      inverted = count_inverted(in.mesh, points, min_sj);
-      result.iterations = iter;
-      if (inverted < best_count || (inverted == best_count && min_sj > best_sj)) {
-        best_points = points;
-        best_count = inverted;
-        best_sj = min_sj;
-      }
-
-      Progress pr;
-      pr.stage = "untangle";
-      pr.iteration = iter;
-      pr.max_iter = max_iter;
-      pr.min_sj = min_sj;
-      pr.inverted = inverted;
-      if (in.progress && !in.progress(pr)) {
-        result.cancelled = true;
-        result.note = "cancelled: " + std::to_string(inverted) + " inverted remain";
-        return finish(result);
-      }
-      if (inverted == 0 && (dmin >= in.options.untangle_min_det || u.eps <= kEpsFloor)) {
-        result.note = "untangled";
-        return result;
-      }
-      if (inverted < best_inverted || (inverted == best_inverted && dmin > best_dmin + 1e-12)) {
-        best_inverted = inverted;
-        best_dmin = dmin;
-        since_best = 0;
-      } else if (++since_best >= kPatience) {
-        result.note = "stopped: no progress, " + std::to_string(inverted) + " inverted remain";
-        return finish(result);
-      }
-      energy = u.total_energy(dmin);
+    // First with the boundary pinned: sliding vertices can park on the rim
+    // of their patch (where the projection stops them) and flatten a hex for
+    // good, and a pinned boundary has no rim; polish slides the boundary
+    // safely afterwards. Only if that leaves inversions (e.g. a hex with all
+    // its vertices on the boundary) does a second pass let the boundary
+    // slide, from the first pass's result.
+    bool slides = false;
+    for (VertClass c : in.classes.vert_class)
+      slides |= c == VertClass::Surface || c == VertClass::Feature;
+    BoundaryClasses pinned;
+    if (slides) {
+      pinned = in.classes;
+      for (auto& c : pinned.vert_class)
+        if (c == VertClass::Surface || c == VertClass::Feature) c = VertClass::Corner;
     }
-    result.note = inverted == 0 ? "untangled (iteration limit)"
-                                : "iteration limit: " + std::to_string(inverted) + " inverted remain";
-    return finish(result);
+    PassOutcome a = untangle_pass(in, slides ? pinned : in.classes, points, 0, max_iter);
+    result.iterations = a.iterations;
+    result.cancelled = a.cancelled;
+    result.note = a.note + (slides ? " (boundary pinned)" : "");
+    if (a.inverted > 0 && !a.cancelled && slides) {
+      std::vector<Eigen::Vector3d> retry = points;
+      PassOutcome b = untangle_pass(in, in.classes, retry, a.iterations, a.iterations + max_iter);
+      result.iterations += b.iterations;
+      result.cancelled = b.cancelled;
+      result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
+      if (b.inverted < a.inverted || (b.inverted == a.inverted && b.min_sj > a.min_sj)) {
+        points = retry;
+        a = b;
+      }
+    }
+    if (a.inverted > 0) result.note += ": " + std::to_string(a.inverted) + " inverted remain";
+    return result;
   }
 };
 

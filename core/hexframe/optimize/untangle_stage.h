@@ -14,21 +14,31 @@
 // Minimization: block Gauss-Seidel, one vertex at a time in index order
 // (deterministic, no threads), a 3x3 Newton step (eigenvalues of the
 // Hessian made positive) restricted to the vertex's allowed directions, with
-// a backtracking line search on the vertex's energy. Interior vertices move
-// freely, Surface vertices in the patch's tangent plane and Feature vertices
-// along the curve tangent, then are projected back onto the reference
-// surface (the line search judges the projected point); Corner and Fixed
-// vertices never move. eps follows the paper's schedule: after each outer
-// iteration, sigma = max(1 - E/E_prev, 0.1), mu = (1 - sigma) chi(dmin, eps),
+// a backtracking line search on the vertex's energy. Only a region moves:
+// the hexes with an inverted frame grown by Options::untangle_rings layers
+// (one more layer after every 4 outer iterations without progress); later
+// sweeps of an outer iteration revisit only neighbours of vertices that
+// moved. eps follows the paper's schedule: after each outer iteration,
+// sigma = max(1 - E/E_prev, 0.1), mu = (1 - sigma) chi(dmin, eps),
 // eps = 2 sqrt(mu (mu - dmin)) if dmin < mu, else a floor (dmin: the
 // smallest frame determinant).
-// Stops (StageResult::note says which) when no hex is inverted and the
-// smallest frame determinant is at least Options::untangle_min_det or eps is
-// at its floor; after untangle_max_iter outer iterations; when no progress is
-// made; or when StageInput::progress returns false (cancelled). A mesh with
-// nothing inverted is returned unchanged. Options: untangle_max_iter,
-// untangle_sweeps (vertex sweeps per outer iteration), untangle_lambda,
-// untangle_min_det. Cost per sweep O(hexes).
+// Boundary: a first pass pins every boundary vertex (a sliding vertex can
+// park on the rim of its patch, where the projection stops it, and flatten
+// a hex for good). If inversions remain, a second pass from that result
+// lets Surface vertices move in their patch's tangent plane and Feature
+// vertices along their curve, projected back onto the reference surface
+// after every step (the line search judges the projected point; a step the
+// projection cuts by more than a quarter is shortened). Corner and Fixed
+// vertices never move.
+// Stops (StageResult::note says which) as soon as no hex is inverted (polish
+// improves quality afterwards); after untangle_max_iter outer iterations
+// per pass; after 20 outer iterations without fewer inverted hexes or a 1 %
+// rise of dmin; or when StageInput::progress (called after every outer
+// iteration) returns false. It returns the best iterate seen (fewest
+// inverted, then highest min SJ), so it never ends with more inverted hexes
+// than it started with. A mesh with nothing inverted is returned unchanged.
+// Options: untangle_max_iter, untangle_sweeps (sweeps per outer iteration),
+// untangle_lambda, untangle_rings. Cost per sweep O(hexes in the region).
 #pragma once
 
 #include <memory>

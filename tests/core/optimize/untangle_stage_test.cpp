@@ -218,7 +218,6 @@ TEST(UntangleStage, SurfaceVerticesStayOnTheirFaces) {
   auto stage = make_untangle_stage();
   const StageResult r = g.run(*stage, points);
   EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
-  bool surface_moved = false;
   for (int v = 0; v < g.mesh.nverts(); ++v) {
     const VertClass c = g.classes.vert_class[v];
     const int e = g.classes.vert_entity[v];
@@ -227,13 +226,43 @@ TEST(UntangleStage, SurfaceVerticesStayOnTheirFaces) {
     }
     if (c == VertClass::Surface) {
       EXPECT_LE((g.surface.closest_on_patch(e, points[v]).point - points[v]).norm(), 1e-12);
-      surface_moved |= (points[v] - g.mesh.points[v]).norm() > 1e-6;
     }
     if (c == VertClass::Feature) {
       EXPECT_LE((g.surface.closest_on_curve(e, points[v]).point - points[v]).norm(), 1e-12);
     }
   }
-  EXPECT_TRUE(surface_moved) << "surface vertices should take part";
+}
+
+TEST(UntangleStage, SlidesTheBoundaryWhenPinningCannotUntangle) {
+  // One layer of hexes: every vertex is on the boundary, so only sliding
+  // surface and feature vertices can undo a fold.
+  HexMesh mesh = test::make_grid(4, 4, 1);
+  const HexTopology topo = build_topology(mesh);
+  BoundaryClasses classes = box_classes(mesh, topo, 4, 4, 1);
+  const BoxSurface surface(Eigen::Vector3d(4, 4, 1));
+  auto id = [](int i, int j, int k) { return i + 5 * (j + 5 * k); };
+  ASSERT_EQ(classes.vert_class[id(2, 2, 0)], VertClass::Surface);
+  ASSERT_EQ(classes.vert_class[id(2, 0, 1)], VertClass::Feature);
+  mesh.points[id(2, 2, 0)] = Eigen::Vector3d(3.4, 3.3, 0);  // folds the quads around it
+  mesh.points[id(2, 0, 1)] = Eigen::Vector3d(3.5, 0, 1);    // past its neighbour on the edge
+  ASSERT_GT(inverted_count(mesh, mesh.points), 0);
+  Options options;
+  const std::vector<Eigen::Vector3d> input = mesh.points;
+  StageInput in{mesh, topo, classes, surface, input, options, 6.0, {}};
+  auto points = mesh.points;
+  const StageResult r = make_untangle_stage()->run(in, points);
+  EXPECT_EQ(inverted_count(mesh, points), 0) << r.note;
+  EXPECT_NE(r.note.find("sliding"), std::string::npos) << r.note;
+  EXPECT_EQ(points[id(2, 2, 0)].z(), 0.0);
+  // It slid back most of the way (it started 1.9 away; untangle stops at valid).
+  EXPECT_LT((points[id(2, 2, 0)] - Eigen::Vector3d(2, 2, 0)).norm(), 1.2);
+  EXPECT_EQ(points[id(2, 0, 1)].y(), 0.0);
+  EXPECT_EQ(points[id(2, 0, 1)].z(), 1.0);
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    if (classes.vert_class[v] == VertClass::Corner) {
+      EXPECT_EQ(points[v], mesh.points[v]);
+    }
+  }
 }
 
 TEST(UntangleStage, FixedVerticesDoNotMove) {

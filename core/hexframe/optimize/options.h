@@ -52,11 +52,11 @@ struct Options {
 
   // Untangle stage.
   int untangle_max_iter = 200;    // outer iterations (eps updates)
-  int untangle_sweeps = 8;        // vertex Newton sweeps per outer iteration (at most)
+  int untangle_sweeps = 1;        // vertex Newton sweeps per outer iteration (at most)
   double untangle_lambda = 1.0;   // weight of the volume term (det^2 + 1) / chi
-  // Once nothing is inverted, stop when the smallest normalized frame
-  // determinant is at least this (a margin above zero) or eps is at its floor.
-  double untangle_min_det = 0.05;
+  // Hexes within this many layers of an inverted one are worked on (more
+  // when the stage makes no progress); the rest of the mesh stays put.
+  int untangle_rings = 2;
 
   // Polish stage.
   int polish_max_iter = 50;       // sweeps over the bad region

@@ -486,6 +486,20 @@ std::string replace(std::string s, const std::string& from, const std::string& t
   return s;
 }
 
+// Gmsh 2.2 writes an element once per physical group it belongs to: the hex
+// is optimized once, both lines stay in the model.
+TEST(ReadMsh, RepeatedElementLinesOf22GiveOneHex) {
+  const std::string twice =
+      replace(kHex22, "$Elements\n1\n1 5 2 4 1 1 2 3 4 5 6 7 8\n",
+              "$Elements\n2\n1 5 2 4 1 1 2 3 4 5 6 7 8\n1 5 2 9 1 1 2 3 4 5 6 7 8\n");
+  HexMesh m = read_msh(twice, "twice.msh");
+  EXPECT_EQ(m.nhexes(), 1);
+  EXPECT_EQ(m.hex_tags, std::vector<int>{4});
+  const auto& md = *static_cast<const MshModel*>(m.source->model.get());
+  EXPECT_EQ(md.elements[0][0].tags.size(), 2u);
+  EXPECT_NO_THROW(validate_mesh(m, "twice.msh"));
+}
+
 // Expects read_msh to throw an Error naming the file, the place kind
 // ("line" or "byte") and containing `cause`.
 void expect_error(const std::string& bytes, const std::string& place, const std::string& cause) {

@@ -6,6 +6,7 @@ CAD, option errors and a failing call that leaves Gmsh usable. Needs
 PYTHONPATH=<build>/python (set by ctest).
 """
 import math
+import os
 import sys
 import unittest
 
@@ -79,6 +80,14 @@ class OptimizeInProcess(unittest.TestCase):
         report = hexframe_gmsh.optimize(method="polish", polish_max_iter=5)
         self.assertGreater(report["hexes"], 0)
         self.assertTrue(math.isfinite(report["output"]["min_sj"]))
+
+    def test_readme_quotes_the_example(self):
+        root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "gmsh_plugin")
+        with open(os.path.join(root, "README.md")) as f:
+            readme = f.read()
+        with open(os.path.join(root, "examples", "optimize_in_place.py")) as f:
+            example = f.read()
+        self.assertIn("```python\n" + example + "```", readme)
 
     def test_version(self):
         self.assertRegex(hexframe_gmsh.version(), r"^\d+\.\d+\.\d+$")

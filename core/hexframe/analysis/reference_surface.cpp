@@ -25,9 +25,11 @@ int slot_of(const std::vector<std::pair<int, int>>& keys, std::pair<int, int> ke
 }
 
 // For classes made without feature edges (e.g. from a CAD model) that still
-// name curves: the boundary edges between two patches, or not shared by
-// exactly two boundary quads, each with the curve of a Feature end vertex
-// (-1, reachable by unfiltered queries only, when neither end is Feature).
+// name curves: a boundary edge is a curve segment when it lies between two
+// patches (or is not shared by exactly two boundary quads), in the curve of
+// a Feature end vertex (-1, reachable by unfiltered queries only, when
+// neither end is Feature); or when both ends are Feature vertices of one
+// curve (a seam inside a single patch, as on a CAD cylinder).
 void derive_feature_edges(const HexTopology& topo, const BoundaryClasses& classes,
                           std::vector<std::array<int, 2>>& edges, std::vector<int>& curves) {
   std::vector<std::array<int, 3>> slots;  // a < b, quad
@@ -44,10 +46,12 @@ void derive_feature_edges(const HexTopology& topo, const BoundaryClasses& classe
   for (size_t i = 0; i < slots.size();) {
     size_t j = i + 1;
     while (j < slots.size() && slots[j][0] == slots[i][0] && slots[j][1] == slots[i][1]) ++j;
-    if (j - i != 2 || classes.quad_patch[slots[i][2]] != classes.quad_patch[slots[i + 1][2]]) {
+    const int ca = curve_of(slots[i][0]), cb = curve_of(slots[i][1]);
+    const bool between =
+        j - i != 2 || classes.quad_patch[slots[i][2]] != classes.quad_patch[slots[i + 1][2]];
+    if (between || (ca >= 0 && ca == cb)) {
       edges.push_back({slots[i][0], slots[i][1]});
-      const int c = curve_of(slots[i][0]);
-      curves.push_back(c >= 0 ? c : curve_of(slots[i][1]));
+      curves.push_back(ca >= 0 ? ca : cb);
     }
     i = j;
   }

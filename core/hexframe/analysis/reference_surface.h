@@ -36,10 +36,12 @@ class ReferenceSurface {
 //            input's mesh.points; kept by value, later edits do not matter).
 //   classes  classify_boundary's result for this mesh and topology: patches
 //            from quad_patch, curves from feature_edges / edge_curve. Classes
-//            made elsewhere with ncurves > 0 but no feature_edges get their
-//            curves rebuilt: the boundary edges between two patches (or not
-//            shared by two boundary quads), each in the curve of a Feature
-//            end vertex (in no curve when neither end is Feature).
+//            made elsewhere with ncurves > 0 but no feature_edges (e.g. from
+//            Gmsh's classification) get their curves rebuilt: the boundary
+//            edges between two patches (or not shared by two boundary quads),
+//            each in the curve of a Feature end vertex (in no curve when
+//            neither end is Feature), and the edges joining two Feature
+//            vertices of one curve (seams inside one patch).
 // Surfaces: each boundary quad is split into 4 triangles around its center
 // (the mean of its 4 vertices, i.e. the face center f of the paper), which is
 // independent of a diagonal choice and follows a warped quad on both

@@ -164,6 +164,36 @@ TEST(MakeMeshSurface, RebuildsCurvesForClassesWithoutFeatureEdges) {
   }
 }
 
+TEST(MakeMeshSurface, RebuildsASeamCurveInsideOnePatch) {
+  // Classes as a CAD model gives them for a cylinder: the outer side is one
+  // patch cut by a seam curve at angle 0, which meets the rims at corners.
+  const int nt = 16;
+  SurfaceCase s = make_case(make_ring(1, nt, 3));
+  auto id = [&](int i, int j, int k) { return i + 2 * (j + nt * k); };
+  BoundaryClasses cad = s.classes;
+  cad.feature_edges.clear();
+  cad.edge_curve.clear();
+  const int seam = cad.ncurves++;
+  cad.vert_class[id(1, 0, 0)] = cad.vert_class[id(1, 0, 3)] = VertClass::Corner;
+  cad.vert_entity[id(1, 0, 0)] = cad.vert_entity[id(1, 0, 3)] = -1;
+  for (int k : {1, 2}) {
+    cad.vert_class[id(1, 0, k)] = VertClass::Feature;
+    cad.vert_entity[id(1, 0, k)] = seam;
+  }
+  const auto surface = make_mesh_surface(s.mesh, s.mesh.points, s.topo, cad);
+  SurfacePoint sp = surface->closest_on_curve(seam, Vector3d(3, 0.2, 1.4));
+  EXPECT_LT((sp.point - Vector3d(2, 0, 1.4)).norm(), 1e-12);
+  EXPECT_NEAR(std::abs(sp.direction.z()), 1, 1e-12);
+  // The seam runs between its Feature vertices only (the edges to the
+  // corners are not recognised as its own).
+  sp = surface->closest_on_curve(seam, Vector3d(2, 0, 5));
+  EXPECT_LT((sp.point - Vector3d(2, 0, 2)).norm(), 1e-12);
+  // The rims keep their circles, corner included.
+  const int rim = cad.vert_entity[id(1, 1, 3)];
+  sp = surface->closest_on_curve(rim, Vector3d(2.5, 0, 3.5));
+  EXPECT_LT((sp.point - Vector3d(2, 0, 3)).norm(), 1e-12);
+}
+
 TEST(MakeMeshSurface, RingNormalsAndTangentsAreSmooth) {
   const int nt = 32;
   const SurfaceCase s = make_case(make_ring(2, nt, 3));

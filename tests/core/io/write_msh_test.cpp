@@ -375,6 +375,35 @@ TEST_F(GmshFiles, VersionConversionsReadByGmshToTheSameModel) {
   }
 }
 
+// The small published meshes, converted to every other version and mode,
+// read by Gmsh to the same model as the original.
+TEST_F(GmshFiles, SharedDataConversionsReadByGmshToTheSameModel) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(HEXFRAME_SHARED_DATA)) GTEST_SKIP() << "no " << HEXFRAME_SHARED_DATA;
+  std::vector<std::pair<std::string, std::string>> cases;
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(HEXFRAME_SHARED_DATA)) {
+    if (e.path().extension() != ".msh" || fs::file_size(e.path()) > 2000000) continue;
+    const std::string src = e.path().string();
+    HexMesh m = read(src);
+    files.push_back(src);
+    for (const auto& target : kVariants) {
+      const std::string out = dir_->file("shared_" + e.path().stem().string() + "_" + target + ".msh");
+      test::write_text(out, write_msh(m, variant_version(target), variant_binary(target) ? 1 : 0));
+      cases.emplace_back(src, out);
+      files.push_back(out);
+    }
+  }
+  if (cases.empty()) GTEST_SKIP() << "no small .msh in " << HEXFRAME_SHARED_DATA;
+  auto dumps = dump(files);
+  for (const auto& [src, out] : cases) {
+    SCOPED_TRACE(out);
+    ASSERT_GT(dumps[src].size(), 0u);
+    EXPECT_EQ(dumps[src][0].rfind("ERROR", 0), std::string::npos);
+    EXPECT_TRUE(dumps[src] == dumps[out]);
+  }
+}
+
 TEST_F(GmshFiles, ConversionKeepsTheParsedModel) {
   // What survives a version change, seen by read_msh itself.
   HexMesh m = read(path("periodic", "41_asc"));

@@ -11,19 +11,25 @@
 //        w_o E_o + w_s E_s + w_align E_align + E_conformity + w_reg E_reg
 //      (in each dot product one factor is the current mesh's unit frame
 //      direction; lengths are the targets), a sparse SPD system solved by
-//      linear_solve (CG + incomplete Cholesky, warm-started);
-//   3. rebuild: every interior vertex becomes the mean of its hexes' solved
-//      centers; boundary vertices take their solved positions, projected back
-//      onto the reference (Surface: its patch, Feature: its curve, Corner:
-//      its input position). Fixed (and, in Corners mode, Corner) vertices
-//      never move.
+//      linear_solve (diagonal-preconditioned CG, warm-started);
+//   3. rebuild: the interior vertices by least squares between the paper's
+//      rule "vertex = mean of its hexes' solved centers" (plus the current
+//      mesh's smoothed offset from that rule, so a mesh whose centers do not
+//      move stays put) and "the new hex centers are the solved ones"
+//      (Options::frame_rebuild_weight); boundary vertices take their solved
+//      positions, projected back onto the reference (Surface: its patch,
+//      Feature: its curve, Corner: its input position). Fixed (and, in
+//      Corners mode, Corner) vertices never move. With frame_step_control,
+//      moves that would invert a valid hex are shortened when that helps.
 // Repeats until no hex is inverted, Options::max_iter is reached, or the
 // progress callback returns false. The stage returns the best iterate
 // (fewest inverted hexes, then highest min SJ) of those it computed, so a
-// stage that ran at least once always moves the mesh.
+// stage that ran at least once reports what the method did (the pipeline,
+// not the stage, keeps the input when that is worse).
 // Options: w_orthogonality, w_straightness, w_align, alpha, beta,
 // w_regularization, max_iter, frame_length_smoothing, frame_length_floor,
-// frame_solver_tolerance, boundary.mode.
+// frame_solver_tolerance, frame_rebuild_weight, frame_surface_smoothing,
+// frame_step_control, boundary.mode.
 // Bad input: classes or topology of another mesh throw hexframe::Error; a
 // mesh whose edges all have zero length is returned unchanged with a note.
 // Cost per iteration O(hexes) to assemble plus the CG solve (O(nnz) per CG

@@ -4,9 +4,10 @@
 # --no-wasm) and three.js vendored from tests/web/node_modules (npm ci there
 # when missing). Any static server can serve the result; see serve_web.sh.
 # Usage: scripts/build_web.sh [--no-wasm]
+# HEXFRAME_WASM_BUILD=dir takes the module from another emcmake build dir.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-wasm=$root/build/wasm
+wasm=${HEXFRAME_WASM_BUILD:-$root/build/wasm}
 out=$root/build/web
 if [ "${1:-}" != "--no-wasm" ]; then
   "$root/scripts/build_wasm.sh" "$wasm"

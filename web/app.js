@@ -331,7 +331,6 @@ function on_optimized(msg) {
     `${report.input.inverted} → ${q.inverted}.`;
   if (report.kept_input) text += ' The optimizer could not improve this mesh, so the input is kept.';
   if (report.cancelled) text += ' Stopped at the time limit.';
-  if (report.message) text += ` ${report.message}`;
   if (msg.save_error) {
     fail(`${text} But the result could not be written: ${msg.save_error}`);
     return;
@@ -342,7 +341,7 @@ function on_optimized(msg) {
 
 function show_report(report) {
   const box = $('report');
-  box.textContent = '';
+  box.textContent = report.message || '';
   const table = document.createElement('table');
   table.innerHTML = '<thead><tr><th>stage</th><th>iterations</th><th>seconds</th><th>min SJ</th>' +
     '<th>mean SJ</th><th>inverted</th><th>boundary dev.</th><th>note</th></tr></thead>';

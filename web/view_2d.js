@@ -14,7 +14,7 @@ export class View2D {
     this.canvas = document.createElement('canvas');
     this.canvas.className = 'view-2d';
     container.appendChild(this.canvas);
-    this.yaw = 0.6;
+    this.yaw = -0.5;
     this.pitch = 0.45;
     this.zoom = 1;
     this.transparent = false;
@@ -80,11 +80,12 @@ export class View2D {
     const cy = Math.cos(this.yaw), sy = Math.sin(this.yaw), cp = Math.cos(this.pitch), sp = Math.sin(this.pitch);
     const s = (0.45 * Math.min(w, h) * this.zoom) / this.radius;
     const c = this.center;
-    // view coordinates: rotate about y (yaw) then x (pitch); z toward the viewer
+    // z up: turn about z (yaw), then look from the front (-y), raised by
+    // `pitch`; the third coordinate grows toward the viewer.
     const project = (x, y, z) => {
-      const x1 = cy * x + sy * z, z1 = -sy * x + cy * z;
-      const y2 = cp * y - sp * z1, z2 = sp * y + cp * z1;
-      return [w / 2 + s * x1, h / 2 - s * y2, z2];
+      const x1 = cy * x - sy * y, y1 = sy * x + cy * y;
+      const up = sp * y1 + cp * z, toward = -cp * y1 + sp * z;
+      return [w / 2 + s * x1, h / 2 - s * up, toward];
     };
     const { boundary, boundary_hex } = this.geometry;
     const P = this.positions;

@@ -85,7 +85,9 @@ export class ThreeView {
     this.radius = radius;
     this.camera.near = radius / 100;
     this.camera.far = radius * 100;
-    this.camera.position.set(1.6 * radius, 1.2 * radius, 2.4 * radius);
+    // z up, seen from the front-right and above (Gmsh's and most CAD's habit).
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(1.3 * radius, -2.3 * radius, 1.6 * radius);
     this.camera.updateProjectionMatrix();
     this.controls.target.set(0, 0, 0);
     this.controls.update();

@@ -14,7 +14,7 @@ harnesses=("$@")
 
 CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXFRAME_FUZZ=ON \
   -DHEXFRAME_SANITIZE=ON -DHEXFRAME_BUILD_TESTS=ON > /dev/null
-cmake --build build-fuzz -j "$(nproc)" --target "${harnesses[@]}" hexframe
+cmake --build build-fuzz -j "${JOBS:-2}" --target "${harnesses[@]}" hexframe
 
 corpus=build-fuzz/corpus
 mkdir -p "$corpus"/{msh,mesh,vtk,optimize}
@@ -46,6 +46,7 @@ for h in "${harnesses[@]}"; do
   mkdir -p "build-fuzz/crashes/$h"
   echo "== $h for ${seconds}s"
   ASAN_OPTIONS=detect_leaks=1 build-fuzz/bin/$h "$corpus/$dir" -max_total_time="$seconds" \
-    -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 -print_final_stats=1 \
-    -artifact_prefix="build-fuzz/crashes/$h/" 2>&1 | tail -n 12
+    -rss_limit_mb=2048 -malloc_limit_mb=1024 -max_len=65536 -timeout=30 -print_final_stats=1 \
+    -artifact_prefix="build-fuzz/crashes/$h/" > "build-fuzz/crashes/$h.log" 2>&1 || true
+  grep -E 'ERROR|SUMMARY|Test unit written|stat::|Done ' "build-fuzz/crashes/$h.log" | tail -n 20
 done

@@ -1,6 +1,10 @@
 # libFuzzer harnesses (clang only): configure with
 #   CXX=clang++ cmake -S . -B build-fuzz -DHEXFRAME_FUZZ=ON -DHEXFRAME_SANITIZE=ON
 # and run them with scripts/fuzz.sh.
+# The library itself must carry the coverage instrumentation, or libFuzzer sees
+# only the harness's few edges and mutates blind (fuzzer-no-link: counters
+# without libFuzzer's main, so the CLI and tests built here still link).
+target_compile_options(hexframe_core PRIVATE -fsanitize=fuzzer-no-link)
 foreach(fmt msh mesh vtk)
   add_executable(fuzz_read_${fmt} read_mesh_fuzz.cpp)
   target_compile_definitions(fuzz_read_${fmt} PRIVATE HEXFRAME_FUZZ_NAME="fuzz.${fmt}")

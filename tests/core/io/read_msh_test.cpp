@@ -113,7 +113,7 @@ bool have_gmsh_python() {
 }
 
 // One directory of generated files for the whole suite.
-class GmshFiles : public ::testing::Test {
+class ReadMshGmshFiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (!have_gmsh_python()) return;
@@ -143,11 +143,11 @@ class GmshFiles : public ::testing::Test {
 
   static test::TempDir* dir_;
 };
-test::TempDir* GmshFiles::dir_ = nullptr;
+test::TempDir* ReadMshGmshFiles::dir_ = nullptr;
 
 const char* kVariants[] = {"41_asc", "41_bin", "40_asc", "22_asc", "22_bin"};
 
-TEST_F(GmshFiles, BoxCountsInEveryVersionAndMode) {
+TEST_F(ReadMshGmshFiles, BoxCountsInEveryVersionAndMode) {
   for (const char* var : kVariants) {
     SCOPED_TRACE(var);
     HexMesh m = read("box", var);
@@ -174,7 +174,7 @@ std::array<double, 3> rounded(const Eigen::Vector3d& c) {
   return {std::round(c.x() * 1e9) / 1e9, std::round(c.y() * 1e9) / 1e9, std::round(c.z() * 1e9) / 1e9};
 }
 
-TEST_F(GmshFiles, AllVariantsOfAKindReadToTheSameGeometry) {
+TEST_F(ReadMshGmshFiles, AllVariantsOfAKindReadToTheSameGeometry) {
   for (const char* kind : {"box", "periodic", "partitioned", "hexdom", "sparse", "view"}) {
     SCOPED_TRACE(kind);
     HexMesh ref = read(kind, "41_asc");
@@ -200,7 +200,7 @@ TEST_F(GmshFiles, AllVariantsOfAKindReadToTheSameGeometry) {
   }
 }
 
-TEST_F(GmshFiles, CoordSpansHoldExactlyTheCoordinates) {
+TEST_F(ReadMshGmshFiles, CoordSpansHoldExactlyTheCoordinates) {
   for (const char* var : kVariants) {
     SCOPED_TRACE(var);
     HexMesh m = read("periodic", var);
@@ -230,7 +230,7 @@ TEST_F(GmshFiles, CoordSpansHoldExactlyTheCoordinates) {
   }
 }
 
-TEST_F(GmshFiles, SecondOrderHexesAreNotOptimizedAndLockTheirNodes) {
+TEST_F(ReadMshGmshFiles, SecondOrderHexesAreNotOptimizedAndLockTheirNodes) {
   for (const char* var : kVariants) {
     SCOPED_TRACE(var);
     HexMesh m = read("order2", var);
@@ -247,7 +247,7 @@ TEST_F(GmshFiles, SecondOrderHexesAreNotOptimizedAndLockTheirNodes) {
   }
 }
 
-TEST_F(GmshFiles, HexDominantLocksExactlyThePrismNodes) {
+TEST_F(ReadMshGmshFiles, HexDominantLocksExactlyThePrismNodes) {
   for (const char* var : kVariants) {
     SCOPED_TRACE(var);
     HexMesh m = read("hexdom", var);
@@ -271,7 +271,7 @@ TEST_F(GmshFiles, HexDominantLocksExactlyThePrismNodes) {
   }
 }
 
-TEST_F(GmshFiles, SparseUnorderedTagsMapToTheRightNodes) {
+TEST_F(ReadMshGmshFiles, SparseUnorderedTagsMapToTheRightNodes) {
   for (const char* var : kVariants) {
     SCOPED_TRACE(var);
     HexMesh m = read("sparse", var);
@@ -294,7 +294,7 @@ TEST_F(GmshFiles, SparseUnorderedTagsMapToTheRightNodes) {
   }
 }
 
-TEST_F(GmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
+TEST_F(ReadMshGmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
   {
     HexMesh m = read("periodic", "41_bin");
     const MshModel& md = model(m);

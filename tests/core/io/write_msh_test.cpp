@@ -175,7 +175,7 @@ std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
-class GmshFiles : public ::testing::Test {
+class WriteMshGmshFiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     if (!have_gmsh_python()) return;
@@ -213,7 +213,7 @@ class GmshFiles : public ::testing::Test {
 
   static test::TempDir* dir_;
 };
-test::TempDir* GmshFiles::dir_ = nullptr;
+test::TempDir* WriteMshGmshFiles::dir_ = nullptr;
 
 const std::vector<std::string> kKinds = {"box", "periodic", "partitioned", "order2", "hexdom", "sparse", "view"};
 const std::vector<std::string> kVariants = {"41_asc", "41_bin", "40_asc", "22_asc", "22_bin"};
@@ -221,7 +221,7 @@ const std::vector<std::string> kVariants = {"41_asc", "41_bin", "40_asc", "22_as
 int variant_version(const std::string& v) { return std::stoi(v.substr(0, 2)); }
 bool variant_binary(const std::string& v) { return v.find("bin") != std::string::npos; }
 
-TEST_F(GmshFiles, UnchangedRoundTripIsByteIdentical) {
+TEST_F(WriteMshGmshFiles, UnchangedRoundTripIsByteIdentical) {
   for (const auto& kind : kKinds)
     for (const auto& var : kVariants) {
       SCOPED_TRACE(kind + "_" + var);
@@ -235,7 +235,7 @@ TEST_F(GmshFiles, UnchangedRoundTripIsByteIdentical) {
 // The index of a vertex of hex 0 that is not on the boundary, else vertex 0.
 int some_vertex(const HexMesh& m) { return m.nhexes() > 0 ? m.hexes[m.nhexes() / 2][6] : 0; }
 
-TEST_F(GmshFiles, MovedNodeChangesOnlyThatNode) {
+TEST_F(WriteMshGmshFiles, MovedNodeChangesOnlyThatNode) {
   std::vector<std::string> files;
   struct Case {
     std::string src, out, tag;
@@ -300,7 +300,7 @@ TEST_F(GmshFiles, MovedNodeChangesOnlyThatNode) {
 
 // Gmsh reads source and converted file to the same nodes, elements, physical
 // groups, periodic links and views.
-TEST_F(GmshFiles, VersionConversionsReadByGmshToTheSameModel) {
+TEST_F(WriteMshGmshFiles, VersionConversionsReadByGmshToTheSameModel) {
   struct Case {
     std::string src, out;
     int filter;  // 0 compare all, 1 without point periodic links, 2 nodes and hexes
@@ -377,7 +377,7 @@ TEST_F(GmshFiles, VersionConversionsReadByGmshToTheSameModel) {
 
 // The small published meshes, converted to every other version and mode,
 // read by Gmsh to the same model as the original.
-TEST_F(GmshFiles, SharedDataConversionsReadByGmshToTheSameModel) {
+TEST_F(WriteMshGmshFiles, SharedDataConversionsReadByGmshToTheSameModel) {
   namespace fs = std::filesystem;
   if (!fs::exists(HEXFRAME_SHARED_DATA)) GTEST_SKIP() << "no " << HEXFRAME_SHARED_DATA;
   std::vector<std::pair<std::string, std::string>> cases;
@@ -404,7 +404,7 @@ TEST_F(GmshFiles, SharedDataConversionsReadByGmshToTheSameModel) {
   }
 }
 
-TEST_F(GmshFiles, ConversionKeepsTheParsedModel) {
+TEST_F(WriteMshGmshFiles, ConversionKeepsTheParsedModel) {
   // What survives a version change, seen by read_msh itself.
   HexMesh m = read(path("periodic", "41_asc"));
   const MshModel& md = *static_cast<const MshModel*>(m.source->model.get());
@@ -436,7 +436,7 @@ TEST_F(GmshFiles, ConversionKeepsTheParsedModel) {
   }
 }
 
-TEST_F(GmshFiles, MeshWithoutSourceIsWrittenAsClean41) {
+TEST_F(WriteMshGmshFiles, MeshWithoutSourceIsWrittenAsClean41) {
   HexMesh m = test::make_grid(2, 2, 1);
   m.hex_tags = {1, 1, 2, 2};
   m.quads = {{0, 3, 4, 1}, {1, 4, 5, 2}};

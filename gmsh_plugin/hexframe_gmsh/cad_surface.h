@@ -49,6 +49,8 @@ class CadSurface final : public ReferenceSurface {
   int n_mesh_only_patches() const;
   int n_mesh_only_curves() const;
   bool any_cad() const;
+  // The core's mesh reference over the input boundary (always built).
+  const ReferenceSurface& mesh_reference() const { return *fallback_; }
   // Gmsh CAD queries made so far, and the time spent in them (lock included).
   long cad_queries() const { return queries_.load(); }
   double cad_seconds() const { return 1e-9 * static_cast<double>(nanoseconds_.load()); }

@@ -121,8 +121,22 @@ void parametrize_each(const EntityRef& e, int id, const std::vector<int>& verts,
     try {
       parametrize_batch(e, {v}, points, snap, one);
     } catch (const Error&) {
-      ++unparametrized;
-      one.assign(1, NodeUpdate{v, points[v], {}});
+      // Past the face's bounds (a closed-form plane answers there too):
+      // start again from the mesh reference's point, which is on the patch.
+      one.clear();
+      if (snap && id >= 0) {
+        points[v] = (e.dim == 2 ? cad.mesh_reference().closest_on_patch(id, points[v])
+                                : cad.mesh_reference().closest_on_curve(id, points[v])).point;
+        try {
+          parametrize_batch(e, {v}, points, snap, one);
+        } catch (const Error&) {
+          one.clear();
+        }
+      }
+      if (one.empty()) {
+        ++unparametrized;
+        one.assign(1, NodeUpdate{v, points[v], {}});
+      }
     }
     out.push_back(one.front());
   }

@@ -207,6 +207,42 @@ TEST_F(GmshTranslation, WriteBackSnapsToCadWithParameters) {
   EXPECT_NEAR(model_quality().min_sj, r.output.min_sj, 1e-12);
 }
 
+TEST_F(GmshTranslation, NodePushedPastAFaceEdgeComesBackOntoTheFace) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const auto original = node_positions();
+  perturb_volume_nodes(0.25, 0.3, 3);
+  // The surface node of the y = 0 face nearest to its x = 2 edge.
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  int target = -1;
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const Eigen::Vector3d& p = mm.mesh.points[v];
+    if (mm.classes.vert_class[v] == VertClass::Surface && std::abs(p.y()) < 1e-12 &&
+        (target < 0 || p.x() > mm.mesh.points[target].x()))
+      target = v;
+  }
+  ASSERT_GE(target, 0);
+  const std::size_t tag = mm.node_tags[target];
+  const double push = 2.0 - mm.mesh.points[target].x() + 0.02;
+  auto core = [&](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
+                  const ReferenceSurface*) {
+    for (int v = 0; v < mesh.nverts(); ++v)
+      if (bc->vert_class[v] == VertClass::Interior) mesh.points[v] = original.at(mm.node_tags[v]);
+    mesh.points[target].x() += push;  // 0.02 past the face's edge
+    return Report{};
+  };
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info, core);
+  ASSERT_FALSE(r.kept_input) << r.message;
+  EXPECT_EQ(info.nodes_unparametrized, 0);
+  const Eigen::Vector3d p = node_positions().at(tag);
+  EXPECT_LE(p.x(), 2.0 + 1e-9);
+  EXPECT_NEAR(p.y(), 0.0, 1e-12);
+  int with_param = 0;
+  const int checked = expect_nodes_on_cad(1e-9, &with_param);
+  EXPECT_EQ(with_param, checked);
+}
+
 TEST_F(GmshTranslation, WorseResultIsNotWritten) {
   make_box_minus_cylinder();
   mesh_subdivision(0.3);

@@ -7,11 +7,14 @@
 // node/element tags int (4); 2.2 everything int (4) with text counts. Data
 // sections ($NodeData...) have text headers and int tags in every version.
 // $PhysicalNames, 2.2's $Periodic and unknown sections are text in any mode.
+// Region tags: hex_tags/quad_tags are the element's entity (4.x; for a
+// partitioned entity its parent model entity) or its first tag (2.2).
 #include "hexframe/io/read_msh.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <unordered_map>
 #include <unordered_set>
@@ -675,6 +678,12 @@ class Reader {
     std::vector<std::uint8_t> locked(points_.size(), 0);
     bool any_locked = false;
     std::unordered_set<std::uint64_t> seen;  // 2.2 repeats an element once per physical group
+    // Partitioned 4.x meshes: a hex's region is the model volume its
+    // partitioned entity came from, so partitions add no region interfaces;
+    // quads on partition interfaces (parent a volume) are not boundary quads.
+    std::map<std::pair<int, int>, std::pair<int, int>> parent;
+    for (const auto& p : model_->partitioned)
+      for (const auto& e : p.entities) parent[{e.dim, e.tag}] = {e.parent_dim, e.parent_tag};
     std::size_t bi = 0;
     for (const auto& sec : model_->elements) {
       for (const auto& blk : sec) {
@@ -683,6 +692,12 @@ class Reader {
         // the type decides, not the block's declared dimension
         const bool hex = blk.type == 5, quad = blk.type == 3, other3d = msh_type_dim(blk.type) == 3 && !hex;
         if (!hex && !quad && !other3d) continue;
+        int block_region = blk.entity_tag;
+        auto pit = parent.find({msh_type_dim(blk.type), blk.entity_tag});
+        if (pit != parent.end()) {
+          if (quad && pit->second.first == 3) continue;
+          if (pit->second.first == msh_type_dim(blk.type)) block_region = pit->second.second;
+        }
         for (std::size_t e = 0; e < blk.tags.size(); ++e) {
           int idx[8];
           const std::uint64_t* nodes = blk.nodes.data() + e * nn;
@@ -699,7 +714,7 @@ class Reader {
             }
           }
           if (other3d) continue;
-          int region = blk.entity_tag;
+          int region = block_region;
           if (!v4()) {
             if (!seen.insert(blk.tags[e] * 2 + (hex ? 1 : 0)).second) continue;
             region = blk.ntags > 0 ? blk.etags[e * blk.ntags] : 0;

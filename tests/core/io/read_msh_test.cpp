@@ -322,6 +322,10 @@ TEST_F(ReadMshGmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
   for (const char* var : {"41_asc", "41_bin", "40_asc"}) {
     HexMesh m = read("partitioned", var);
     const MshModel& md = model(m);
+    // regions are the model's volume, not the partitions; the 3x3 quads of
+    // the partition interface are not boundary quads
+    EXPECT_EQ(m.hex_tags, std::vector<int>(27, 1)) << var;
+    EXPECT_EQ(m.quads.size(), 6u * 9) << var;
     ASSERT_EQ(md.partitioned.size(), 1u) << var;
     EXPECT_EQ(md.partitioned[0].npartitions, 2u);
     std::set<int> parts;

@@ -189,6 +189,36 @@ TEST_F(GmshOptimize, PhysicalGroupsAndTagsUnchangedAfterWrite) {
   std::remove(path.c_str());
 }
 
+TEST_F(GmshOptimize, TwoVolumesKeepTheirInterface) {
+  ::gmsh::model::add("two_boxes");
+  ::gmsh::model::occ::addBox(0, 0, 0, 1, 1, 1, 1);
+  ::gmsh::model::occ::addBox(1, 0, 0, 1, 1, 1, 2);
+  ::gmsh::vectorpair out;
+  std::vector<::gmsh::vectorpair> map;
+  ::gmsh::model::occ::fragment({{3, 1}}, {{3, 2}}, out, map);
+  ::gmsh::model::occ::synchronize();
+  mesh_subdivision(0.35);
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_GT(r.output.min_sj, r.input.min_sj);
+  // The shared face x = 1 is an interior surface: its nodes stay on it.
+  ::gmsh::vectorpair shared;
+  ::gmsh::model::getEntitiesInBoundingBox(0.999, -0.01, -0.01, 1.001, 1.01, 1.01, shared, 2);
+  ASSERT_EQ(shared.size(), 1u);
+  std::vector<std::size_t> tags;
+  std::vector<double> x, p;
+  ::gmsh::model::mesh::getNodes(tags, x, p, 2, shared[0].second, false, false);
+  ASSERT_FALSE(tags.empty());
+  for (std::size_t i = 0; i < tags.size(); ++i) EXPECT_NEAR(x[3 * i], 1.0, 1e-12);
+  // Each hex keeps its volume (hex_tags are the volume entities).
+  std::vector<std::size_t> e1, n1, e2, n2;
+  ::gmsh::model::mesh::getElementsByType(5, e1, n1, 1);
+  ::gmsh::model::mesh::getElementsByType(5, e2, n2, 2);
+  EXPECT_EQ(static_cast<int>(e1.size() + e2.size()), r.nhexes);
+  expect_nodes_on_cad(1e-9);
+}
+
 TEST_F(GmshOptimize, DiscreteMshTakesTheMeshPath) {
   make_box_minus_cylinder();
   mesh_subdivision(0.4);

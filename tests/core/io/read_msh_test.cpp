@@ -14,6 +14,7 @@
 #include <string>
 
 #include "hexframe/io/msh_model.h"
+#include "hexframe/io/write_msh.h"
 #include "hexframe/util/error.h"
 #include "support/temp_dir.h"
 
@@ -409,6 +410,40 @@ TEST(ReadMsh, ReadsBothByteOrders) {
     EXPECT_EQ(m.source->big_endian, big);
     EXPECT_TRUE(m.source->binary);
   }
+}
+
+// MSH 4.0 binary as the 4.0 manual lays it out (counts unsigned long, tags
+// int, node tag before its coordinates). Gmsh 4.8 neither writes nor reads
+// this mode, so this checks the layout we implement, not Gmsh's.
+TEST(ReadMsh, Reads40BinaryLayout) {
+  std::string s = "$MeshFormat\n4 1 8\n";
+  auto put = [&](const void* p, std::size_t n) { s.append(static_cast<const char*>(p), n); };
+  auto i32 = [&](std::int32_t v) { put(&v, 4); };
+  auto u64 = [&](std::uint64_t v) { put(&v, 8); };
+  i32(1);
+  s += "\n$EndMeshFormat\n$Nodes\n";
+  u64(1), u64(8);
+  i32(1), i32(3), i32(0), u64(8);
+  const double xyz[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 2}};
+  for (int i = 0; i < 8; ++i) {
+    i32(100 - i);
+    put(xyz[i], 24);
+  }
+  s += "\n$EndNodes\n$Elements\n";
+  u64(1), u64(1);
+  i32(1), i32(3), i32(5), u64(1);
+  i32(7);
+  for (int i = 0; i < 8; ++i) i32(100 - i);
+  s += "\n$EndElements\n";
+  HexMesh m = read_msh(s, "v40.msh");
+  ASSERT_EQ(m.nhexes(), 1);
+  EXPECT_EQ(m.points[m.hexes[0][7]], Eigen::Vector3d(0, 1, 2));
+  EXPECT_EQ(m.source->msh_version_minor, 0);
+  EXPECT_EQ(m.source->coord_spans[3].offset, s.find("$Nodes\n") + 7 + 16 + 20 + 3 * 28 + 4);
+  // and it converts to a 4.1 file that reads back the same
+  HexMesh back = read_msh(write_msh(m, 41, 0), "v41.msh");
+  EXPECT_EQ(back.points, m.points);
+  EXPECT_EQ(back.hexes, m.hexes);
 }
 
 const std::string kHeader41 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";

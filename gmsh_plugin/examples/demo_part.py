@@ -61,7 +61,7 @@ def row(name, q):
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--size", type=float, default=4.0, help="Mesh.MeshSizeMax (mm)")
+    parser.add_argument("--size", type=float, default=8.0, help="Mesh.MeshSizeMax (mm)")
     parser.add_argument("--out", default="bracket.msh", help="output .msh")
     args, rest = parser.parse_known_args(argv)
     options = {}

@@ -87,7 +87,7 @@ export class ThreeView {
     this.camera.far = radius * 100;
     // z up, seen from the front-right and above (Gmsh's and most CAD's habit).
     this.camera.up.set(0, 0, 1);
-    this.camera.position.set(1.3 * radius, -2.3 * radius, 1.6 * radius);
+    this.camera.position.set(1.0 * radius, -1.9 * radius, 1.25 * radius);
     this.camera.updateProjectionMatrix();
     this.controls.target.set(0, 0, 0);
     this.controls.update();

@@ -242,3 +242,28 @@ test('without WebGL the page draws the 2D fallback view', async () => {
     await context.close();
   }
 });
+
+test('cancel stops a running optimization and keeps the input', async () => {
+  const context = await launch();
+  try {
+    const { page, problems } = await open_page(context);
+    await page.setInputFiles('#file', part_msh);
+    await wait_state(page, ['loaded'], 60000);
+    const min_before = await page.evaluate(() => document.getElementById('in-min-sj').dataset.value);
+    await page.click('#optimize');
+    await wait_state(page, ['running'], 10000);
+    await page.waitForFunction(() => /stage/.test(document.getElementById('progress-text').textContent),
+      null, { timeout: 60000 });
+    assert.ok(await page.isVisible('#cancel'));
+    await page.click('#cancel');
+    await wait_state(page, ['loaded'], 10000);
+    assert.match(await page.textContent('#message'), /Cancelled/);
+    assert.equal(await page.getAttribute('#download', 'aria-disabled'), 'true');
+    assert.equal(await page.evaluate(() => document.getElementById('in-min-sj').dataset.value), min_before);
+    // The reloaded worker accepts a new run.
+    await page.waitForFunction(() => !document.getElementById('optimize').disabled, null, { timeout: 60000 });
+    assert.deepEqual(problems, []);
+  } finally {
+    await context.close();
+  }
+});

@@ -743,6 +743,9 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
   double best_min = 0;
   bool solver_ok = true;
   int cut_total = 0;
+  int best_it = 1;
+  bool stalled = false;
+  constexpr int kStall = 3;
   for (int it = 1; it <= max_iter; ++it) {
     if (!sys.assemble(points)) {
       result.note = "not run: every edge has zero length";
@@ -771,6 +774,7 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     points.swap(next);
     result.iterations = it;
     if (best.empty() || better(stats.inverted, stats.min_sj, best_inv, best_min)) {
+      if (!best.empty() && stats.inverted < best_inv) best_it = it;
       best = points;
       best_inv = stats.inverted;
       best_min = stats.min_sj;
@@ -786,12 +790,18 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
       break;
     }
     if (stats.inverted == 0) break;
+    // Stalled: the inverted count has not gone down for kStall iterations.
+    if (it - best_it >= kStall) {
+      stalled = true;
+      break;
+    }
   }
   if (!best.empty()) {
     points = best;
     if (result.note.empty()) {
       result.note = best_inv == 0 ? "no inverted hex" : std::to_string(best_inv) + " inverted remain";
       if (result.cancelled) result.note += ", cancelled";
+      if (stalled) result.note += ", stopped: no fewer inverted in 3 iterations";
       if (!solver_ok) result.note += ", a linear solve did not converge";
       if (cut_total > 0)
         result.note += ", step control shortened " + std::to_string(cut_total) + " vertex moves";

@@ -21,8 +21,9 @@
 //      Feature: its curve, Corner: its input position). Fixed (and, in
 //      Corners mode, Corner) vertices never move. With frame_step_control,
 //      moves that would invert a valid hex are shortened when that helps.
-// Repeats until no hex is inverted, Options::max_iter is reached, or the
-// progress callback returns false. The stage returns the best iterate
+// Repeats until no hex is inverted, Options::max_iter is reached, the
+// inverted count has not gone down in 3 iterations, or the progress
+// callback returns false. The stage returns the best iterate
 // (fewest inverted hexes, then highest min SJ) of those it computed, so a
 // stage that ran at least once reports what the method did (the pipeline,
 // not the stage, keeps the input when that is worse).

@@ -38,7 +38,7 @@ struct Options {
   // mean edge length so collapsed hexes are pushed back open.
   int frame_length_smoothing = 1;
   double frame_length_floor = 0.2;
-  double frame_solver_tolerance = 1e-6;  // CG relative residual of each frame solve
+  double frame_solver_tolerance = 1e-5;  // CG relative residual of each frame solve
   // Rebuild: weight of the paper's "vertex = mean of its hexes' centers"
   // (plus the current, smoothed offset from it) against fitting the new hex
   // centers to the solved ones (measured: 10 beats 0.02 and 1).

@@ -52,9 +52,10 @@ Eigen::Matrix3d hex_frame_matrix(const std::array<Eigen::Vector3d, 8>& p, int k)
     for (int col = 0; col < 3; ++col) m.col(col) = p[f[col]] - p[k];
     return m;
   }
-  m.setZero();
-  const auto& c = table().coeff[8];
-  for (int lv = 0; lv < 8; ++lv) m += p[lv] * c[lv].transpose();
+  // Verdict's principal axes, a quarter of each.
+  m.col(0) = 0.25 * ((p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]));
+  m.col(1) = 0.25 * ((p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]));
+  m.col(2) = 0.25 * ((p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]));
   return m;
 }
 

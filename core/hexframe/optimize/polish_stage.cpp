@@ -13,12 +13,16 @@ namespace hexframe {
 
 namespace {
 
-// Halvings of the trial step, and accepted steps per vertex visit.
+// Halvings of the trial step, and accepted steps per vertex visit (each
+// starting from twice the last accepted one, at most polish_step times the
+// vertex's edge length).
 constexpr int kHalvings = 12;
 constexpr int kStepsPerVisit = 3;
 // A move must gain at least this much (in SJ units) to be accepted, so
 // round-off never moves a vertex.
 constexpr double kMinGain = 1e-12;
+// Sweeps in a row gaining less than polish_tol before the stage stops.
+constexpr int kPatience = 2;
 
 struct Polisher {
   // Inputs.
@@ -63,7 +67,10 @@ struct Polisher {
         if (!hex_frame_uses(k, lv)) continue;
         Term t;
         Eigen::Matrix3d dq;
-        if (frame_scaled_det_gradient(hex_frame_matrix(p, k), t.q, dq)) {
+        if (!grad) {
+          t.q = frame_scaled_det(hex_frame_matrix(p, k));
+          t.g.setZero();
+        } else if (frame_scaled_det_gradient(hex_frame_matrix(p, k), t.q, dq)) {
           t.g = dq * hex_frame_coeff(k, lv);
         } else {  // a zero-length column: degenerate, as in hex_scaled_jacobian
           t.q = -1.0;
@@ -90,7 +97,8 @@ struct Polisher {
     const VertClass cls = in.classes.vert_class[v];
     const int entity = in.classes.vert_entity.empty() ? -1 : in.classes.vert_entity[v];
     double total_gain = 0;
-    double length = step * vert_size[v];
+    const double max_length = step * vert_size[v];
+    double length = max_length;
     for (int s = 0; s < kStepsPerVisit; ++s) {
       const Eigen::Vector3d x0 = x[v];
       const VertexMotion motion = vertex_motion(cls, entity, in.surface, x0);
@@ -132,7 +140,7 @@ struct Polisher {
           for (int i = 0; i < ninc; ++i) sj[inc[inc_start[v] + i][0]] = nsj[i];
           total_gain += gain;
           moved = true;
-          length = std::min(step * vert_size[v], 2.0 * len);
+          length = std::min(max_length, 2.0 * len);
           break;
         }
         x[v] = x0;
@@ -171,6 +179,19 @@ struct Polisher {
     }
     sj.resize(nh);
     for (int h = 0; h < nh; ++h) sj[h] = hex_scaled_jacobian(corners(h));
+  }
+
+  double min_sj() const { return *std::min_element(sj.begin(), sj.end()); }
+
+  // Mean SJ of the worst polish_worst_fraction of hexes (at least one).
+  double worst_mean() const {
+    std::vector<double> q = sj;
+    const double frac = std::max(0.0, std::min(1.0, in.options.polish_worst_fraction));
+    const int k = std::max(1, std::min(static_cast<int>(q.size()), static_cast<int>(std::ceil(frac * q.size()))));
+    std::nth_element(q.begin(), q.begin() + (k - 1), q.end());
+    double sum = 0;
+    for (int i = 0; i < k; ++i) sum += q[i];
+    return sum / k;
   }
 
   bool vert_moves(int v) const {
@@ -229,28 +250,37 @@ class PolishStage : public Stage {
     p.setup();
     const int max_iter = std::max(0, in.options.polish_max_iter);
     result.note = "stopped: iteration limit";
+    double prev_min = p.min_sj(), prev_worst = p.worst_mean();
+    int stale = 0;
     for (int iter = 1; iter <= max_iter; ++iter) {
-      double best_gain = 0;
       int nmoved = 0;
-      for (int v : p.active_vertices()) {
-        const double gain = p.improve_vertex(v);
-        if (gain > 0) ++nmoved;
-        best_gain = std::max(best_gain, gain);
-      }
+      for (int v : p.active_vertices())
+        if (p.improve_vertex(v) > 0) ++nmoved;
       result.iterations = iter;
       Progress pr;
       pr.stage = "polish";
       pr.iteration = iter;
       pr.max_iter = max_iter;
-      pr.min_sj = *std::min_element(p.sj.begin(), p.sj.end());
+      pr.min_sj = p.min_sj();
       pr.inverted = static_cast<int>(std::count_if(p.sj.begin(), p.sj.end(), [](double q) { return q <= 0; }));
       if (in.progress && !in.progress(pr)) {
         result.cancelled = true;
         result.note = "cancelled";
         break;
       }
-      if (nmoved == 0 || best_gain < in.options.polish_tol) {
-        result.note = nmoved == 0 ? "stopped: no move gains" : "stopped: gain below tolerance";
+      if (nmoved == 0) {
+        result.note = "stopped: no move gains";
+        break;
+      }
+      // Gain of the sweep: of the global minimum, or of the mean of the
+      // worst polish_worst_fraction of hexes.
+      const double worst = p.worst_mean();
+      const double gain = std::max(pr.min_sj - prev_min, worst - prev_worst);
+      prev_min = pr.min_sj;
+      prev_worst = worst;
+      stale = gain < in.options.polish_tol ? stale + 1 : 0;
+      if (stale >= kPatience) {
+        result.note = "stopped: gain below tolerance";
         break;
       }
     }

@@ -13,17 +13,20 @@
 // The vertex tries steps along the gradient of S (restricted to the tangent
 // plane of its patch for Surface vertices, to the curve tangent for Feature
 // vertices, then projected back onto the reference surface), first of length
-// polish_step times its mean edge length, halved up to 12 times. A step is
-// accepted only when, with the exact SJ of every incident hex:
+// polish_step times its mean edge length, halved up to 12 times; up to 3
+// accepted steps per visit. A step is accepted only when, with the exact SJ
+// of every incident hex:
 //   - the lowest SJ among them does not decrease, and
 //   - no incident hex with SJ > 0 drops to SJ <= 0, and
 //   - the lowest SJ or S rises.
 // So every accepted move is monotone in the local minimum: the global
 // minimum SJ never decreases and the inverted count never increases, also
 // when the input is still tangled. Corner and Fixed vertices never move.
-// Stops when a sweep's largest gain (in the local min SJ or in S) is below
-// polish_tol, after polish_max_iter sweeps, or when StageInput::progress
-// (called after every sweep) returns false. A perfect grid does not move.
+// Stops when no vertex moved in a sweep; when two sweeps in a row raise
+// neither the global minimum SJ nor the mean SJ of the worst
+// polish_worst_fraction of hexes by polish_tol; after polish_max_iter
+// sweeps; or when StageInput::progress (called after every sweep with the
+// min SJ and inverted count) returns false. A perfect grid does not move.
 // Cost per sweep O(active vertices x their hexes).
 #pragma once
 

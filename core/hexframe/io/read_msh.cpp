@@ -369,6 +369,7 @@ class Reader {
       blocks.push_back(std::move(blk));
     }
     if (total != nnodes) cur_.fail("declared " + std::to_string(nnodes) + " nodes, the blocks hold " + std::to_string(total));
+    ensure_lookup();
     end_section("Nodes");
     add(MshSection::Nodes, model_->nodes, std::move(blocks));
   }
@@ -409,6 +410,7 @@ class Reader {
       node_tags_.push_back(t);
     }
     if (parametric) model_->parametric_nodes_22 = true;
+    ensure_lookup();
     end_section(parametric ? "ParametricNodes" : "Nodes");
     add(MshSection::Nodes, model_->nodes, std::move(blocks));
   }
@@ -416,7 +418,7 @@ class Reader {
   void ensure_lookup() {
     if (lookup_.size() == node_tags_.size()) return;
     if (std::uint64_t dup = lookup_.build(node_tags_))
-      cur_.fail_at(section_pos_, section_line_, "duplicate node tag " + std::to_string(dup));
+      cur_.fail_at(section_pos_, section_line_, "duplicate node tag " + std::to_string(dup) + " in this $Nodes section or an earlier one");
   }
 
   // Checks the nodes of the element just read (when the nodes are known).

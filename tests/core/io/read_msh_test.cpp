@@ -577,7 +577,7 @@ TEST(ReadMsh, MalformedTextInputsThrowWithLine) {
   expect_error(replace(kHex41, "3 1 5 1\n", "3 1 5 1000000000000000000\n"), "line", "exceeds");
   expect_error(replace(kHex41, "$EndNodes", "$EndNode"), "line 23", "expected '$EndNodes', found '$EndNode'");
   expect_error(kHex41 + "$Comments\nno end\n", "line 29", "section $Comments has no $EndComments");
-  expect_error(replace(kHex41, "70\n0 0 0", "40\n0 0 0"), "line", "duplicate node tag 40");
+  expect_error(replace(kHex41, "70\n0 0 0", "40\n0 0 0"), "line 4", "duplicate node tag 40");
   // 2.2
   expect_error(replace(kHex22, "1 5 2 4 1", "1 199 2 4 1"), "line 17", "unknown element type 199");
   expect_error(replace(kHex22, "1 5 2 4 1 1 2", "1 5 2 4 1 9 2"), "line 17", "refers to node tag 9");

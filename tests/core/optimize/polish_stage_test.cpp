@@ -6,10 +6,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <string>
 
+#include "hexframe/analysis/boundary.h"
 #include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
 #include "hexframe/api.h"
+#include "hexframe/optimize/untangle_stage.h"
 #include "support/mesh_builders.h"
 
 namespace hexframe {
@@ -261,6 +266,41 @@ TEST(PolishStage, RespectsTheIterationLimit) {
   auto untouched = g.mesh.points;
   g.run(*make_polish_stage(), untouched);
   EXPECT_EQ(untouched, g.mesh.points);
+}
+
+TEST(PolishStage, RaisesAnUntangledPublishedMesh) {
+  const std::string dir = HEXFRAME_SHARED_DATA;
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared data at " << dir;
+  const HexMesh mesh = read_mesh(dir + "/block_in.mesh");
+  const HexTopology topo = build_topology(mesh);
+  const BoundaryClasses classes = classify_boundary(mesh, topo, BoundaryOptions{});
+  const auto surface = make_mesh_surface(mesh, mesh.points, topo, classes);
+  Options options;
+  StageInput in{mesh, topo, classes, *surface, mesh.points, options, 1.0, {}};
+  auto points = mesh.points;
+  make_untangle_stage()->run(in, points);
+  const QualityStats untangled = quality_stats(mesh, points);
+  ASSERT_EQ(untangled.inverted, 0);
+  std::vector<double> mins;
+  StageInput in2{mesh, topo, classes, *surface, mesh.points, options, 1.0, [&](const Progress& p) {
+                   mins.push_back(p.min_sj);
+                   return true;
+                 }};
+  make_polish_stage()->run(in2, points);
+  const QualityStats polished = quality_stats(mesh, points);
+  EXPECT_EQ(polished.inverted, 0);
+  EXPECT_GT(polished.min_sj, untangled.min_sj + 0.2);
+  for (size_t i = 1; i < mins.size(); ++i) EXPECT_GE(mins[i], mins[i - 1]);
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    const VertClass c = classes.vert_class[v];
+    if (c == VertClass::Corner || c == VertClass::Fixed) {
+      EXPECT_EQ(points[v], mesh.points[v]);
+    } else if (c == VertClass::Surface) {
+      EXPECT_LE((surface->closest_on_patch(classes.vert_entity[v], points[v]).point - points[v]).norm(), 1e-9);
+    } else if (c == VertClass::Feature) {
+      EXPECT_LE((surface->closest_on_curve(classes.vert_entity[v], points[v]).point - points[v]).norm(), 1e-9);
+    }
+  }
 }
 
 }  // namespace

@@ -7,8 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <string>
 
+#include "hexframe/analysis/boundary.h"
 #include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
 #include "hexframe/api.h"
 #include "hexframe/optimize/hex_jacobian.h"
@@ -190,6 +194,26 @@ TEST(UntangleStage, PerfectGridIsAFixedPoint) {
   EXPECT_FALSE(r.cancelled);
 }
 
+TEST(UntangleStage, FixesOneFoldAndLeavesTheRestOfTheMeshAlone) {
+  GridCase g(8, true);
+  auto id = [](int i, int j, int k) { return i + 9 * (j + 9 * k); };
+  const int v0 = id(4, 4, 4);
+  g.mesh.points[v0] += Eigen::Vector3d(1.3, 0.9, 0.0);  // past its neighbours: folds its hexes
+  ASSERT_GT(inverted_count(g.mesh, g.mesh.points), 0);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  // Back inside its cell (it started 1.58 away; untangle stops at valid).
+  EXPECT_LT((points[v0] - Eigen::Vector3d(4, 4, 4)).norm(), 1.0);
+  // Far from the fold (more than the region's layers plus slack) nothing moves.
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    const Eigen::Vector3d p = test::make_grid(8, 8, 8).points[v];
+    if ((p - Eigen::Vector3d(4, 4, 4)).lpNorm<Eigen::Infinity>() >= 4.0) {
+      EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
+    }
+  }
+}
+
 TEST(UntangleStage, UntanglesHeavilyPerturbedGrid) {
   for (unsigned seed : {1u, 2u, 3u}) {
     GridCase g(5, /*corners_only=*/true);
@@ -315,6 +339,32 @@ TEST(UntangleStage, ReportsProgressAndStopsWhenToldTo) {
   // The stage returns its best state: never more inverted than the input.
   EXPECT_LE(seen[0].inverted, before);
   EXPECT_LE(quality_stats(g.mesh, points).inverted, before);
+}
+
+TEST(UntangleStage, UntanglesPublishedStressTests) {
+  const std::string dir = HEXFRAME_SHARED_DATA;
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared data at " << dir;
+  for (const char* name : {"block_stresstest_in.mesh", "hanger_stresstest_in.mesh"}) {
+    const HexMesh mesh = read_mesh(dir + "/" + name);
+    const HexTopology topo = build_topology(mesh);
+    const BoundaryClasses classes = classify_boundary(mesh, topo, BoundaryOptions{});
+    const auto surface = make_mesh_surface(mesh, mesh.points, topo, classes);
+    const QualityStats before = quality_stats(mesh, mesh.points);
+    ASSERT_GT(before.inverted, 1000) << name;
+    Options options;
+    StageInput in{mesh, topo, classes, *surface, mesh.points, options, 1.0, {}};
+    auto points = mesh.points;
+    const StageResult r = make_untangle_stage()->run(in, points);
+    EXPECT_EQ(quality_stats(mesh, points).inverted, 0) << name << ": " << r.note;
+    for (int v = 0; v < mesh.nverts(); ++v) {
+      const VertClass c = classes.vert_class[v];
+      if (c == VertClass::Corner || c == VertClass::Fixed) {
+        EXPECT_EQ(points[v], mesh.points[v]);
+      } else if (c == VertClass::Surface) {
+        EXPECT_LE((surface->closest_on_patch(classes.vert_entity[v], points[v]).point - points[v]).norm(), 1e-9);
+      }
+    }
+  }
 }
 
 }  // namespace

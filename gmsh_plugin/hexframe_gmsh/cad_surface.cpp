@@ -198,17 +198,56 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
     }
     return type;
   };
+  cylinders_.assign(bc.npatches, Cylinder{});
+  circles_.assign(bc.ncurves, Circle{});
   for (int patch = 0; patch < bc.npatches; ++patch) {
-    if (!patch_cad_[patch] || type_of(2, mm.patch_tag[patch]) != "Plane") continue;
+    if (!patch_cad_[patch]) continue;
+    const std::string type = type_of(2, mm.patch_tag[patch]);
+    if (type != "Plane" && type != "Cylinder") continue;
     const std::vector<int> samples = spread(patch_verts[patch], 64);
-    SurfacePoint first;
-    if (!cad_patch(mm.patch_tag[patch], mm.mesh.points[samples[0]], first)) continue;
-    bool flat = true;
-    for (int v : samples) flat = flat && std::abs(first.direction.dot(mm.mesh.points[v] - first.point)) <= tol;
-    SurfacePoint other;
-    if (flat && cad_patch(mm.patch_tag[patch], mm.mesh.points[samples.back()], other))
-      flat = other.direction.dot(first.direction) > 1 - 1e-12;
-    if (flat) planes_[patch] = {true, first.point, first.direction};
+    std::vector<SurfacePoint> answers_at;  // CAD answers at the samples
+    for (int v : samples) {
+      SurfacePoint sp;
+      if (!cad_patch(mm.patch_tag[patch], mm.mesh.points[v], sp)) break;
+      answers_at.push_back(sp);
+    }
+    if (answers_at.size() != samples.size()) continue;
+    const SurfacePoint& first = answers_at[0];
+    if (type == "Plane") {
+      bool flat = true;
+      for (std::size_t i = 0; i < samples.size(); ++i)
+        flat = flat && std::abs(first.direction.dot(mm.mesh.points[samples[i]] - first.point)) <= tol &&
+               answers_at[i].direction.dot(first.direction) > 1 - 1e-12;
+      if (flat) planes_[patch] = {true, first.point, first.direction};
+      continue;
+    }
+    // Cylinder: the axis is along n0 x ni, and the normal lines meet on it.
+    std::size_t other = 0;
+    for (std::size_t i = 1; i < answers_at.size() && !other; ++i)
+      if (first.direction.cross(answers_at[i].direction).norm() > 0.1) other = i;
+    if (!other) continue;
+    const Eigen::Vector3d n0 = first.direction, ni = answers_at[other].direction;
+    Cylinder cyl;
+    cyl.a = n0.cross(ni).normalized();
+    const Eigen::Vector3d w = first.point - answers_at[other].point;
+    const double b = n0.dot(ni), d = n0.dot(w), e = ni.dot(w);
+    const double s0 = (b * e - d) / (1 - b * b);
+    cyl.c = first.point + s0 * n0;
+    auto radial = [&](const Eigen::Vector3d& x) {
+      const Eigen::Vector3d r = x - cyl.c;
+      return Eigen::Vector3d(r - cyl.a * cyl.a.dot(r));
+    };
+    cyl.r = radial(first.point).norm();
+    if (!(cyl.r > tol)) continue;
+    cyl.radial_sign = n0.dot(radial(first.point)) >= 0 ? 1.0 : -1.0;
+    bool fits = true;
+    for (std::size_t i = 0; i < samples.size() && fits; ++i) {
+      const Eigen::Vector3d rx = radial(mm.mesh.points[samples[i]]);
+      fits = std::abs(rx.norm() - cyl.r) <= tol &&
+             cyl.radial_sign * answers_at[i].direction.dot(rx.normalized()) > 1 - 1e-9;
+    }
+    cyl.on = fits;
+    cylinders_[patch] = cyl;
   }
   for (int curve = 0; curve < bc.ncurves; ++curve) {
     const auto [t0, t1] = curve_bounds_[curve];
@@ -229,6 +268,38 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
     }
     lines_[curve] = line;
   }
+  for (int curve = 0; curve < bc.ncurves; ++curve) {
+    const auto [t0, t1] = curve_bounds_[curve];
+    if (!curve_cad_[curve] || !(t0 < t1) || type_of(1, mm.curve_tag[curve]) != "Circle") continue;
+    const int tag = mm.curve_tag[curve];
+    const double tm = t0 + (t1 - t0) / 3, tn = t0 + 2 * (t1 - t0) / 3;
+    std::vector<double> pts, der;
+    try {
+      gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, tag, {t0, tm, tn}, pts); });
+      gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(1, tag, {tm}, der); });
+    } catch (const Error&) {
+      continue;
+    }
+    if (pts.size() != 9 || der.size() != 3) continue;
+    // Circumcentre of three points of the circle.
+    const Eigen::Vector3d A = vec(pts, 0), B = vec(pts, 1), C = vec(pts, 2);
+    const Eigen::Vector3d ab = B - A, ac = C - A, m = ab.cross(ac);
+    if (!(m.norm() > tol * tol)) continue;
+    Circle circle;
+    circle.c = A + (m.cross(ab) * ac.squaredNorm() + ac.cross(m) * ab.squaredNorm()) / (2 * m.squaredNorm());
+    circle.m = m.normalized();
+    circle.r = (A - circle.c).norm();
+    const Eigen::Vector3d u = (B - circle.c).normalized();
+    circle.tangent_sign = vec(der).dot(circle.m.cross(u)) >= 0 ? 1.0 : -1.0;
+    bool fits = circle.r > tol;
+    for (int v : spread(curve_verts[curve], 64)) {
+      const Eigen::Vector3d w = mm.mesh.points[v] - circle.c;
+      const Eigen::Vector3d wp = w - circle.m * circle.m.dot(w);
+      fits = fits && std::abs(circle.m.dot(w)) <= tol && std::abs(wp.norm() - circle.r) <= tol;
+    }
+    circle.on = fits;
+    circles_[curve] = circle;
+  }
 
   // Always built: it answers mesh-only entities, and CAD queries that fail
   // (a point past the edge of a trimmed face) retry from its answer.
@@ -240,6 +311,16 @@ int CadSurface::n_mesh_only_patches() const {
 }
 int CadSurface::n_mesh_only_curves() const {
   return static_cast<int>(std::count(curve_cad_.begin(), curve_cad_.end(), 0));
+}
+int CadSurface::n_closed_form_patches() const {
+  int n = 0;
+  for (std::size_t i = 0; i < planes_.size(); ++i) n += planes_[i].on || cylinders_[i].on;
+  return n;
+}
+int CadSurface::n_closed_form_curves() const {
+  int n = 0;
+  for (std::size_t i = 0; i < lines_.size(); ++i) n += lines_[i].on || circles_[i].on;
+  return n;
 }
 bool CadSurface::any_cad() const {
   return std::count(patch_cad_.begin(), patch_cad_.end(), 1) +
@@ -253,6 +334,17 @@ SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) c
   if (planes_[patch].on) {
     const Plane& pl = planes_[patch];
     return {p - pl.n * pl.n.dot(p - pl.p0), pl.n * patch_sign_[patch]};
+  }
+  if (cylinders_[patch].on) {
+    const Cylinder& cyl = cylinders_[patch];
+    const Eigen::Vector3d w = p - cyl.c;
+    const double along = cyl.a.dot(w);
+    const Eigen::Vector3d radial = w - cyl.a * along;
+    const double len = radial.norm();
+    if (len > 1e-9 * cyl.r) {
+      const Eigen::Vector3d u = radial / len;
+      return {cyl.c + cyl.a * along + cyl.r * u, u * (cyl.radial_sign * patch_sign_[patch])};
+    }
   }
   SurfacePoint sp;
   if (!cad_patch(mm_.patch_tag[patch], p, sp)) {
@@ -269,6 +361,16 @@ SurfacePoint CadSurface::closest_on_curve(int curve, const Eigen::Vector3d& p) c
   if (curve < 0 || curve >= static_cast<int>(curve_cad_.size()))
     throw Error("gmsh: closest_on_curve: no curve " + std::to_string(curve));
   if (!curve_cad_[curve]) return fallback_->closest_on_curve(curve, p);
+  if (circles_[curve].on) {
+    const Circle& ci = circles_[curve];
+    const Eigen::Vector3d w = p - ci.c;
+    const Eigen::Vector3d wp = w - ci.m * ci.m.dot(w);
+    const double len = wp.norm();
+    if (len > 1e-9 * ci.r) {
+      const Eigen::Vector3d u = wp / len;
+      return {ci.c + ci.r * u, ci.m.cross(u) * ci.tangent_sign};
+    }
+  }
   if (lines_[curve].on) {
     const Line& l = lines_[curve];
     const Eigen::Vector3d ab = l.b - l.a;

@@ -16,9 +16,10 @@
 // than 1e-6 of the diagonal, or a zero normal/tangent, marks the entity
 // "mesh only", and its queries go to the core's make_mesh_surface over the
 // input boundary instead (Gmsh's S/F/C classification is kept either way).
-// Planes and straight lines (entity types "Plane" and "Line", checked
-// against the entity's nodes) are answered in closed form, without Gmsh:
-// mechanical parts are mostly planar and this is the hot query.
+// Planes, cylinders, straight lines and circles (entity types "Plane",
+// "Cylinder", "Line", "Circle", fitted from CAD answers and checked against
+// the entity's nodes) are answered in closed form, without Gmsh: mechanical
+// parts are mostly made of them and this is the hot query.
 // Thread-safe: every Gmsh call holds gmsh_mutex(). Construction: a few Gmsh
 // queries per entity plus, when needed, make_mesh_surface (O(n log n)).
 // Query: one to three Gmsh calls. Gmsh errors throw hexframe::Error.
@@ -49,6 +50,9 @@ class CadSurface final : public ReferenceSurface {
   int n_mesh_only_patches() const;
   int n_mesh_only_curves() const;
   bool any_cad() const;
+  // Entities answered in closed form (planes + cylinders, lines + circles).
+  int n_closed_form_patches() const;
+  int n_closed_form_curves() const;
   // The core's mesh reference over the input boundary (always built).
   const ReferenceSurface& mesh_reference() const { return *fallback_; }
   // Gmsh CAD queries made so far, and the time spent in them (lock included).
@@ -65,8 +69,10 @@ class CadSurface final : public ReferenceSurface {
   std::vector<char> patch_cad_, curve_cad_;
   std::vector<int> patch_sign_;
   std::vector<std::pair<double, double>> curve_bounds_;  // t range per curve
-  // Planes and straight lines (Gmsh types "Plane", "Line"), verified on the
-  // entity's nodes, are answered in closed form without Gmsh or the lock.
+  // Planes, cylinders, straight lines and circles (Gmsh types "Plane",
+  // "Cylinder", "Line", "Circle"), fitted from CAD answers and verified on
+  // the entity's nodes, are answered in closed form without Gmsh or the lock
+  // (the full plane, cylinder and circle; lines are clamped to their ends).
   struct Plane {
     bool on = false;
     Eigen::Vector3d p0, n;  // a point and the CAD unit normal (before the sign)
@@ -75,8 +81,22 @@ class CadSurface final : public ReferenceSurface {
     bool on = false;
     Eigen::Vector3d a, b;  // the ends at t0 and t1
   };
+  struct Cylinder {
+    bool on = false;
+    Eigen::Vector3d c, a;  // a point of the axis, the unit axis
+    double r = 0;
+    double radial_sign = 1;  // CAD normal = radial_sign * radial direction
+  };
+  struct Circle {
+    bool on = false;
+    Eigen::Vector3d c, m;  // centre, unit normal of its plane
+    double r = 0;
+    double tangent_sign = 1;  // CAD tangent = tangent_sign * m x radial
+  };
   std::vector<Plane> planes_;
   std::vector<Line> lines_;
+  std::vector<Cylinder> cylinders_;
+  std::vector<Circle> circles_;
   std::unique_ptr<ReferenceSurface> fallback_;
   mutable std::atomic<long> queries_{0};
   mutable std::atomic<long long> nanoseconds_{0};

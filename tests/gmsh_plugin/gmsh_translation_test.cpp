@@ -133,6 +133,44 @@ TEST_F(GmshTranslation, CadQueriesAnswerWithOutwardNormals) {
   }
 }
 
+TEST_F(GmshTranslation, ClosedFormsAgreeWithGmsh) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  const hg::CadSurface cad(mm);
+  EXPECT_EQ(cad.n_closed_form_patches(), 7);  // 6 planes and the cylinder
+  EXPECT_EQ(cad.n_closed_form_curves(), 15);  // 12 box edges, 2 circles, the seam line
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
+  for (int v = 0; v < mm.mesh.nverts(); v += 3) {
+    const VertClass c = mm.classes.vert_class[v];
+    if (c != VertClass::Surface && c != VertClass::Feature) continue;
+    const Eigen::Vector3d p = mm.mesh.points[v] + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const int id = mm.classes.vert_entity[v];
+    const int dim = c == VertClass::Surface ? 2 : 1;
+    const int tag = dim == 2 ? mm.patch_tag[id] : mm.curve_tag[id];
+    const SurfacePoint mine = dim == 2 ? cad.closest_on_patch(id, p) : cad.closest_on_curve(id, p);
+    std::vector<double> closest, param, dir;
+    ::gmsh::model::getClosestPoint(dim, tag, {p.x(), p.y(), p.z()}, closest, param);
+    ::gmsh::model::getParametrization(dim, tag, closest, param);
+    if (dim == 2) {
+      ::gmsh::model::getNormal(tag, param, dir);
+    } else {
+      ::gmsh::model::getDerivative(1, tag, param, dir);
+    }
+    const Eigen::Vector3d gp(closest[0], closest[1], closest[2]);
+    const Eigen::Vector3d gd = Eigen::Vector3d(dir[0], dir[1], dir[2]).normalized();
+    EXPECT_LT((mine.point - gp).norm(), 1e-9) << "dim " << dim << " tag " << tag;
+    const double dot = mine.direction.dot(gd);
+    if (dim == 2) {
+      EXPECT_NEAR(std::abs(dot), 1.0, 1e-9) << "tag " << tag;
+      EXPECT_EQ(dot > 0 ? 1 : -1, cad.patch_sign(id)) << "tag " << tag;
+    } else {
+      EXPECT_NEAR(dot, 1.0, 1e-9) << "curve " << tag;  // same sense as dC/dt
+    }
+  }
+}
+
 TEST_F(GmshTranslation, IdentityWritesNothing) {
   make_box_minus_cylinder();
   mesh_subdivision(0.3);

@@ -113,6 +113,8 @@ void orthonormal_complement(const Eigen::Vector3d& u, Eigen::Vector3d& e1, Eigen
 VertexMotion vertex_motion(VertClass cls, int entity, const ReferenceSurface& surface,
                            const Eigen::Vector3d& x) {
   VertexMotion m;
+  // A boundary vertex without a patch or curve id has nowhere to slide.
+  if ((cls == VertClass::Surface || cls == VertClass::Feature) && entity < 0) return m;
   switch (cls) {
     case VertClass::Interior:
       m.dims = 3;
@@ -149,6 +151,7 @@ VertexMotion vertex_motion(VertClass cls, int entity, const ReferenceSurface& su
 
 Eigen::Vector3d vertex_project(VertClass cls, int entity, const ReferenceSurface& surface,
                                const Eigen::Vector3d& x) {
+  if (entity < 0) return x;
   if (cls == VertClass::Surface) return surface.closest_on_patch(entity, x).point;
   if (cls == VertClass::Feature) return surface.closest_on_curve(entity, x).point;
   return x;

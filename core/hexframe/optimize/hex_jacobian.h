@@ -63,7 +63,8 @@ int hex_local_vertex(const std::array<int, 8>& hex, int v);
 // Corner and Fixed, 1 for Feature: the curve tangent, 2 for Surface: the
 // tangent plane of the patch, 3 for Interior), orthonormal, in the first
 // `dims` columns of `basis`. Surface and feature directions come from the
-// reference surface's closest point to x.
+// reference surface's closest point to x. A Surface or Feature vertex with
+// entity < 0 (no patch or curve) gets dims 0.
 struct VertexMotion {
   int dims = 0;
   Eigen::Matrix3d basis = Eigen::Matrix3d::Identity();

@@ -168,11 +168,13 @@ TEST(FrameStage, EnergiesArePositiveOnASkewedGrid) {
 }
 
 TEST(FrameStage, OneDisplacedVertexIsUntangledByTheFrameStageAlone) {
-  for (BoundaryMode mode : {BoundaryMode::Corners, BoundaryMode::Features}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const BoundaryMode mode = variant == 1 ? BoundaryMode::Features : BoundaryMode::Corners;
     HexMesh m = test::make_grid(6, 6, 6);
     const int v = 3 + 7 * (3 + 7 * 3);
     m.points[v] += Vector3d(0.9, 0.8, 0.85);
     GridCase g(std::move(m), Vector3d(0, 0, 0), Vector3d(6, 6, 6), mode);
+    g.options.frame_step_control = variant != 2;  // 2: the paper's method alone
     ASSERT_GT(quality_stats(g.mesh, g.input).inverted, 0);
     std::vector<Vector3d> pts = g.input;
     const StageResult r = make_frame_stage()->run(g.stage_input(), pts);

@@ -5,8 +5,14 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <system_error>
+#include <thread>
 
 #include "hexframe/mesh/numbering.h"
+
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+#include <sched.h>
+#endif
 
 namespace hexframe {
 
@@ -23,6 +29,49 @@ double normalized_det(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     return -1.0;
   }
   return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
+}
+
+// Threads for n hexes: the cores this process may run on, at most one per
+// kMinHexesPerThread hexes (below that, starting a thread costs more than it
+// saves). The wasm build is single-threaded.
+constexpr int kMinHexesPerThread = 20000;
+
+int worker_count(int n) {
+#if defined(__EMSCRIPTEN__)
+  (void)n;
+  return 1;
+#else
+  int cores = static_cast<int>(std::thread::hardware_concurrency());
+#if defined(__linux__)
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = CPU_COUNT(&set);
+#endif
+  return std::max(1, std::min({cores, 16, n / kMinHexesPerThread}));
+#endif
+}
+
+// Calls fn(begin, end) on `workers` contiguous ranges of [0, n), in threads.
+template <class Fn>
+void for_ranges(int n, int workers, const Fn& fn) {
+  if (workers <= 1) {
+    fn(0, n);
+    return;
+  }
+#if !defined(__EMSCRIPTEN__)
+  std::vector<std::thread> threads;
+  threads.reserve(workers - 1);
+  for (int w = 1; w < workers; ++w) {
+    const int b = static_cast<int>(static_cast<long long>(n) * w / workers);
+    const int e = static_cast<int>(static_cast<long long>(n) * (w + 1) / workers);
+    try {
+      threads.emplace_back([&fn, b, e] { fn(b, e); });
+    } catch (const std::system_error&) {  // no thread available: do it here
+      fn(b, e);
+    }
+  }
+  fn(0, static_cast<int>(static_cast<long long>(n) / workers));
+  for (auto& th : threads) th.join();
+#endif
 }
 
 }  // namespace
@@ -53,7 +102,11 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
   s.nhexes = mesh.nhexes();
   s.nverts = mesh.nverts();
   s.sj.resize(s.nhexes);
-  for (int h = 0; h < s.nhexes; ++h) s.sj[h] = hex_scaled_jacobian(mesh, points, h);
+  // Per-hex SJ in parallel ranges (each value depends on its hex alone), then
+  // a serial reduction in hex order: results do not depend on the thread count.
+  for_ranges(s.nhexes, worker_count(s.nhexes), [&](int begin, int end) {
+    for (int h = begin; h < end; ++h) s.sj[h] = hex_scaled_jacobian(mesh, points, h);
+  });
   if (s.nhexes == 0) return s;
   s.min_sj = 1.0;
   double sum = 0;
@@ -67,6 +120,7 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
     s.histogram[std::max(0, std::min(19, bin))]++;
   }
   s.mean_sj = sum / s.nhexes;
+  if (nworst <= 0) return s;
   std::vector<int> order(s.nhexes);
   std::iota(order.begin(), order.end(), 0);
   const int k = std::max(0, std::min(nworst, s.nhexes));

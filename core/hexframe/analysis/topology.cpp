@@ -7,13 +7,70 @@
 
 namespace hexframe {
 
+// Both functions pair up equal keys by a counting sort on the smallest vertex
+// (one bucket per vertex, O(n) and cache-friendly), then a sort of each small
+// bucket (a vertex is the smallest of a bounded number of faces
+// and edges). This replaced a comparison sort of all 6n face keys and 12n
+// edge pairs, about 3x slower at 1M hexes (docs/SCALING.md). The results are
+// the same as the sorted order: buckets ascending, entries within a bucket
+// ascending by the remaining vertices, then by face id (hex, lf).
+
 namespace {
 
-struct FaceKey {
-  std::array<int, 4> sorted;
-  int hex;
-  int lf;
+// One face in the bucket of its smallest vertex: the other three, ascending,
+// and the face id 6h + lf.
+struct FaceEntry {
+  int b, c, d;
+  int face;
 };
+
+bool face_less(const FaceEntry& x, const FaceEntry& y) {
+  if (x.b != y.b) return x.b < y.b;
+  if (x.c != y.c) return x.c < y.c;
+  if (x.d != y.d) return x.d < y.d;
+  return x.face < y.face;
+}
+
+bool same_face(const FaceEntry& x, const FaceEntry& y) {
+  return x.b == y.b && x.c == y.c && x.d == y.d;
+}
+
+inline void order2(int& a, int& b) {
+  if (b < a) std::swap(a, b);
+}
+
+// The four vertices of face lf of `hex`, ascending (a sorting network).
+inline std::array<int, 4> sorted_face(const std::array<int, 8>& hex, int lf) {
+  int a = hex[kHexFaces[lf][0]], b = hex[kHexFaces[lf][1]];
+  int c = hex[kHexFaces[lf][2]], d = hex[kHexFaces[lf][3]];
+  order2(a, b);
+  order2(c, d);
+  order2(a, c);
+  order2(b, d);
+  order2(b, c);
+  return {a, b, c, d};
+}
+
+// Buckets are small; a large one (a vertex of very high valence) falls back
+// to std::sort so the worst case stays O(k log k).
+template <class T, class Less>
+void sort_bucket(T* first, T* last, Less less) {
+  if (last - first > 32) {
+    std::sort(first, last, less);
+    return;
+  }
+  for (T* i = first + 1; i < last; ++i) {
+    T x = *i;
+    T* j = i;
+    for (; j > first && less(x, *(j - 1)); --j) *j = *(j - 1);
+    *j = x;
+  }
+}
+
+// CSR start offsets of the buckets, from per-vertex counts in start[v + 1].
+void prefix_sum(std::vector<int>& start) {
+  for (size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+}
 
 }  // namespace
 
@@ -24,36 +81,46 @@ HexTopology build_topology(const HexMesh& mesh, const std::string& name) {
   t.hex_neighbor.assign(nh, {-1, -1, -1, -1, -1, -1});
   t.hex_boundary.assign(nh, {-1, -1, -1, -1, -1, -1});
 
-  // Sorting the 6n face keys pairs each interior face with its twin.
-  std::vector<FaceKey> faces;
-  faces.reserve(static_cast<size_t>(nh) * 6);
-  for (int h = 0; h < nh; ++h)
+  // Faces bucketed by their smallest vertex pair each interior face with its twin.
+  std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
+  for (const auto& hex : mesh.hexes)
     for (int lf = 0; lf < 6; ++lf) {
-      FaceKey k;
-      for (int i = 0; i < 4; ++i) k.sorted[i] = mesh.hexes[h][kHexFaces[lf][i]];
-      std::sort(k.sorted.begin(), k.sorted.end());
-      k.hex = h;
-      k.lf = lf;
-      faces.push_back(k);
+      int a = hex[kHexFaces[lf][0]];
+      for (int i = 1; i < 4; ++i) a = std::min(a, hex[kHexFaces[lf][i]]);
+      ++start[a + 1];
     }
-  std::sort(faces.begin(), faces.end(), [](const FaceKey& a, const FaceKey& b) {
-    return a.sorted < b.sorted || (a.sorted == b.sorted && a.hex < b.hex);
-  });
-  for (size_t i = 0; i < faces.size();) {
-    size_t j = i + 1;
-    while (j < faces.size() && faces[j].sorted == faces[i].sorted) ++j;
-    if (j - i > 2)
-      throw Error(name + ": face (" + std::to_string(faces[i].sorted[0] + 1) + " " +
-                  std::to_string(faces[i].sorted[1] + 1) + " " +
-                  std::to_string(faces[i].sorted[2] + 1) + " " +
-                  std::to_string(faces[i].sorted[3] + 1) + ") is shared by " +
-                  std::to_string(j - i) + " hexes (non-manifold mesh)");
-    if (j - i == 2) {
-      t.hex_neighbor[faces[i].hex][faces[i].lf] = faces[i + 1].hex;
-      t.hex_neighbor[faces[i + 1].hex][faces[i + 1].lf] = faces[i].hex;
-    }
-    i = j;
+  prefix_sum(start);
+  std::vector<FaceEntry> faces(static_cast<size_t>(nh) * 6);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int h = 0; h < nh; ++h)
+      for (int lf = 0; lf < 6; ++lf) {
+        const std::array<int, 4> s = sorted_face(mesh.hexes[h], lf);
+        faces[fill[s[0]]++] = {s[1], s[2], s[3], 6 * h + lf};
+      }
   }
+  for (int a = 0; a < nv; ++a) {
+    FaceEntry* first = faces.data() + start[a];
+    FaceEntry* last = faces.data() + start[a + 1];
+    if (last - first < 2) continue;
+    sort_bucket(first, last, face_less);
+    for (FaceEntry* i = first; i < last;) {
+      FaceEntry* j = i + 1;
+      while (j < last && same_face(*j, *i)) ++j;
+      if (j - i > 2)
+        throw Error(name + ": face (" + std::to_string(a + 1) + " " + std::to_string(i->b + 1) + " " +
+                    std::to_string(i->c + 1) + " " + std::to_string(i->d + 1) + ") is shared by " +
+                    std::to_string(j - i) + " hexes (non-manifold mesh)");
+      if (j - i == 2) {
+        const int f0 = i[0].face, f1 = i[1].face;
+        t.hex_neighbor[f0 / 6][f0 % 6] = f1 / 6;
+        t.hex_neighbor[f1 / 6][f1 % 6] = f0 / 6;
+      }
+      i = j;
+    }
+  }
+  std::vector<FaceEntry>().swap(faces);
+  std::vector<int>().swap(start);
 
   t.vert_is_boundary.assign(nv, 0);
   for (int h = 0; h < nh; ++h)
@@ -80,15 +147,39 @@ HexTopology build_topology(const HexMesh& mesh, const std::string& name) {
 }
 
 std::vector<std::array<int, 2>> mesh_edges(const HexMesh& mesh) {
-  std::vector<std::array<int, 2>> edges;
-  edges.reserve(static_cast<size_t>(mesh.nhexes()) * 12);
+  const int nv = mesh.nverts();
+  // Each edge (a < b) in the bucket of a, as b.
+  std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
   for (const auto& hex : mesh.hexes)
-    for (const auto& e : kHexEdges) {
-      int a = hex[e[0]], b = hex[e[1]];
-      edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    for (const auto& e : kHexEdges) ++start[std::min(hex[e[0]], hex[e[1]]) + 1];
+  prefix_sum(start);
+  std::vector<int> other(start[nv]);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (const auto& hex : mesh.hexes)
+      for (const auto& e : kHexEdges) {
+        const int a = hex[e[0]], b = hex[e[1]];
+        if (a < b)
+          other[fill[a]++] = b;
+        else
+          other[fill[b]++] = a;
+      }
+  }
+  // Sort and deduplicate each bucket in place, then emit.
+  std::vector<int> count(nv, 0);
+  size_t total = 0;
+  for (int a = 0; a < nv; ++a) {
+    int* first = other.data() + start[a];
+    int* last = other.data() + start[a + 1];
+    if (first == last) continue;
+    sort_bucket(first, last, [](int x, int y) { return x < y; });
+    count[a] = static_cast<int>(std::unique(first, last) - first);
+    total += count[a];
+  }
+  std::vector<std::array<int, 2>> edges;
+  edges.reserve(total);
+  for (int a = 0; a < nv; ++a)
+    for (int i = 0; i < count[a]; ++i) edges.push_back({a, other[start[a] + i]});
   return edges;
 }
 

@@ -1,0 +1,148 @@
+"""All-hex Gmsh meshes of a flange at several sizes, for bench/scale_bench.py.
+
+The part: an OpenCASCADE flange (D100 x 12 disk, D44 hub 18 high with an R4
+root fillet, D24 bore, six D10 bolt holes on a D72 circle). Each mesh is made
+by Gmsh's subdivision (Mesh.SubdivisionAlgorithm=2: tetrahedra split into
+hexahedra) at a maximum mesh size chosen for a target hex count, and written
+as binary MSH 4.1 into bench/work/flange_<label>.msh.
+
+Per mesh, in this process, it records in bench/work/scale_meshes.json:
+  generate_s      wall time of gmsh.model.mesh.generate(3) (Gmsh's own
+                  generation time of the mesh; CAD construction excluded),
+  generate_cpu_s  the process CPU time (user+sys) over the same call,
+  write_s         time of gmsh.write (binary MSH 4.1),
+and, unless --no-relocate, Gmsh's best built-in hex optimizer in 4.8.4 run on
+the same in-memory model right after the write:
+  relocate_s / relocate_cpu_s   gmsh.model.mesh.optimize("Relocate3D", False, 5),
+  relocate_path                 its result, bench/work/flange_<label>_relocate3d.msh.
+
+    /usr/bin/python3 bench/make_scale_meshes.py [--sizes 100k=2.75,300k=1.9,1M=1.27]
+        [--only 100k,300k] [--no-relocate] [--relocate-max-hexes N]
+
+Sizes are label=mesh_size pairs. Cost: Gmsh's meshing time (about 10-40 s for
+1M hexes on this machine) plus Relocate3D (several times that).
+"""
+import argparse
+import json
+import math
+import os
+import resource
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+WORK = os.path.join(HERE, "work")
+
+import gmsh  # noqa: E402  (Debian's python3-gmsh: run with /usr/bin/python3)
+
+# Mesh sizes (Mesh.MeshSizeMax) measured to give about 100k, 300k and 1M hexes.
+DEFAULT_SIZES = "100k=2.75,300k=1.9,1M=1.27"
+
+
+def build_flange():
+    occ = gmsh.model.occ
+    disk = occ.addCylinder(0, 0, 0, 0, 0, 12, 50)
+    hub = occ.addCylinder(0, 0, 12, 0, 0, 18, 22)
+    body, _ = occ.fuse([(3, disk)], [(3, hub)])
+    occ.synchronize()
+    # The circle where the hub meets the disk's top face gets the root fillet.
+    root = []
+    for dim, tag in gmsh.model.getEntities(1):
+        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
+        if abs(z0 - 12) < 1e-6 and abs(z1 - 12) < 1e-6 and 40 < x1 - x0 < 50:
+            root.append(tag)
+    vol = body[0][1]
+    if root:
+        vol = occ.fillet([vol], root, [4.0])[0][1]
+    tools = [(3, occ.addCylinder(0, 0, -1, 0, 0, 32, 12))]
+    for k in range(6):
+        a = 2 * math.pi * k / 6
+        tools.append((3, occ.addCylinder(36 * math.cos(a), 36 * math.sin(a), -1, 0, 0, 14, 5)))
+    occ.cut([(3, vol)], tools)
+    occ.synchronize()
+
+
+def cpu_seconds():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def count_hexes():
+    types, tags, _ = gmsh.model.mesh.getElements(3)
+    return sum(len(t) for ty, t in zip(types, tags) if ty == 5)
+
+
+def make_one(label, size, relocate, relocate_max_hexes):
+    gmsh.model.add("flange_" + label)
+    build_flange()
+    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+    t0, c0 = time.time(), cpu_seconds()
+    gmsh.model.mesh.generate(3)
+    rec = {"label": label, "mesh_size": size,
+           "generate_s": time.time() - t0, "generate_cpu_s": cpu_seconds() - c0}
+    rec["hexes"] = count_hexes()
+    rec["nodes"] = len(gmsh.model.mesh.getNodes()[0])
+    path = os.path.join(WORK, "flange_%s.msh" % label)
+    t0 = time.time()
+    gmsh.write(path)
+    rec["write_s"] = time.time() - t0
+    rec["path"] = os.path.relpath(path, HERE)
+    print("%s: size %g, %d hexes, generate %.2f s (cpu %.2f s), write %.2f s" % (
+        label, size, rec["hexes"], rec["generate_s"], rec["generate_cpu_s"], rec["write_s"]), flush=True)
+    if relocate and relocate_max_hexes > 0 and rec["hexes"] > relocate_max_hexes:
+        print("%s: Relocate3D skipped (more than %d hexes)" % (label, relocate_max_hexes), flush=True)
+        relocate = False
+    if relocate:
+        t0, c0 = time.time(), cpu_seconds()
+        gmsh.model.mesh.optimize("Relocate3D", False, 5)
+        rec["relocate_s"] = time.time() - t0
+        rec["relocate_cpu_s"] = cpu_seconds() - c0
+        rpath = os.path.join(WORK, "flange_%s_relocate3d.msh" % label)
+        gmsh.write(rpath)
+        rec["relocate_path"] = os.path.relpath(rpath, HERE)
+        print("%s: Relocate3D %.2f s (cpu %.2f s)" % (label, rec["relocate_s"], rec["relocate_cpu_s"]),
+              flush=True)
+    gmsh.model.remove()
+    return rec
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--sizes", default=DEFAULT_SIZES, help="label=mesh_size,...")
+    ap.add_argument("--only", default="", help="labels to make (default all)")
+    ap.add_argument("--no-relocate", action="store_true", help="skip Relocate3D")
+    ap.add_argument("--relocate-max-hexes", type=int, default=0,
+                    help="skip Relocate3D above this many hexes (0: no limit)")
+    args = ap.parse_args(argv)
+    sizes = [(k, float(v)) for k, v in (s.split("=") for s in args.sizes.split(","))]
+    only = set(filter(None, args.only.split(",")))
+    os.makedirs(WORK, exist_ok=True)
+    db_path = os.path.join(WORK, "scale_meshes.json")
+    db = {}
+    if os.path.exists(db_path):
+        with open(db_path) as f:
+            db = json.load(f)
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("General.AbortOnError", 0)
+        gmsh.option.setNumber("General.NumThreads", 1)
+        gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+        gmsh.option.setNumber("Mesh.Binary", 1)
+        for label, size in sizes:
+            if only and label not in only:
+                continue
+            rec = make_one(label, size, not args.no_relocate, args.relocate_max_hexes)
+            rec["generated_at"] = time.strftime("%Y-%m-%d %H:%M:%S")
+            rec["loadavg_1min"] = os.getloadavg()[0]
+            db[label] = rec
+            with open(db_path, "w") as f:
+                json.dump(db, f, indent=1)
+    finally:
+        gmsh.finalize()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -15,6 +15,7 @@ entity (getClosestPoint), relative to the bounding-box diagonal.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/gmsh_compare.py [--build build]
         [--parts bracket,block,flange] [--sizes bracket=8,4 ...] [--update-docs]
+        [--from-json]
 
 --update-docs writes the table between <!-- gmsh:begin --> and
 <!-- gmsh:end --> in docs/BENCHMARKS.md. Results also go to
@@ -183,6 +184,11 @@ def table(results):
     lines.append("- nodes on the CAD (below 1e-9 of the diagonal): " + count(lambda r: r["hexframe"]["on_cad"] < 1e-9))
     lines.append("- hexframe's time at most Gmsh's generation time: " + count(
         lambda r: r["hexframe"]["seconds"] <= r["generate_s"]))
+    lines.append("")
+    lines.append("Notes: rows whose Relocate3D result is inverted meet the min-SJ target trivially. "
+                 "Sizes run: %s hexes (the issue asks for 10k to 500k; larger runs were not made for "
+                 "time on this shared 2-core machine). Times are wall-clock seconds in one process, "
+                 "with other jobs running on the machine." % ", ".join(str(r["hexes"]) for r in results))
     return "\n".join(lines)
 
 
@@ -192,6 +198,8 @@ def main(argv):
     ap.add_argument("--parts", default="block,bracket,flange")
     ap.add_argument("--sizes", nargs="*", default=[], help="part=s1,s2 overrides")
     ap.add_argument("--update-docs", action="store_true")
+    ap.add_argument("--from-json", action="store_true",
+                    help="only render bench/results/gmsh_compare.json (no run)")
     args = ap.parse_args(argv)
     sys.path.insert(0, os.path.join(args.build, "python"))
     cli = os.path.join(args.build, "bin", "hexframe")
@@ -199,6 +207,12 @@ def main(argv):
     for s in args.sizes:
         k, v = s.split("=")
         sizes[k] = [float(x) for x in v.split(",")]
+
+    results_path = os.path.join(HERE, "results", "gmsh_compare.json")
+    if args.from_json:
+        with open(results_path) as f:
+            results = json.load(f)
+        return render(results, args.update_docs)
 
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
@@ -217,11 +231,15 @@ def main(argv):
                           r["hexframe"]["on_cad"]), flush=True)
     gmsh.finalize()
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
-    with open(os.path.join(HERE, "results", "gmsh_compare.json"), "w") as f:
+    with open(results_path, "w") as f:
         json.dump(results, f, indent=1)
+    return render(results, args.update_docs)
+
+
+def render(results, update_docs):
     text = table(results)
     print(text)
-    if args.update_docs:
+    if update_docs:
         doc = os.path.join(ROOT, "docs", "BENCHMARKS.md")
         with open(doc) as f:
             md = f.read()

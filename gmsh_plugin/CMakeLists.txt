@@ -13,7 +13,9 @@ target_link_libraries(hexframe_gmsh PUBLIC hexframe_core ${GMSH_LIBRARY})
 add_library(hexframe_gmsh_c SHARED ${CMAKE_CURRENT_SOURCE_DIR}/c_api/hexframe_gmsh_c.cpp)
 target_include_directories(hexframe_gmsh_c PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/c_api)
 target_link_libraries(hexframe_gmsh_c PRIVATE hexframe_gmsh)
-set_target_properties(hexframe_gmsh_c PROPERTIES C_VISIBILITY_PRESET default)
+# Export only the C entry points, not the static libraries' C++ symbols.
+set_target_properties(hexframe_gmsh_c PROPERTIES CXX_VISIBILITY_PRESET hidden)
+target_link_options(hexframe_gmsh_c PRIVATE -Wl,--exclude-libs,ALL)
 
 add_executable(hexframe-gmsh ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 target_link_libraries(hexframe-gmsh PRIVATE hexframe_gmsh)

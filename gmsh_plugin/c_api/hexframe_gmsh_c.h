@@ -22,9 +22,11 @@
 extern "C" {
 #endif
 
-int hexframe_gmsh_optimize(const char* options_json, char** report_json);
-void hexframe_gmsh_free(char* text);
-const char* hexframe_gmsh_version(void);
+#define HEXFRAME_GMSH_C_API __attribute__((visibility("default")))
+
+HEXFRAME_GMSH_C_API int hexframe_gmsh_optimize(const char* options_json, char** report_json);
+HEXFRAME_GMSH_C_API void hexframe_gmsh_free(char* text);
+HEXFRAME_GMSH_C_API const char* hexframe_gmsh_version(void);
 
 #ifdef __cplusplus
 }

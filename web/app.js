@@ -408,7 +408,10 @@ function draw_legend() {
 // ---------------------------------------------------------------- wiring
 
 function wire() {
-  $('file').addEventListener('change', (e) => take_file(e.target.files[0]));
+  $('file').addEventListener('change', (e) => {
+    take_file(e.target.files[0]);
+    e.target.value = '';  // choosing the same file again fires 'change' again
+  });
   const drop = $('drop');
   drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
   drop.addEventListener('dragleave', () => drop.classList.remove('over'));

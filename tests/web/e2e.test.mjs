@@ -15,7 +15,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { createServer } from 'node:http';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, truncateSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, extname, join, normalize, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -208,6 +208,14 @@ test('a malformed file gives a readable message and the error state', async () =
     await page.setInputFiles('#file', other);
     await wait_state(page, ['error'], 10000);
     assert.match(await page.textContent('#message'), /unknown mesh format/);
+
+    // Over the size cap: refused before reading (a sparse file, no disk used).
+    const huge = join(work, 'huge.msh');
+    writeFileSync(huge, '');
+    truncateSync(huge, 201 * 1024 * 1024);
+    await page.setInputFiles('#file', huge);
+    await wait_state(page, ['error'], 10000);
+    assert.match(await page.textContent('#message'), /up to 200\.0 MB/);
 
     // The page recovers: a good file after a bad one loads.
     await page.setInputFiles('#file', part_msh);

@@ -37,7 +37,12 @@ const TYPES = {
 let server, origin, work, part_msh;
 const served = [];
 
-function serve(root) {
+// isolated: send COOP/COEP so the page is cross-origin isolated and cancels
+// through a SharedArrayBuffer flag instead of terminating the worker.
+function serve(root, isolated = false) {
+  const extra = isolated
+    ? { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedder-Policy': 'require-corp' }
+    : {};
   return new Promise((ok) => {
     const s = createServer((req, res) => {
       const url = new URL(req.url, 'http://x');
@@ -52,7 +57,7 @@ function serve(root) {
         res.writeHead(404).end('not found');
         return;
       }
-      res.writeHead(200, { 'Content-Type': TYPES[extname(path)] || 'application/octet-stream' });
+      res.writeHead(200, { 'Content-Type': TYPES[extname(path)] || 'application/octet-stream', ...extra });
       res.end(readFileSync(path));
     });
     s.listen(0, '127.0.0.1', () => ok(s));
@@ -77,14 +82,14 @@ function gmsh_part(dir) {
   return out;
 }
 
-async function open_page(context) {
+async function open_page(context, base = origin) {
   const page = await context.newPage();
   const problems = [];
   const requests = [];
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
   page.on('request', (r) => requests.push(r.url()));
-  await page.goto(`${origin}/`);
+  await page.goto(`${base}/`);
   await page.waitForFunction(() => document.getElementById('version').textContent.length > 0,
     null, { timeout: 30000 });
   return { page, problems, requests };
@@ -251,10 +256,10 @@ test('without WebGL the page draws the 2D fallback view', async () => {
   }
 });
 
-test('cancel stops a running optimization and keeps the input', async () => {
+async function cancel_test(base) {
   const context = await launch();
   try {
-    const { page, problems } = await open_page(context);
+    const { page, problems } = await open_page(context, base);
     await page.setInputFiles('#file', part_msh);
     await wait_state(page, ['loaded'], 60000);
     const min_before = await page.evaluate(() => document.getElementById('in-min-sj').dataset.value);
@@ -264,14 +269,29 @@ test('cancel stops a running optimization and keeps the input', async () => {
       null, { timeout: 60000 });
     assert.ok(await page.isVisible('#cancel'));
     await page.click('#cancel');
-    await wait_state(page, ['loaded'], 10000);
+    await wait_state(page, ['loaded'], 60000);
     assert.match(await page.textContent('#message'), /Cancelled/);
     assert.equal(await page.getAttribute('#download', 'aria-disabled'), 'true');
     assert.equal(await page.evaluate(() => document.getElementById('in-min-sj').dataset.value), min_before);
-    // The reloaded worker accepts a new run.
+    // The worker (new or kept) accepts a new run.
     await page.waitForFunction(() => !document.getElementById('optimize').disabled, null, { timeout: 60000 });
+    const isolated = await page.evaluate(() => self.crossOriginIsolated);
     assert.deepEqual(problems, []);
+    return isolated;
   } finally {
     await context.close();
+  }
+}
+
+test('cancel stops a running optimization and keeps the input', async () => {
+  assert.equal(await cancel_test(origin), false);
+});
+
+test('cancel through a SharedArrayBuffer flag when the page is cross-origin isolated', async () => {
+  const isolated_server = await serve(site, true);
+  try {
+    assert.equal(await cancel_test(`http://127.0.0.1:${isolated_server.address().port}`), true);
+  } finally {
+    isolated_server.close();
   }
 });

@@ -34,7 +34,7 @@ const TYPES = {
   '.wasm': 'application/wasm', '.css': 'text/css', '.json': 'application/json', '.png': 'image/png',
 };
 
-let server, origin, work, part_msh;
+let server, origin, work, part_msh, fine_msh;
 const served = [];
 
 // isolated: send COOP/COEP so the page is cross-origin isolated and cancels
@@ -64,20 +64,20 @@ function serve(root, isolated = false) {
   });
 }
 
-function gmsh_part(dir) {
+function gmsh_part(dir, size = 0.2, name = 'part') {
   // A plate with a hole, tets split into hexes (Gmsh's subdivision): min SJ
   // about 0.14, no inverted hex, curved and planar boundary with features.
-  const geo = join(dir, 'part.geo');
+  const geo = join(dir, `${name}.geo`);
   writeFileSync(geo, [
     'SetFactory("OpenCASCADE");',
     'Box(1) = {0, 0, 0, 2, 1, 0.5};',
     'Cylinder(2) = {1, 0.5, -0.1, 0, 0, 0.7, 0.25};',
     'BooleanDifference(3) = {Volume{1}; Delete;}{Volume{2}; Delete;};',
     'Mesh.SubdivisionAlgorithm = 2;',
-    'Mesh.MeshSizeMax = 0.2;',
+    `Mesh.MeshSizeMax = ${size};`,
     '',
   ].join('\n'));
-  const out = join(dir, 'part.msh');
+  const out = join(dir, `${name}.msh`);
   execFileSync('gmsh', [geo, '-3', '-format', 'msh41', '-o', out], { stdio: 'ignore' });
   return out;
 }
@@ -112,6 +112,8 @@ before(async () => {
   work = mkdtempSync(join(tmpdir(), 'hexframe-e2e-'));
   mkdirSync(artifacts, { recursive: true });
   part_msh = gmsh_part(work);
+  // Finer (about 20k hexes), so that an optimization lasts long enough to cancel.
+  fine_msh = gmsh_part(work, 0.1, 'fine');
   server = await serve(site);
   origin = `http://127.0.0.1:${server.address().port}`;
 });
@@ -260,7 +262,7 @@ async function cancel_test(base) {
   const context = await launch();
   try {
     const { page, problems } = await open_page(context, base);
-    await page.setInputFiles('#file', part_msh);
+    await page.setInputFiles('#file', fine_msh);
     await wait_state(page, ['loaded'], 60000);
     const min_before = await page.evaluate(() => document.getElementById('in-min-sj').dataset.value);
     await page.click('#optimize');

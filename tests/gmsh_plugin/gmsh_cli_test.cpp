@@ -114,6 +114,31 @@ TEST(GmshCli, SubdivisionOptimizeWriteAndReport) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("again.msh")));
 }
 
+TEST(GmshCli, StepAndBrepInputs) {
+  TempDir dir;
+  // The CAD files come from Gmsh's OpenCASCADE kernel itself.
+  ::gmsh::initialize(0, nullptr, false);
+  ::gmsh::option::setNumber("General.Terminal", 0);
+  ::gmsh::model::add("part");
+  const int box = ::gmsh::model::occ::addBox(0, 0, 0, 2, 1, 1);
+  const int cyl = ::gmsh::model::occ::addCylinder(1, 0.5, -0.5, 0, 0, 2, 0.25);
+  ::gmsh::vectorpair out;
+  std::vector<::gmsh::vectorpair> map;
+  ::gmsh::model::occ::cut({{3, box}}, {{3, cyl}}, out, map);
+  ::gmsh::model::occ::synchronize();
+  ::gmsh::write(dir.file("part.step"));
+  ::gmsh::write(dir.file("part.brep"));
+  ::gmsh::finalize();
+  for (const char* name : {"part.step", "part.brep"}) {
+    const CliRun r = run(dir, dir.file(name) + " --size 0.5 --quiet --max-iter 3 --report " + dir.file("r.json"));
+    EXPECT_EQ(r.code, 0) << name << ": " << r.err;
+    const std::string report = read_text(dir.file("r.json"));
+    EXPECT_NE(report.find("\"discrete\":false"), std::string::npos) << name;
+    EXPECT_NE(report.find("\"inverted\":0"), std::string::npos) << name;
+    EXPECT_TRUE(std::filesystem::exists(dir.file("part.hexframe.msh")));
+  }
+}
+
 TEST(GmshCli, TransfiniteBox) {
   TempDir dir;
   write_text(dir.file("box.geo"), "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 1, 2, 1};\n");

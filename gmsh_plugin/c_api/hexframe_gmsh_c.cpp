@@ -39,7 +39,8 @@ int fail(char** report_json, int code, const std::string& message) {
 
 }  // namespace
 
-extern "C" int hexframe_gmsh_optimize(const char* options_json, char** report_json) {
+extern "C" int hexframe_gmsh_optimize_progress(const char* options_json, char** report_json,
+                                               hexframe_gmsh_progress_fn progress_fn, void* user) {
   if (report_json) *report_json = nullptr;
   hexframe::Options options;
   try {
@@ -49,8 +50,13 @@ extern "C" int hexframe_gmsh_optimize(const char* options_json, char** report_js
     return fail(report_json, 2, e.what());
   }
   try {
+    hexframe::ProgressFn progress;
+    if (progress_fn)
+      progress = [progress_fn, user](const hexframe::Progress& p) {
+        return progress_fn(p.stage.c_str(), p.iteration, p.max_iter, p.min_sj, p.inverted, user) != 0;
+      };
     hexframe::gmsh::RunInfo info;
-    const hexframe::Report report = hexframe::gmsh::optimize(options, {}, &info);
+    const hexframe::Report report = hexframe::gmsh::optimize(options, progress, &info);
     std::string json = hexframe::report_json(report);
     json.pop_back();  // the closing brace
     json += ",\"gmsh\":" + hexframe::gmsh::run_info_json(info) + "}";
@@ -61,6 +67,10 @@ extern "C" int hexframe_gmsh_optimize(const char* options_json, char** report_js
   } catch (...) {
     return fail(report_json, 1, "unknown error");
   }
+}
+
+extern "C" int hexframe_gmsh_optimize(const char* options_json, char** report_json) {
+  return hexframe_gmsh_optimize_progress(options_json, report_json, nullptr, nullptr);
 }
 
 extern "C" void hexframe_gmsh_free(char* text) { std::free(text); }

@@ -25,6 +25,17 @@ extern "C" {
 #define HEXFRAME_GMSH_C_API __attribute__((visibility("default")))
 
 HEXFRAME_GMSH_C_API int hexframe_gmsh_optimize(const char* options_json, char** report_json);
+/* The same, with a progress callback: called after each optimizer iteration
+ * with the stage name ("frame", "untangle", "polish"), the 1-based
+ * iteration, the stage's iteration limit, the current min SJ and inverted
+ * count, and `user`; returning 0 cancels (the report then says
+ * "cancelled": true; the result so far is written if it is not worse than
+ * the input). NULL = none. */
+typedef int (*hexframe_gmsh_progress_fn)(const char* stage, int iteration, int max_iter,
+                                         double min_sj, int inverted, void* user);
+HEXFRAME_GMSH_C_API int hexframe_gmsh_optimize_progress(const char* options_json, char** report_json,
+                                                        hexframe_gmsh_progress_fn progress,
+                                                        void* user);
 HEXFRAME_GMSH_C_API void hexframe_gmsh_free(char* text);
 HEXFRAME_GMSH_C_API const char* hexframe_gmsh_version(void);
 

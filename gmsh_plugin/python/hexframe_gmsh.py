@@ -11,7 +11,7 @@ Use it in a script that did ``import gmsh`` and meshed a model with hexahedra::
     print(report["input"]["min_sj"], "->", report["output"]["min_sj"])
     gmsh.write("part.msh")
 
-``optimize(**options)`` takes the fields of hexframe::Options as keywords
+``optimize(progress=None, **options)`` takes the fields of hexframe::Options as keywords
 (method, boundary, alpha, beta, max_iter, w_orthogonality, w_straightness,
 w_align, w_regularization, untangle_max_iter, polish_max_iter,
 max_boundary_deviation, time_limit_s, threads, feature_angle_deg), moves the
@@ -19,7 +19,9 @@ nodes of the same in-process Gmsh model with gmsh.model.mesh.setNode (with new
 parametric coordinates, every boundary node on its CAD entity) and returns the
 report as a dict: hexes, vertices, input/output quality (min_sj, avg_sj,
 inverted, below_0_2, below_0_5, histogram), stages, kept_input, and "gmsh"
-(classification counts, discrete, nodes_written, timings).
+(classification counts, discrete, nodes_written, timings). ``progress``, if
+given, is called as progress(stage, iteration, max_iter, min_sj, inverted)
+after each optimizer iteration; returning False cancels.
 
 Errors raise HexframeError (bad options: ValueError); the model is unchanged
 then. The shared library libhexframe_gmsh_c.so is found next to this file,
@@ -39,6 +41,8 @@ class HexframeError(RuntimeError):
 
 
 _lib = None
+_PROGRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_int,
+                             ctypes.c_double, ctypes.c_int, ctypes.c_void_p)
 
 
 def library_path():
@@ -60,8 +64,9 @@ def _load():
     if _lib is None:
         import gmsh  # noqa: F401  load libgmsh first: the library must share it
         lib = ctypes.CDLL(library_path(), mode=ctypes.RTLD_GLOBAL)
-        lib.hexframe_gmsh_optimize.argtypes = [ctypes.c_char_p, ctypes.POINTER(ctypes.c_void_p)]
-        lib.hexframe_gmsh_optimize.restype = ctypes.c_int
+        lib.hexframe_gmsh_optimize_progress.argtypes = [
+            ctypes.c_char_p, ctypes.POINTER(ctypes.c_void_p), _PROGRESS, ctypes.c_void_p]
+        lib.hexframe_gmsh_optimize_progress.restype = ctypes.c_int
         lib.hexframe_gmsh_free.argtypes = [ctypes.c_void_p]
         lib.hexframe_gmsh_free.restype = None
         lib.hexframe_gmsh_version.argtypes = []
@@ -75,8 +80,15 @@ def version():
     return _load().hexframe_gmsh_version().decode()
 
 
-def optimize(**options):
-    """Optimize the current Gmsh model's hexahedra in place; returns the report dict."""
+def optimize(progress=None, **options):
+    """Optimize the current Gmsh model's hexahedra in place; returns the report dict.
+
+    progress: optional callable(stage, iteration, max_iter, min_sj, inverted)
+    called after each optimizer iteration; returning False cancels (the result
+    so far is written if it is not worse than the input, and the report has
+    "cancelled": true). An exception raised by progress cancels and is
+    re-raised here.
+    """
     lib = _load()
     clean = {}
     for key, value in options.items():
@@ -87,14 +99,26 @@ def optimize(**options):
         elif not isinstance(value, (int, float, str)):
             raise ValueError("option %s: expected a number or a string, got %r" % (key, value))
         clean[key] = value
+    errors = []
+
+    def trampoline(stage, iteration, max_iter, min_sj, inverted, _user):
+        try:
+            return 0 if progress(stage.decode(), iteration, max_iter, min_sj, inverted) is False else 1
+        except BaseException as e:  # never let an exception cross the C boundary
+            errors.append(e)
+            return 0
+    callback = _PROGRESS(trampoline) if progress is not None else _PROGRESS()
     out = ctypes.c_void_p()
-    code = lib.hexframe_gmsh_optimize(json.dumps(clean).encode(), ctypes.byref(out))
+    code = lib.hexframe_gmsh_optimize_progress(json.dumps(clean).encode(), ctypes.byref(out),
+                                               callback, None)
     try:
         text = ctypes.string_at(out.value).decode() if out.value else "{}"
     finally:
         if out.value:
             lib.hexframe_gmsh_free(out)
     report = json.loads(text)
+    if errors:
+        raise errors[0]
     if code == 2:
         raise ValueError(report.get("error", "bad options"))
     if code != 0:

@@ -58,6 +58,35 @@ class OptimizeInProcess(unittest.TestCase):
                 self.assertLess(abs(closest[i] - xyz[i]), 1e-9)
                 self.assertLess(abs(value[i] - xyz[i]), 1e-9)
 
+    def test_progress_and_cancel(self):
+        box_minus_cylinder(0.5)
+        calls = []
+        report = hexframe_gmsh.optimize(
+            progress=lambda stage, it, n, min_sj, inv: calls.append((stage, it, n, min_sj, inv)))
+        self.assertGreater(len(calls), 0)
+        for stage, it, n, min_sj, inv in calls:
+            self.assertIn(stage, ("frame", "untangle", "polish"))
+            self.assertGreaterEqual(it, 1)
+            self.assertTrue(math.isfinite(min_sj))
+        self.assertFalse(report["cancelled"])
+
+        gmsh.model.remove()
+        box_minus_cylinder(0.5)
+        seen = []
+
+        def stop(*args):
+            seen.append(args)
+            return False
+        report = hexframe_gmsh.optimize(progress=stop)
+        self.assertEqual(len(seen), 1)
+        self.assertTrue(report["cancelled"])
+        self.assertGreaterEqual(report["output"]["min_sj"], report["input"]["min_sj"])
+
+        def boom(*args):
+            raise KeyError("from the callback")
+        with self.assertRaises(KeyError):
+            hexframe_gmsh.optimize(progress=boom)
+
     def test_bad_options(self):
         box_minus_cylinder(0.6)
         with self.assertRaises(ValueError):

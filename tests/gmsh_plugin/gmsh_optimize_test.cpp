@@ -219,6 +219,37 @@ TEST_F(GmshOptimize, TwoVolumesKeepTheirInterface) {
   expect_nodes_on_cad(1e-9);
 }
 
+TEST_F(GmshOptimize, PartitionedModelStaysOnTheParentsCad) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.4);
+  ::gmsh::model::mesh::partition(2);
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info);
+  EXPECT_TRUE(info.partitioned);
+  EXPECT_EQ(info.mesh_only_patches, 0);
+  EXPECT_EQ(info.nodes_unparametrized, 0);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_GT(r.output.min_sj, r.input.min_sj);
+  // Nodes of partition surfaces lie on their parent CAD surface.
+  const double tol = 1e-9 * model_diagonal();
+  ::gmsh::vectorpair surfaces;
+  ::gmsh::model::getEntities(surfaces, 2);
+  int checked = 0;
+  for (const auto& s : surfaces) {
+    int pdim = -1, ptag = -1;
+    ::gmsh::model::getParent(2, s.second, pdim, ptag);
+    if (pdim != 2) continue;
+    std::vector<std::size_t> tags;
+    std::vector<double> x, p, closest, uv;
+    ::gmsh::model::mesh::getNodes(tags, x, p, 2, s.second, false, false);
+    if (tags.empty()) continue;
+    ::gmsh::model::getClosestPoint(2, ptag, x, closest, uv);
+    for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(closest[i], x[i], tol);
+    checked += static_cast<int>(tags.size());
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST_F(GmshOptimize, DiscreteMshTakesTheMeshPath) {
   make_box_minus_cylinder();
   mesh_subdivision(0.4);

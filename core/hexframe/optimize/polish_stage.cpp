@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -18,9 +19,21 @@ namespace {
 // vertex's edge length).
 constexpr int kHalvings = 12;
 constexpr int kStepsPerVisit = 3;
-// A move must gain at least this much (in SJ units) to be accepted, so
-// round-off never moves a vertex.
-constexpr double kMinGain = 1e-12;
+// A move must gain at least this much (in SJ units) to be accepted. Far
+// above round-off (1e-16): the same mesh at another scale (coordinates
+// rounded differently) must take the same decisions, and a threshold at
+// round-off level let ties be broken by rounding noise.
+constexpr double kMinGain = 1e-9;
+// Sort keys (the lowest incident SJ of a vertex) are rounded to this
+// quantum, so vertices whose keys differ only by round-off (e.g. two
+// perfect hexes, SJ 1 - 1e-16 and 1) are visited in index order at every
+// scale.
+constexpr double kKeyQuantum = 1e-9;
+// "The lowest incident SJ does not decrease" allows this much round-off: a
+// Feature vertex sliding along a straight edge can leave a frame unchanged
+// in exact arithmetic, and whether its computed SJ came out 1e-16 lower or
+// not decided the move (and, through it, the result at another scale).
+constexpr double kTieTol = 1e-13;
 // Sweeps in a row gaining less than polish_tol before the stage stops.
 constexpr int kPatience = 2;
 
@@ -37,6 +50,15 @@ struct Polisher {
   std::vector<int> inc_start;
   std::vector<std::array<int, 2>> inc;
   std::vector<double> vert_size;
+  // Trial positions are rounded to a lattice of spacing `quantum` (a tiny
+  // fraction of the input diagonal) anchored at the input's lowest corner.
+  // Polish is a greedy accept/reject search: without the lattice, round-off
+  // (the same mesh at another scale is rounded differently) grew by ~30x per
+  // sweep through the normalized gradient directions until some accept test
+  // flipped, and results differed by several % of an edge across scales.
+  // On the lattice the visited positions are the same at every scale.
+  Eigen::Vector3d lattice_origin = Eigen::Vector3d::Zero();
+  double quantum = 0;
   // Scratch buffers.
   struct Term {
     double q;
@@ -47,6 +69,11 @@ struct Polisher {
 
   Polisher(const StageInput& input, std::vector<Eigen::Vector3d>& points)
       : in(input), x(points) {}
+
+  Eigen::Vector3d snap(const Eigen::Vector3d& p) const {
+    if (!(quantum > 0)) return p;
+    return lattice_origin + ((p - lattice_origin) / quantum).array().round().matrix() * quantum;
+  }
 
   std::array<Eigen::Vector3d, 8> corners(int h) const {
     std::array<Eigen::Vector3d, 8> p;
@@ -117,7 +144,7 @@ struct Polisher {
       bool moved = false;
       double len = length;
       for (int t = 0; t <= kHalvings; ++t, len *= 0.5) {
-        Eigen::Vector3d cand = x0 + len * d;
+        Eigen::Vector3d cand = snap(x0 + len * d);
         if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
         if (!cand.allFinite() || cand == x0) continue;
         x[v] = cand;
@@ -128,7 +155,7 @@ struct Polisher {
           nsj[i] = hex_scaled_jacobian(corners(h));
           m1 = std::min(m1, nsj[i]);
           if (sj[h] > 0 && nsj[i] <= 0) ok = false;
-          if (nsj[i] < m0) ok = false;
+          if (nsj[i] < m0 - kTieTol) ok = false;
         }
         double gain = 0;
         if (ok) {
@@ -158,6 +185,16 @@ struct Polisher {
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
     vert_size = vertex_mean_edge_length(mesh, x);
+    // The lattice: 2^-30 of the diagonal (1e-9), far below any step (at
+    // least polish_step / 2^12 of an edge) and any deviation bound.
+    if (in.diagonal > 0 && std::isfinite(in.diagonal)) {
+      quantum = std::ldexp(in.diagonal, -30);
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+      for (int v = 0; v < nv; ++v)
+        if (in.topo.vert_nhexes(v) > 0) lo = lo.cwiseMin(in.input_points[v]);
+      if (lo.allFinite()) lattice_origin = lo;
+      else quantum = 0;
+    }
     double mean_size = 0;
     int nsized = 0;
     for (int v = 0; v < nv; ++v)
@@ -208,7 +245,11 @@ struct Polisher {
     std::iota(order.begin(), order.end(), 0);
     const double frac = std::max(0.0, std::min(1.0, in.options.polish_worst_fraction));
     const int nworst = std::min(nh, static_cast<int>(std::ceil(frac * nh)));
-    auto worse = [&](int a, int b) { return sj[a] < sj[b] || (sj[a] == sj[b] && a < b); };
+    // Compared on the rounded keys, so which hexes make the worst fraction
+    // does not depend on round-off either.
+    std::vector<double> key(nh);
+    for (int h = 0; h < nh; ++h) key[h] = std::floor(sj[h] / kKeyQuantum);
+    auto worse = [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); };
     std::nth_element(order.begin(), order.begin() + nworst, order.end(), worse);
     std::vector<std::uint8_t> bad_vert(nv, 0), active(nv, 0);
     for (int i = 0; i < nh; ++i) {
@@ -227,6 +268,7 @@ struct Polisher {
     for (int v = 0; v < nv; ++v) {
       if (!active[v] || !vert_moves(v)) continue;
       for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) local[v] = std::min(local[v], sj[inc[i][0]]);
+      local[v] = std::floor(local[v] / kKeyQuantum);
       verts.push_back(v);
     }
     std::sort(verts.begin(), verts.end(), [&](int a, int b) {

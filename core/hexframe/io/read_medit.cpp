@@ -76,8 +76,8 @@ class MeditReader {
       }
     }
 
-    if (!have_vertices_) throw error_at_line(name_, 0, "no Vertices section");
-    if (!have_hexes_) throw error_at_line(name_, 0, "no Hexahedra section");
+    if (!have_vertices_) throw scan_.error(scan_.line(), "no Vertices section before the end of the file");
+    if (!have_hexes_) throw scan_.error(scan_.line(), "no Hexahedra section before the end of the file");
     if (!lock_.empty()) {
       mesh_.locked.assign(mesh_.points.size(), 0);
       for (int v : lock_) mesh_.locked[v] = 1;

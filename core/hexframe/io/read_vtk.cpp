@@ -107,9 +107,9 @@ class VtkReader {
       if (kw.empty()) break;
       stop = !read_section(kw);
     }
-    if (!have_points_) throw error_at_line(name_, 0, "no POINTS section");
-    if (!have_cells_) throw error_at_line(name_, 0, "no CELLS section");
-    if (!have_types_) throw error_at_line(name_, 0, "no CELL_TYPES section");
+    if (!have_points_) throw scan_.error(scan_.line(), "no POINTS section before the end of the file");
+    if (!have_cells_) throw scan_.error(scan_.line(), "no CELLS section before the end of the file");
+    if (!have_types_) throw scan_.error(scan_.line(), "no CELL_TYPES section before the end of the file");
 
     if (!lock_.empty() || have_fixed_) {
       if (mesh_.locked.empty()) mesh_.locked.assign(mesh_.points.size(), 0);

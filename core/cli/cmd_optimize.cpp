@@ -150,6 +150,7 @@ int cmd_optimize(const std::vector<std::string>& argv) {
   const bool quiet = args.has("quiet");
 
   HexMesh mesh = read_mesh(in);
+  if (mesh.nhexes() == 0) throw Error(in + ": no 8-node hexahedra to optimize");
   if (!quiet) std::fprintf(stderr, "%s: %d hexes, %d vertices\n", in.c_str(), mesh.nhexes(), mesh.nverts());
   ProgressPrinter printer(quiet);
   std::signal(SIGINT, on_sigint);

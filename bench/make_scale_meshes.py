@@ -85,8 +85,9 @@ def make_one(label, size, relocate, relocate_max_hexes):
     rec["nodes"] = len(gmsh.model.mesh.getNodes()[0])
     path = os.path.join(WORK, "flange_%s.msh" % label)
     t0 = time.time()
-    gmsh.write(path)
+    gmsh.write(path + ".tmp.msh")  # then renamed: a reader never sees a partial file
     rec["write_s"] = time.time() - t0
+    os.replace(path + ".tmp.msh", path)
     rec["path"] = os.path.relpath(path, HERE)
     print("%s: size %g, %d hexes, generate %.2f s (cpu %.2f s), write %.2f s" % (
         label, size, rec["hexes"], rec["generate_s"], rec["generate_cpu_s"], rec["write_s"]), flush=True)
@@ -99,7 +100,8 @@ def make_one(label, size, relocate, relocate_max_hexes):
         rec["relocate_s"] = time.time() - t0
         rec["relocate_cpu_s"] = cpu_seconds() - c0
         rpath = os.path.join(WORK, "flange_%s_relocate3d.msh" % label)
-        gmsh.write(rpath)
+        gmsh.write(rpath + ".tmp.msh")
+        os.replace(rpath + ".tmp.msh", rpath)
         rec["relocate_path"] = os.path.relpath(rpath, HERE)
         print("%s: Relocate3D %.2f s (cpu %.2f s)" % (label, rec["relocate_s"], rec["relocate_cpu_s"]),
               flush=True)

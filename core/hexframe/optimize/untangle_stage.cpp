@@ -73,6 +73,11 @@ struct Untangler {
   // near them), and per hex its smallest frame determinant (total_energy).
   std::vector<std::uint8_t> dirty;
   std::vector<double> hex_dmin;
+  // Rescue (off-surface level): per vertex, when > 0, the vertex moves in
+  // 3D like an interior one but stays within this distance of its patch
+  // free_patch[v]; null when no vertex is released off the surface.
+  const std::vector<double>* free_limit = nullptr;
+  const std::vector<int>* free_patch = nullptr;
 
   Untangler(const StageInput& input, const BoundaryClasses& cls, std::vector<Eigen::Vector3d>& points)
       : in(input), classes(cls), x(points) {}
@@ -193,7 +198,13 @@ struct Untangler {
     for (int it = 0; it < 24; ++it, alpha *= 0.5) {
       const Eigen::Vector3d raw = x0 + alpha * step;
       Eigen::Vector3d cand = raw;
-      if (cls != VertClass::Interior) {
+      const bool clamped = free_limit && (*free_limit)[v] > 0;
+      if (clamped) {
+        // Released off the surface: keep within the limit of its patch.
+        const Eigen::Vector3d foot = in.surface.closest_on_patch((*free_patch)[v], raw).point;
+        const double off = (raw - foot).norm();
+        if (off > (*free_limit)[v]) cand = foot + (raw - foot) * ((*free_limit)[v] / off);
+      } else if (cls != VertClass::Interior) {
         cand = vertex_project(cls, entity, in.surface, raw);
         // A projection that takes back much of the step means the patch or
         // curve ends there: parking the vertex on its rim would flatten the
@@ -201,7 +212,7 @@ struct Untangler {
         if ((cand - raw).norm() > 0.25 * alpha * len) continue;
       }
       const double e1 = vertex_energy(v, cand, nullptr, nullptr);
-      const bool ok = cls == VertClass::Interior ? e1 <= e0 + 1e-4 * alpha * slope : e1 < e0;
+      const bool ok = cls == VertClass::Interior && !clamped ? e1 <= e0 + 1e-4 * alpha * slope : e1 < e0;
       if (ok && std::isfinite(e1)) {
         x[v] = cand;
         if ((cand - x0).norm() > kMoveTol * vert_size[v]) mark_star(v);
@@ -320,11 +331,15 @@ struct PassOutcome {
 
 PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
                           std::vector<Eigen::Vector3d>& points, int iter_offset,
-                          int report_max_iter) {
+                          int report_max_iter, int max_iter_override = -1,
+                          const std::vector<double>* free_limit = nullptr,
+                          const std::vector<int>* free_patch = nullptr) {
   PassOutcome out;
   out.inverted = count_inverted(in.mesh, points, out.min_sj);
   Untangler u(in, classes, points);
   u.setup();
+  u.free_limit = free_limit;
+  u.free_patch = free_patch;
   if (u.movable.empty()) {
     out.note = "nothing can move";
     return out;
@@ -344,7 +359,8 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   int rings = std::max(0, in.options.untangle_rings);
   u.mark_region(rings);
 
-  const int max_iter = std::max(0, in.options.untangle_max_iter);
+  const int max_iter =
+      max_iter_override >= 0 ? max_iter_override : std::max(0, in.options.untangle_max_iter);
   const int sweeps = std::max(1, in.options.untangle_sweeps);
   int since_best = 0;
   double stall_dmin = dmin;
@@ -412,6 +428,114 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   return out;
 }
 
+// The vertices of inverted hexes (Verdict SJ <= 0), grown by `rings` layers
+// of hexes sharing a vertex.
+std::vector<std::uint8_t> inverted_neighbourhood(const StageInput& in,
+                                                 const std::vector<Eigen::Vector3d>& x, int rings) {
+  const HexMesh& mesh = in.mesh;
+  std::vector<std::uint8_t> in_region(mesh.nverts(), 0);
+  for (int h = 0; h < mesh.nhexes(); ++h)
+    if (hex_scaled_jacobian(mesh, x, h) <= 0)
+      for (int v : mesh.hexes[h]) in_region[v] = 1;
+  for (int r = 0; r < rings; ++r) {
+    std::vector<std::uint8_t> next = in_region;
+    for (int v = 0; v < mesh.nverts(); ++v) {
+      if (!in_region[v]) continue;
+      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
+        for (int w : mesh.hexes[in.topo.vert_hexes[i]]) next[w] = 1;
+    }
+    in_region.swap(next);
+  }
+  return in_region;
+}
+
+// Boundary rescue, when hexes stay inverted with the boundary on its
+// classes: near the remaining inverted hexes only, the boundary constraints
+// are released step by step, each level a further untangling pass from the
+// best result so far, kept only when it has fewer inverted hexes (or as
+// many with a higher minimum SJ):
+//   1. Corner vertices slide on a surface patch of theirs (on noisy organic
+//      surfaces most corners are ends of spurious one-edge feature chains);
+//   2. Feature vertices too leave their curve onto an adjacent patch (the
+//      feature gets locally rounded; the surface deviation stays ~0);
+//   3. boundary vertices leave the surface, within 0.9 of the deviation
+//      bound of a patch of theirs (for folded reference surfaces).
+// Fixed and locked vertices never move. Only in BoundaryMode::Features:
+// in the Corners and Fixed modes the user pinned the boundary. Returns a
+// note saying what was released, "" when nothing was tried.
+struct RescueOutcome {
+  PassOutcome pass;
+  int iterations = 0;
+  std::string note;
+};
+
+RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>& points,
+                              PassOutcome current, int iter_offset, int report_max_iter) {
+  RescueOutcome res;
+  res.pass = current;
+  const HexMesh& mesh = in.mesh;
+  const int nv = mesh.nverts();
+  const BoundaryClasses& cl = in.classes;
+  // Per vertex, the first patch of its boundary quads.
+  std::vector<int> patch(nv, -1);
+  if (static_cast<int>(cl.quad_patch.size()) == in.topo.nboundary())
+    for (int q = 0; q < in.topo.nboundary(); ++q)
+      for (int v : in.topo.boundary[q].verts)
+        if (patch[v] < 0) patch[v] = cl.quad_patch[q];
+  const double bound = in.options.max_boundary_deviation < 0
+                           ? -1.0
+                           : 0.9 * in.options.max_boundary_deviation * in.diagonal;
+  const char* level_name[3] = {"corners slide on the surface", "features leave their curves",
+                               "boundary leaves the surface"};
+  BoundaryClasses released = cl;
+  std::vector<double> limit;
+  for (int level = 0; level < 3 && res.pass.inverted > 0 && !res.pass.cancelled; ++level) {
+    if (level == 2 && bound == 0) break;
+    const std::vector<std::uint8_t> region = inverted_neighbourhood(in, points, 2);
+    int count = 0;
+    for (int v = 0; v < nv; ++v) {
+      if (!region[v] || mesh.vert_is_locked(v) || patch[v] < 0) continue;
+      VertClass& c = released.vert_class[v];
+      const bool take = (level == 0 && c == VertClass::Corner) ||
+                        (level == 1 && (c == VertClass::Corner || c == VertClass::Feature)) ||
+                        (level == 2 && c != VertClass::Interior && c != VertClass::Fixed);
+      if (!take) continue;
+      if (level < 2) {
+        if (c == VertClass::Surface) continue;
+        c = VertClass::Surface;
+        released.vert_entity[v] = patch[v];
+      } else {
+        if (limit.empty()) limit.assign(nv, 0.0);
+        if (c == VertClass::Interior && limit[v] > 0) continue;
+        c = VertClass::Interior;
+        limit[v] = bound > 0 ? bound : 1e300;
+      }
+      ++count;
+    }
+    if (count == 0) continue;
+    std::vector<Eigen::Vector3d> trial = points;
+    const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
+    PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
+                                  budget, limit.empty() ? nullptr : &limit,
+                                  limit.empty() ? nullptr : &patch);
+    res.iterations += b.iterations;
+    const bool better = b.inverted < res.pass.inverted ||
+                        (b.inverted == res.pass.inverted && b.min_sj > res.pass.min_sj);
+    res.note += std::string(res.note.empty() ? "" : "; ") + level_name[level] + " (" +
+                std::to_string(count) + " vertices): " + std::to_string(b.inverted) + " inverted" +
+                (better ? "" : ", not kept");
+    if (better) {
+      points = trial;
+      const bool cancelled = res.pass.cancelled || b.cancelled;
+      res.pass = b;
+      res.pass.cancelled = cancelled;
+    } else if (b.cancelled) {
+      res.pass.cancelled = true;
+    }
+  }
+  return res;
+}
+
 class UntangleStage : public Stage {
  public:
   std::string name() const override { return "untangle"; }
@@ -458,6 +582,15 @@ class UntangleStage : public Stage {
         points = retry;
         a = b;
       }
+    }
+    if (a.inverted > 0 && !a.cancelled && in.options.boundary.mode == BoundaryMode::Features &&
+        in.options.untangle_rescue) {
+      RescueOutcome r = boundary_rescue(in, points, a, result.iterations,
+                                        result.iterations + 3 * max_iter);
+      result.iterations += r.iterations;
+      result.cancelled = result.cancelled || r.pass.cancelled;
+      if (!r.note.empty()) result.note += "; rescue: " + r.note;
+      a = r.pass;
     }
     if (a.inverted > 0) result.note += ": " + std::to_string(a.inverted) + " inverted remain";
     return result;

@@ -57,6 +57,10 @@ struct Options {
   // Hexes within this many layers of an inverted one are worked on (more
   // when the stage makes no progress); the rest of the mesh stays put.
   int untangle_rings = 2;
+  // When inversions remain, release the boundary near them step by step
+  // (corners slide, features leave their curves, then the surface within
+  // max_boundary_deviation); docs/UNTANGLE_POLISH.md. Features mode only.
+  bool untangle_rescue = true;
 
   // Polish stage.
   int polish_max_iter = 50;       // sweeps over the bad region

@@ -59,6 +59,9 @@ struct Polisher {
   // On the lattice the visited positions are the same at every scale.
   Eigen::Vector3d lattice_origin = Eigen::Vector3d::Zero();
   double quantum = 0;
+  // The global minimum SJ when the stage started: the tie tolerance may not
+  // take any hex below it (so the stage never returns a lower minimum).
+  double floor_sj = -1.0;
   // Scratch buffers.
   struct Term {
     double q;
@@ -155,7 +158,7 @@ struct Polisher {
           nsj[i] = hex_scaled_jacobian(corners(h));
           m1 = std::min(m1, nsj[i]);
           if (sj[h] > 0 && nsj[i] <= 0) ok = false;
-          if (nsj[i] < m0 - kTieTol) ok = false;
+          if (nsj[i] < m0 - kTieTol || nsj[i] < floor_sj) ok = false;
         }
         double gain = 0;
         if (ok) {
@@ -216,6 +219,7 @@ struct Polisher {
     }
     sj.resize(nh);
     for (int h = 0; h < nh; ++h) sj[h] = hex_scaled_jacobian(corners(h));
+    floor_sj = nh ? *std::min_element(sj.begin(), sj.end()) : -1.0;
   }
 
   double min_sj() const { return *std::min_element(sj.begin(), sj.end()); }

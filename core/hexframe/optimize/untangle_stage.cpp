@@ -476,12 +476,21 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
   const HexMesh& mesh = in.mesh;
   const int nv = mesh.nverts();
   const BoundaryClasses& cl = in.classes;
-  // Per vertex, the first patch of its boundary quads.
+  // Per vertex, the patch of its boundary quads closest to it (on an input
+  // boundary all of them touch it; ties go to the first).
   std::vector<int> patch(nv, -1);
+  std::vector<double> patch_dist(nv, std::numeric_limits<double>::infinity());
   if (static_cast<int>(cl.quad_patch.size()) == in.topo.nboundary())
     for (int q = 0; q < in.topo.nboundary(); ++q)
-      for (int v : in.topo.boundary[q].verts)
-        if (patch[v] < 0) patch[v] = cl.quad_patch[q];
+      for (int v : in.topo.boundary[q].verts) {
+        const int pq = cl.quad_patch[q];
+        if (pq < 0 || pq == patch[v]) continue;
+        const double d = (in.surface.closest_on_patch(pq, points[v]).point - points[v]).norm();
+        if (d < patch_dist[v]) {
+          patch_dist[v] = d;
+          patch[v] = pq;
+        }
+      }
   const double bound = in.options.max_boundary_deviation < 0
                            ? -1.0
                            : 0.9 * in.options.max_boundary_deviation * in.diagonal;

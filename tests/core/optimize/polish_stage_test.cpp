@@ -168,6 +168,35 @@ TEST(PolishStage, RaisesTheMinimumOfAMildlyDistortedGrid) {
   }
 }
 
+TEST(PolishStage, ResultDoesNotDependOnScale) {
+  // The same distorted grid at cell sizes 1, 3, 1e-5 and 1e5 (not powers of
+  // two, so coordinates round differently): the same vertices up to scale
+  // (1e-9 of a cell) and the same minimum SJ. Polish decides by
+  // accept/reject tests; round-off used to flip them within a few sweeps.
+  std::vector<std::vector<Eigen::Vector3d>> results;
+  std::vector<double> mins;
+  const double scales[] = {1.0, 3.0, 1e-5, 1e5};
+  GridCase unit(5);
+  perturb(unit.mesh, 0.4, 11);
+  for (double h : scales) {
+    GridCase g(5, false, h);
+    for (int v = 0; v < g.mesh.nverts(); ++v) g.mesh.points[v] = unit.mesh.points[v] * h;
+    auto points = g.mesh.points;
+    g.run(*make_polish_stage(), points);
+    for (auto& p : points) p /= h;
+    results.push_back(points);
+    mins.push_back(quality_stats(g.mesh, points).min_sj);
+  }
+  for (size_t k = 1; k < results.size(); ++k) {
+    double worst = 0;
+    for (size_t v = 0; v < results[0].size(); ++v)
+      worst = std::max(worst, (results[k][v] - results[0][v]).norm());
+    EXPECT_LE(worst, 1e-9) << "scale " << scales[k];
+    EXPECT_NEAR(mins[k], mins[0], 1e-9) << "scale " << scales[k];
+  }
+  EXPECT_NE(results[0], unit.mesh.points);  // polish did move vertices
+}
+
 TEST(PolishStage, NeverIncreasesTheInvertedCountOnATangledInput) {
   for (unsigned seed : {3u, 4u}) {
     GridCase g(6, true);

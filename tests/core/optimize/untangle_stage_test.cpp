@@ -289,6 +289,58 @@ TEST(UntangleStage, SlidesTheBoundaryWhenPinningCannotUntangle) {
   }
 }
 
+TEST(UntangleStage, RescueReleasesACornerWhenNothingElseCanUntangle) {
+  // A 5^3 box whose corner vertex (0,0,0) was dragged across its face x = 0
+  // to (0, 1.8, 1.8): the corner frame there has det = x ((y - 1.8)(z - 1.8)
+  // - 3.24), <= 0 unless both Feature neighbours on the y and z edges slide
+  // past 3.6, so neither the pinned nor the sliding pass untangles it; only
+  // letting the Corner slide on its face does.
+  const int n = 5;
+  GridCase g(n);
+  ASSERT_EQ(g.classes.vert_class[0], VertClass::Corner);
+  g.mesh.points[0] = Eigen::Vector3d(0, 1.8, 1.8);
+  ASSERT_GT(inverted_count(g.mesh, g.mesh.points), 0);
+
+  g.options.untangle_rescue = false;
+  auto pinned = g.mesh.points;
+  const StageResult r0 = g.run(*make_untangle_stage(), pinned);
+  EXPECT_GT(inverted_count(g.mesh, pinned), 0) << r0.note;
+
+  g.options.untangle_rescue = true;
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  EXPECT_NE(r.note.find("rescue: corners slide on the surface"), std::string::npos) << r.note;
+  // The corner stayed on its face x = 0 and moved back toward the origin.
+  EXPECT_EQ(points[0].x(), 0.0);
+  EXPECT_LT(points[0].norm(), Eigen::Vector3d(0, 1.8, 1.8).norm());
+  // Every boundary vertex is still on the box.
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    if (g.classes.vert_class[v] == VertClass::Interior) continue;
+    double d = 1e300;
+    for (int patch = 0; patch < 6; ++patch)
+      d = std::min(d, (g.surface.closest_on_patch(patch, points[v]).point - points[v]).norm());
+    EXPECT_LE(d, 1e-12) << "vertex " << v;
+  }
+  // The far corner (5,5,5) is outside the released region: it stays.
+  const int far = (n + 1) * (n + 1) * (n + 1) - 1;
+  EXPECT_EQ(points[far], g.mesh.points[far]);
+}
+
+TEST(UntangleStage, RescueIsOffInTheCornersMode) {
+  // Same fold, every boundary vertex a corner as the user asked (the
+  // paper's protocol): no rescue, the corners stay.
+  GridCase g(3, /*corners_only=*/true);
+  g.options.boundary.mode = BoundaryMode::Corners;
+  g.mesh.points[0] = Eigen::Vector3d(0, 1.8, 1.8);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_EQ(r.note.find("rescue"), std::string::npos) << r.note;
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    if (g.classes.vert_class[v] == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+  }
+}
+
 TEST(UntangleStage, FixedVerticesDoNotMove) {
   GridCase g(5);
   perturb(g.mesh, 1.2, 5);

@@ -22,7 +22,7 @@ can be run separately). --update-docs writes the table between
 docs/BENCHMARKS.md and the plot docs/img/scale.png (log-log time vs hexes).
 
     /usr/bin/python3 bench/scale_bench.py [--build build-scale] [--only 100k,300k]
-        [--time-limit S] [--table-only] [--update-docs]
+        [--time-limit S] [--table-only | --refresh-gmsh] [--update-docs]
 
 Cost: hexframe's run time per size (minutes at 1M); run the 1M case alone.
 """
@@ -66,12 +66,26 @@ def timed(cmd):
     return p.stdout, secs, cpu, rss, p.returncode
 
 
+def gmsh_fields(mesh_rec):
+    return {k: mesh_rec.get(k) for k in ("generate_s", "generate_cpu_s", "relocate_s", "relocate_cpu_s",
+                                         "mesh_size", "loadavg_1min", "generated_at")}
+
+
+def refresh_gmsh(cli, r, mesh_rec):
+    """Gmsh's figures of the same mesh from a later make_scale_meshes.py run."""
+    if mesh_rec["hexes"] != r["hexes"]:
+        raise RuntimeError("%s: the mesh now has %d hexes, the stored run %d" % (
+            r["label"], mesh_rec["hexes"], r["hexes"]))
+    r["gmsh"] = gmsh_fields(mesh_rec)
+    if mesh_rec.get("relocate_path"):
+        out, _, _, _, _ = timed([cli, "quality", os.path.join(HERE, mesh_rec["relocate_path"]), "--json"])
+        r["relocate3d"] = json.loads(out)
+
+
 def run_size(cli, label, mesh_rec, time_limit):
     mesh = os.path.join(HERE, mesh_rec["path"])
     r = {"label": label, "hexes": mesh_rec["hexes"], "started_at": time.strftime("%Y-%m-%d %H:%M:%S"),
-         "loadavg_before": os.getloadavg()[0], "gmsh": {
-             k: mesh_rec.get(k) for k in ("generate_s", "generate_cpu_s", "relocate_s", "relocate_cpu_s",
-                                          "mesh_size", "loadavg_1min")}}
+         "loadavg_before": os.getloadavg()[0], "gmsh": gmsh_fields(mesh_rec)}
     out, w, c, m, _ = timed([cli, "quality", mesh, "--json"])
     r["input"] = json.loads(out)
     r["quality_cmd"] = {"wall": w, "cpu": c, "rss_mb": m}
@@ -144,7 +158,7 @@ def table(rs):
     lines = [
         "| hexes | read+topo+quality s | write s | setup s | frame s (it.) | untangle s | polish s (it.) | "
         "total wall s | total CPU s | peak RSS MB | Gmsh generate s (CPU) | Relocate3D s (CPU) | "
-        "min / mean SJ: input | Relocate3D | hexframe |",
+        "min SJ / mean SJ / inverted: input | Relocate3D | hexframe |",
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"]
     for r in rs:
         d = derived(r)
@@ -164,9 +178,9 @@ def table(rs):
             stage("polish"), d["total"], d["cpu"], r["optimize_cmd"]["rss_mb"], fmt(g.get("generate_s")),
             fmt(g.get("generate_cpu_s")),
             "%s (%s)" % (fmt(g.get("relocate_s")), fmt(g.get("relocate_cpu_s"))) if g.get("relocate_s") else "not run",
-            "%.3f / %.3f" % (r["input"]["min_sj"], r["input"]["avg_sj"]),
-            "%.3f / %.3f" % (rel["min_sj"], rel["avg_sj"]) if rel else "-",
-            "%.3f / %.3f" % (r["output"]["min_sj"], r["output"]["avg_sj"])))
+            "%.3f / %.3f / %d" % (r["input"]["min_sj"], r["input"]["avg_sj"], r["input"]["inverted"]),
+            "%.3f / %.3f / %d" % (rel["min_sj"], rel["avg_sj"], rel["inverted"]) if rel else "-",
+            "%.3f / %.3f / %d" % (r["output"]["min_sj"], r["output"]["avg_sj"], r["output"]["inverted"])))
     lines.append("")
     notes = []
     for r in rs:
@@ -238,6 +252,10 @@ def plot(rs):
     rel = [(r["hexes"], r["gmsh"]["relocate_s"]) for r in rs if r["gmsh"].get("relocate_s")]
     if rel:
         ax.loglog([a for a, _ in rel], [b for _, b in rel], "^-", label="Gmsh Relocate3D (wall)")
+    for r in rs:
+        if r["report"]["cancelled"]:
+            ax.annotate("cut by --time-limit", (r["hexes"], r["optimize_cmd"]["wall"]), fontsize=7,
+                        xytext=(-90, 8), textcoords="offset points")
     ref = rs[0]["optimize_cmd"]["cpu"]
     ax.loglog(n, [ref * x / n[0] for x in n], "k:", lw=0.8, label="slope n")
     ax.loglog(n, [ref * x * math.log(x) / (n[0] * math.log(n[0])) for x in n], "k-.", lw=0.8, label="slope n log n")
@@ -281,6 +299,9 @@ def main(argv):
     ap.add_argument("--only", default="", help="labels to run (default all in scale_meshes.json)")
     ap.add_argument("--time-limit", type=float, default=0, help="hexframe --time-limit (0: none)")
     ap.add_argument("--table-only", action="store_true", help="no runs: table from the stored results")
+    ap.add_argument("--refresh-gmsh", action="store_true",
+                    help="no hexframe runs: take Gmsh's figures (and Relocate3D's quality) of the stored "
+                         "sizes from scale_meshes.json again")
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args(argv)
     cli = os.path.join(os.path.abspath(args.build), "bin", "hexframe")
@@ -290,7 +311,14 @@ def main(argv):
     if os.path.exists(RESULTS):
         with open(RESULTS) as f:
             results = json.load(f)
-    if not args.table_only:
+    if args.refresh_gmsh:
+        for label, r in results.items():
+            if label in meshes:
+                refresh_gmsh(cli, r, meshes[label])
+        with open(RESULTS + ".tmp", "w") as f:
+            json.dump(results, f, indent=1)
+        os.replace(RESULTS + ".tmp", RESULTS)
+    elif not args.table_only:
         only = set(filter(None, args.only.split(",")))
         for label, rec in sorted(meshes.items(), key=lambda kv: kv[1]["hexes"]):
             if only and label not in only:

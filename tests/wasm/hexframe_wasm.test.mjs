@@ -6,11 +6,11 @@
 // Environment: HEXFRAME_WASM_DIR (default <repo>/build/wasm/bin) and
 // HEXFRAME_CLI (default <repo>/build/bin/hexframe); tests that need the CLI
 // are skipped when it is missing. Inputs are made here with the gmsh CLI.
-// Bitwise agreement of optimize needs a native core whose results do not
-// depend on the CPU: Eigen's SSE code sums 3-vectors in an order that
-// depends on memory alignment (a native build with EIGEN_DONT_VECTORIZE
-// agrees with wasm to the last bit on these inputs; a vectorized one differs
-// by about 1e-16 per polish step, which the accept/reject tests amplify).
+// Measured at 4a67662: a native build with EIGEN_DONT_VECTORIZE writes the
+// same bytes as wasm on these inputs; the default (SSE) build differs by at
+// most 4.4e-16, because Eigen's SSE code sums 3-vectors in an order that
+// depends on memory alignment. (Before that commit polish amplified such
+// differences to 1e-2.)
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';

@@ -223,10 +223,7 @@ test('optimize gives the native CLI\'s coordinates (defaults, subdivision part)'
   assert.ok(r.stages.length > 0, 'progress was reported');
 });
 
-test('perturb gives the native CLI\'s mesh', {
-  skip: !have_cli && 'no native CLI',
-  todo: 'core perturb.cpp builds Vector3d(uniform(), uniform(), uniform()): argument order is unspecified (GCC right to left, Clang left to right)',
-}, () => {
+test('perturb gives the native CLI\'s mesh', { skip: !have_cli && 'no native CLI' }, () => {
   const perturbed = join(work, 'box_perturbed_cli.msh');
   const p = run_cli(['perturb', files.box, '-o', perturbed, '--amount', '0.6', '--seed', '3']);
   assert.equal(p.status, 0, p.stderr);

@@ -26,7 +26,13 @@ void perturb(HexMesh& mesh, double amount, unsigned seed) {
     if (topo.vert_is_boundary[v] || mesh.vert_is_locked(v) || edge_count[v] == 0) continue;
     Eigen::Vector3d dir;
     do {
-      dir = Eigen::Vector3d(2 * uniform() - 1, 2 * uniform() - 1, 2 * uniform() - 1);
+      // Drawn one statement at a time: the order of evaluation of function
+      // arguments is unspecified (GCC and Clang differ), which would make
+      // the same seed give different meshes natively and in wasm.
+      const double x = 2 * uniform() - 1;
+      const double y = 2 * uniform() - 1;
+      const double z = 2 * uniform() - 1;
+      dir = Eigen::Vector3d(x, y, z);
     } while (dir.squaredNorm() > 1.0 || dir.squaredNorm() < 1e-12);
     const double radius = amount * (edge_sum[v] / edge_count[v]) * uniform();
     mesh.points[v] += radius * dir.normalized();

@@ -196,6 +196,14 @@ def table(rs):
             r["hexes"], r["started_at"], r["loadavg_before"], r["loadavg_after"], "; ".join(extra)))
     lines += notes
     lines.append("")
+    lines.append("Columns (seconds are wall unless marked CPU): read+topo+quality = `hexframe quality` end to "
+                 "end; write = `hexframe convert` minus that; setup = the report's total minus its stages "
+                 "(topology, classification, reference surface, quality and deviation checks); frame, "
+                 "untangle, polish = the report's stage times (iterations); total = `hexframe optimize` "
+                 "end to end under /usr/bin/time -v, with its user+sys CPU and peak RSS; Gmsh generate = "
+                 "`generate(3)` of the same mesh; Relocate3D = `optimize(\"Relocate3D\", False, 5)` on it; "
+                 "quality by `hexframe quality` of each written mesh.")
+    lines.append("")
     lines.append("Solver iterations: not reported (the --report JSON has per-stage iterations, "
                  "not the linear solver's).")
     lines.append("")

@@ -63,12 +63,15 @@ struct Options {
   bool untangle_rescue = true;
 
   // Polish stage.
-  int polish_max_iter = 50;       // sweeps over the bad region
+  int polish_max_iter = 100;      // sweeps over the bad region
   double polish_sj_threshold = 0.3;    // hexes below this SJ are "bad"
   double polish_worst_fraction = 0.05; // the worst fraction of hexes is "bad" too
   double polish_softmin_beta = 40.0;   // sharpness of the soft minimum of SJ frames
   double polish_step = 0.25;           // first trial step, times the local edge length
   double polish_tol = 1e-4;            // stop when a sweep gains less (in SJ units)
+  // When polish stalls below polish_sj_threshold, let Corner and Feature
+  // vertices of the worst hexes slide on the surface (Features mode only).
+  bool polish_release = true;
 
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.

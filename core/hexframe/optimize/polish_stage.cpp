@@ -36,6 +36,11 @@ constexpr double kKeyQuantum = 1e-9;
 constexpr double kTieTol = 1e-13;
 // Sweeps in a row gaining less than polish_tol before the stage stops.
 constexpr int kPatience = 2;
+// Release rounds (see PolishStage::run) and which hexes count as the worst:
+// SJ within this margin of the global minimum.
+constexpr int kReleaseRounds = 4;
+constexpr double kReleaseMargin = 0.05;
+constexpr double kSharpBeta = 100.0;
 
 struct Polisher {
   // Inputs.
@@ -50,6 +55,10 @@ struct Polisher {
   std::vector<int> inc_start;
   std::vector<std::array<int, 2>> inc;
   std::vector<double> vert_size;
+  // Per vertex the class and entity polish moves it by: in.classes', until
+  // release_worst() lets boundary vertices of the worst hexes slide.
+  std::vector<VertClass> vclass;
+  std::vector<int> ventity;
   // Trial positions are rounded to a lattice of spacing `quantum` (a tiny
   // fraction of the input diagonal) anchored at the input's lowest corner.
   // Polish is a greedy accept/reject search: without the lattice, round-off
@@ -124,8 +133,8 @@ struct Polisher {
 
   // Tries to move vertex v; returns the gain (0 when it did not move).
   double improve_vertex(int v) {
-    const VertClass cls = in.classes.vert_class[v];
-    const int entity = in.classes.vert_entity.empty() ? -1 : in.classes.vert_entity[v];
+    const VertClass cls = vclass[v];
+    const int entity = ventity[v];
     double total_gain = 0;
     const double max_length = step * vert_size[v];
     double length = max_length;
@@ -185,6 +194,9 @@ struct Polisher {
     const int nv = mesh.nverts(), nh = mesh.nhexes();
     HF_ASSERT(static_cast<int>(x.size()) == nv);
     HF_ASSERT(static_cast<int>(in.classes.vert_class.size()) == nv);
+    vclass = in.classes.vert_class;
+    ventity = in.classes.vert_entity;
+    if (static_cast<int>(ventity.size()) != nv) ventity.assign(nv, -1);
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
     vert_size = vertex_mean_edge_length(mesh, x);
@@ -222,6 +234,42 @@ struct Polisher {
     floor_sj = nh ? *std::min_element(sj.begin(), sj.end()) : -1.0;
   }
 
+  // Lets the Corner and Feature vertices of the worst hexes (SJ within
+  // `margin` of the global minimum) slide on their nearest surface patch
+  // (features get locally rounded, the surface deviation stays ~0). Returns
+  // how many vertices were released.
+  int release_worst(double margin) {
+    const HexMesh& mesh = in.mesh;
+    const int nv = mesh.nverts();
+    if (static_cast<int>(in.classes.quad_patch.size()) != in.topo.nboundary()) return 0;
+    const double limit = min_sj() + margin;
+    std::vector<std::uint8_t> worst(nv, 0);
+    for (int h = 0; h < mesh.nhexes(); ++h)
+      if (sj[h] <= limit)
+        for (int v : mesh.hexes[h]) worst[v] = 1;
+    std::vector<int> patch(nv, -1);
+    std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
+    for (int q = 0; q < in.topo.nboundary(); ++q)
+      for (int v : in.topo.boundary[q].verts) {
+        const int pq = in.classes.quad_patch[q];
+        if (!worst[v] || pq < 0 || pq == patch[v]) continue;
+        const double d = (in.surface.closest_on_patch(pq, x[v]).point - x[v]).norm();
+        if (d < dist[v]) {
+          dist[v] = d;
+          patch[v] = pq;
+        }
+      }
+    int count = 0;
+    for (int v = 0; v < nv; ++v) {
+      if (patch[v] < 0 || mesh.vert_is_locked(v)) continue;
+      if (vclass[v] != VertClass::Corner && vclass[v] != VertClass::Feature) continue;
+      vclass[v] = VertClass::Surface;
+      ventity[v] = patch[v];
+      ++count;
+    }
+    return count;
+  }
+
   double min_sj() const { return *std::min_element(sj.begin(), sj.end()); }
 
   // Mean SJ of the worst polish_worst_fraction of hexes (at least one).
@@ -236,7 +284,7 @@ struct Polisher {
   }
 
   bool vert_moves(int v) const {
-    const VertClass c = in.classes.vert_class[v];
+    const VertClass c = vclass[v];
     return (c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature) &&
            !in.mesh.vert_is_locked(v) && inc_start[v + 1] > inc_start[v];
   }
@@ -298,6 +346,31 @@ class PolishStage : public Stage {
     result.note = "stopped: iteration limit";
     double prev_min = p.min_sj(), prev_worst = p.worst_mean();
     int stale = 0;
+    // When the sweeps stall with the minimum still below the bad threshold,
+    // the Corner and Feature vertices of the worst hexes may slide on the
+    // surface (BoundaryMode::Features only), up to kReleaseRounds times.
+    const bool may_release = in.options.polish_release &&
+                             in.options.boundary.mode == BoundaryMode::Features;
+    int rounds = 0, released = 0;
+    bool sharpened = false;
+    auto release = [&]() {
+      if (!may_release || rounds >= kReleaseRounds || p.min_sj() >= in.options.polish_sj_threshold)
+        return false;
+      ++rounds;
+      const int n = p.release_worst(kReleaseMargin);
+      released += n;
+      if (n > 0) return true;
+      // Nothing left to release: sharpen the soft minimum once, so the
+      // trials follow the worst frame more closely (beta 100 raised cap_in's
+      // minimum from 0.085 to 0.103 but, used from the start, lowered the
+      // mean and block_in's minimum).
+      if (p.beta < kSharpBeta) {
+        p.beta = kSharpBeta;
+        sharpened = true;
+        return true;
+      }
+      return false;
+    };
     for (int iter = 1; iter <= max_iter; ++iter) {
       int nmoved = 0;
       for (int v : p.active_vertices())
@@ -315,6 +388,10 @@ class PolishStage : public Stage {
         break;
       }
       if (nmoved == 0) {
+        if (release()) {
+          stale = 0;
+          continue;
+        }
         result.note = "stopped: no move gains";
         break;
       }
@@ -326,10 +403,18 @@ class PolishStage : public Stage {
       prev_worst = worst;
       stale = gain < in.options.polish_tol ? stale + 1 : 0;
       if (stale >= kPatience) {
+        if (release()) {
+          stale = 0;
+          continue;
+        }
         result.note = "stopped: gain below tolerance";
         break;
       }
     }
+    if (released > 0)
+      result.note += "; released " + std::to_string(released) +
+                     " corner/feature vertices of the worst hexes to slide on the surface";
+    if (sharpened) result.note += "; soft-min beta raised to " + std::to_string(static_cast<int>(kSharpBeta));
     return result;
   }
 };

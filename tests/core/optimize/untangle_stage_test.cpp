@@ -337,7 +337,9 @@ TEST(UntangleStage, RescueIsOffInTheCornersMode) {
   const StageResult r = g.run(*make_untangle_stage(), points);
   EXPECT_EQ(r.note.find("rescue"), std::string::npos) << r.note;
   for (int v = 0; v < g.mesh.nverts(); ++v) {
-    if (g.classes.vert_class[v] == VertClass::Corner) EXPECT_EQ(points[v], g.mesh.points[v]);
+    if (g.classes.vert_class[v] == VertClass::Corner) {
+      EXPECT_EQ(points[v], g.mesh.points[v]);
+    }
   }
 }
 

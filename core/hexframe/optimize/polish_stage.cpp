@@ -59,6 +59,10 @@ struct Polisher {
   // release_worst() lets boundary vertices of the worst hexes slide.
   std::vector<VertClass> vclass;
   std::vector<int> ventity;
+  // Released off the surface (release_off_surface): when free_limit[v] > 0,
+  // v moves in 3D within that distance of patch free_patch[v].
+  std::vector<double> free_limit;
+  std::vector<int> free_patch;
   // Trial positions are rounded to a lattice of spacing `quantum` (a tiny
   // fraction of the input diagonal) anchored at the input's lowest corner.
   // Polish is a greedy accept/reject search: without the lattice, round-off
@@ -158,6 +162,11 @@ struct Polisher {
       for (int t = 0; t <= kHalvings; ++t, len *= 0.5) {
         Eigen::Vector3d cand = snap(x0 + len * d);
         if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
+        if (!free_limit.empty() && free_limit[v] > 0) {
+          const Eigen::Vector3d foot = in.surface.closest_on_patch(free_patch[v], cand).point;
+          const double off = (cand - foot).norm();
+          if (off > free_limit[v]) cand = foot + (cand - foot) * (free_limit[v] / off);
+        }
         if (!cand.allFinite() || cand == x0) continue;
         x[v] = cand;
         double m1 = 1e300;
@@ -270,6 +279,51 @@ struct Polisher {
     return count;
   }
 
+  // Lets every boundary vertex of the worst hexes (SJ within `margin` of the
+  // global minimum) leave the surface, within 0.9 of the deviation bound of
+  // its nearest patch (as the untangle rescue's last level). Returns how many
+  // vertices were released.
+  int release_off_surface(double margin) {
+    const HexMesh& mesh = in.mesh;
+    const int nv = mesh.nverts();
+    if (static_cast<int>(in.classes.quad_patch.size()) != in.topo.nboundary()) return 0;
+    if (!(in.options.max_boundary_deviation > 0) || !(in.diagonal > 0)) return 0;
+    const double bound = 0.9 * in.options.max_boundary_deviation * in.diagonal;
+    const double limit = min_sj() + margin;
+    std::vector<std::uint8_t> worst(nv, 0);
+    for (int h = 0; h < mesh.nhexes(); ++h)
+      if (sj[h] <= limit)
+        for (int v : mesh.hexes[h]) worst[v] = 1;
+    if (free_limit.empty()) {
+      free_limit.assign(nv, 0.0);
+      free_patch.assign(nv, -1);
+    }
+    std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
+    std::vector<int> patch(nv, -1);
+    for (int q = 0; q < in.topo.nboundary(); ++q)
+      for (int v : in.topo.boundary[q].verts) {
+        const int pq = in.classes.quad_patch[q];
+        if (!worst[v] || pq < 0 || pq == patch[v]) continue;
+        const double d = (in.surface.closest_on_patch(pq, x[v]).point - x[v]).norm();
+        if (d < dist[v]) {
+          dist[v] = d;
+          patch[v] = pq;
+        }
+      }
+    int count = 0;
+    for (int v = 0; v < nv; ++v) {
+      if (patch[v] < 0 || mesh.vert_is_locked(v) || free_limit[v] > 0) continue;
+      const VertClass c = vclass[v];
+      if (c != VertClass::Corner && c != VertClass::Feature && c != VertClass::Surface) continue;
+      vclass[v] = VertClass::Interior;
+      ventity[v] = -1;
+      free_limit[v] = bound;
+      free_patch[v] = patch[v];
+      ++count;
+    }
+    return count;
+  }
+
   double min_sj() const { return *std::min_element(sj.begin(), sj.end()); }
 
   // Mean SJ of the worst polish_worst_fraction of hexes (at least one).
@@ -353,6 +407,7 @@ class PolishStage : public Stage {
                              in.options.boundary.mode == BoundaryMode::Features;
     int rounds = 0, released = 0;
     bool sharpened = false;
+    int off_surface = 0;
     auto release = [&]() {
       if (!may_release || rounds >= kReleaseRounds || p.min_sj() >= in.options.polish_sj_threshold)
         return false;
@@ -360,6 +415,11 @@ class PolishStage : public Stage {
       const int n = p.release_worst(kReleaseMargin);
       released += n;
       if (n > 0) return true;
+      // Then let the worst hexes' boundary leave the surface within the
+      // deviation bound (folded reference surfaces; dragon_in, sphinx).
+      const int m = p.release_off_surface(kReleaseMargin);
+      off_surface += m;
+      if (m > 0) return true;
       // Nothing left to release: sharpen the soft minimum once, so the
       // trials follow the worst frame more closely (beta 100 raised cap_in's
       // minimum from 0.085 to 0.103 but, used from the start, lowered the
@@ -414,6 +474,9 @@ class PolishStage : public Stage {
     if (released > 0)
       result.note += "; released " + std::to_string(released) +
                      " corner/feature vertices of the worst hexes to slide on the surface";
+    if (off_surface > 0)
+      result.note += "; " + std::to_string(off_surface) +
+                     " boundary vertices of the worst hexes left the surface (within 0.9 of the bound)";
     if (sharpened) result.note += "; soft-min beta raised to " + std::to_string(static_cast<int>(kSharpBeta));
     return result;
   }

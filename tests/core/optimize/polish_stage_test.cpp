@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -195,6 +196,48 @@ TEST(PolishStage, ResultDoesNotDependOnScale) {
     EXPECT_NEAR(mins[k], mins[0], 1e-9) << "scale " << scales[k];
   }
   EXPECT_NE(results[0], unit.mesh.points);  // polish did move vertices
+}
+
+TEST(PolishStage, ReleasedBoundaryStaysWithinTheDeviationBound) {
+  // A grid whose boundary vertices slid far within their faces and edges:
+  // boundary hexes stay below the threshold, so polish releases the worst hexes' corners,
+  // features and then surface vertices. Every boundary vertex must end
+  // within 0.9 of the deviation bound of the box, and the minimum may only
+  // rise.
+  GridCase g(4);
+  slide_boundary(g, 0.3);
+  // Every hex counts as bad, so the sweeps stall below the threshold and
+  // the release rounds run.
+  g.options.polish_sj_threshold = 1.0;
+  const QualityStats before = quality_stats(g.mesh, g.mesh.points);
+  ASSERT_EQ(before.inverted, 0);
+  ASSERT_LT(before.min_sj, g.options.polish_sj_threshold);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_polish_stage(), points);
+  const QualityStats after = quality_stats(g.mesh, points);
+  EXPECT_GE(after.min_sj, before.min_sj) << r.note;
+  EXPECT_EQ(after.inverted, 0);
+  const double bound = 0.9 * g.options.max_boundary_deviation * std::sqrt(3.0) * g.surface_size();
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    if (g.classes.vert_class[v] == VertClass::Interior) continue;
+    double d = 1e300;
+    for (int patch = 0; patch < 6; ++patch)
+      d = std::min(d, (g.surface.closest_on_patch(patch, points[v]).point - points[v]).norm());
+    EXPECT_LE(d, bound * (1 + 1e-9)) << "vertex " << v << ": " << r.note;
+  }
+  // With the release off, nothing leaves the box.
+  g.options.polish_release = false;
+  auto kept = g.mesh.points;
+  const StageResult r2 = g.run(*make_polish_stage(), kept);
+  EXPECT_EQ(r2.note.find("released"), std::string::npos) << r2.note;
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    if (g.classes.vert_class[v] == VertClass::Interior) continue;
+    double d = 1e300;
+    for (int patch = 0; patch < 6; ++patch)
+      d = std::min(d, (g.surface.closest_on_patch(patch, kept[v]).point - kept[v]).norm());
+    EXPECT_LE(d, 1e-12) << "vertex " << v;
+  }
+  EXPECT_NE(r.note.find("left the surface"), std::string::npos) << r.note;
 }
 
 TEST(PolishStage, NeverIncreasesTheInvertedCountOnATangledInput) {

@@ -21,8 +21,16 @@
 //   - the lowest SJ or S rises.
 // So every accepted move is monotone in the local minimum: the global
 // minimum SJ never decreases and the inverted count never increases, also
-// when the input is still tangled. Corner and Fixed vertices never move.
-// Stops when no vertex moved in a sweep; when two sweeps in a row raise
+// when the input is still tangled (up to a 1e-13 tie tolerance, never below
+// the starting minimum). Fixed and locked vertices never move; Corner
+// vertices move only when released: when the sweeps stall below
+// polish_sj_threshold (polish_release, BoundaryMode::Features), the Corner
+// and Feature vertices of the worst hexes slide on their nearest patch, then
+// their boundary vertices may leave the surface within 0.9 x
+// max_boundary_deviation x diagonal, then the soft-min sharpens to beta 100
+// (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
+// diagonal, so results do not depend on the mesh's scale.
+// Stops when no vertex moved in a sweep (and nothing is left to release); when two sweeps in a row raise
 // neither the global minimum SJ nor the mean SJ of the worst
 // polish_worst_fraction of hexes by polish_tol; after polish_max_iter
 // sweeps; or when StageInput::progress (called after every sweep with the

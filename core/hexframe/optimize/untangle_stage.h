@@ -28,8 +28,14 @@
 // lets Surface vertices move in their patch's tangent plane and Feature
 // vertices along their curve, projected back onto the reference surface
 // after every step (the line search judges the projected point; a step the
-// projection cuts by more than a quarter is shortened). Corner and Fixed
-// vertices never move.
+// projection cuts by more than a quarter is shortened). If inversions still
+// remain (BoundaryMode::Features, untangle_rescue), a boundary rescue
+// releases, near the remaining inverted hexes only, first the Corner
+// vertices (slide on their nearest patch), then the Feature vertices (leave
+// their curve onto a patch), then every boundary vertex (off the surface,
+// within 0.9 x max_boundary_deviation x diagonal), one more pass per level,
+// each kept only if better; the note says what was released. Fixed and
+// locked vertices never move.
 // Stops (StageResult::note says which) as soon as no hex is inverted (polish
 // improves quality afterwards); after untangle_max_iter outer iterations
 // per pass; after 20 outer iterations without fewer inverted hexes or a 1 %

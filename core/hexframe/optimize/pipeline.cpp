@@ -144,7 +144,17 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     }
     return true;
   };
-  StageInput in{mesh, topo, classes, surface, input, options, diagonal, wrapped};
+  // With a caller's reference surface (the Gmsh plugin: CAD entities, onto
+  // which every node is written back on its own entity), the boundary
+  // classes are the CAD's topology: a released corner or feature would be
+  // snapped back and could invert a hex. So no untangle rescue and no polish
+  // release there (gmsh_demo_part was kept as input with them).
+  Options stage_options = options;
+  if (surface_in) {
+    stage_options.untangle_rescue = false;
+    stage_options.polish_release = false;
+  }
+  StageInput in{mesh, topo, classes, surface, input, stage_options, diagonal, wrapped};
 
   QualityStats current = input_stats;
   double current_dev = 0;

@@ -9,7 +9,7 @@ per-stage report; the published edge-cone output (`*_out.mesh` beside
 `*_in.mesh`) and a plain Laplacian smoothing (bench/laplacian_baseline.py),
 both measured with the same `hexframe quality`. For each valid mesh, perturbed
 copies at amounts 0.3 and 0.6 (seed 1, boundary untouched, the paper's
-protocol): the frame stage alone with every boundary vertex a corner and
+protocol; meshes up to --perturb-max-hexes only): the frame stage alone with every boundary vertex a corner and
 alpha = 10000 (the paper's setting), limited to 2 iterations, and the full
 pipeline. Writes bench/results/dataset.json, the markdown tables between the
 dataset markers of docs/BENCHMARKS.md, and docs/img/sj_histograms.png.
@@ -51,7 +51,7 @@ def optimize(cli, src, dst, extra, tmp):
     return r
 
 
-def bench_mesh(cli, data, name, tmp, perturbed):
+def bench_mesh(cli, data, name, tmp, perturbed, perturb_max_hexes):
     src = os.path.join(data, name)
     stem, ext = os.path.splitext(name)
     row = {"mesh": name, "input": quality(cli, src)}
@@ -62,7 +62,7 @@ def bench_mesh(cli, data, name, tmp, perturbed):
     row["laplacian"] = quality(cli, lap) if p.returncode == 0 else None
     if stem.endswith("_in") and os.path.exists(os.path.join(data, stem[:-3] + "_out" + ext)):
         row["edge_cone"] = quality(cli, os.path.join(data, stem[:-3] + "_out" + ext))
-    if perturbed and row["input"]["inverted"] == 0 and row["input"]["hexes"] > 1:
+    if (perturbed and row["input"]["inverted"] == 0 and 1 < row["input"]["hexes"] <= perturb_max_hexes):
         row["perturbed"] = []
         for amount in (0.3, 0.6):
             pert = os.path.join(tmp, "pert" + ext)
@@ -165,6 +165,8 @@ def main():
     ap.add_argument("--cli", default=os.path.join(ROOT, "build", "bin", "hexframe"))
     ap.add_argument("--only", nargs="*")
     ap.add_argument("--no-perturbed", action="store_true")
+    ap.add_argument("--perturb-max-hexes", type=int, default=50000,
+                    help="perturb only meshes up to this size (default 50000)")
     ap.add_argument("--no-docs", action="store_true", help="print, do not rewrite docs/")
     a = ap.parse_args()
     names = sorted(n for n in os.listdir(a.data) if re.search(r"\.(msh|mesh|vtk)$", n) and not n.endswith("_out.mesh"))
@@ -175,7 +177,7 @@ def main():
         for n in names:
             print(f"{n} ...", file=sys.stderr, flush=True)
             try:
-                rows.append(bench_mesh(a.cli, a.data, n, tmp, not a.no_perturbed))
+                rows.append(bench_mesh(a.cli, a.data, n, tmp, not a.no_perturbed, a.perturb_max_hexes))
             except RuntimeError as e:
                 print(f"  skipped: {e}", file=sys.stderr)
     main_table = markdown(rows)

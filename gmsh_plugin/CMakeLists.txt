@@ -37,5 +37,5 @@ if(NOT DEFINED HEXFRAME_BUILD_TESTS OR HEXFRAME_BUILD_TESTS)
            COMMAND ${HEXFRAME_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/examples/demo_part.py
                    --size 16 --out ${CMAKE_CURRENT_BINARY_DIR}/demo_part_test.msh --max_iter 3)
   set_tests_properties(gmsh_python_module gmsh_readme_example gmsh_demo_part PROPERTIES
-                       ENVIRONMENT "${HEXFRAME_PY_ENV}" TIMEOUT 900)
+                       ENVIRONMENT "${HEXFRAME_PY_ENV}" TIMEOUT 900 LABELS python)
 endif()

@@ -157,14 +157,20 @@ int cmd_optimize(const std::vector<std::string>& argv) {
   std::signal(SIGTERM, on_sigint);
   const Report report = optimize(mesh, options, [&](const Progress& p) { return printer(p); });
   printer.finish();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   if (g_interrupted) {
     std::fprintf(stderr, "hexframe: interrupted; nothing written\n");
     return 130;
   }
+  // The handlers stay through the write: an interrupt there lets the write
+  // finish (it is atomic and short) instead of leaving its temporary behind.
   write_mesh(mesh, out, w);
   if (args.has("report")) write_file_atomic(args.get("report"), report_json(report) + "\n");
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (g_interrupted) {
+    std::fprintf(stderr, "hexframe: interrupted while writing; %s is complete\n", out.c_str());
+    return 130;
+  }
   if (!quiet) {
     std::fprintf(stderr, "%s", quality_table({{"input", report.input}, {"output", report.output}}).c_str());
     std::fprintf(stderr, "  %-18s%24.3g\n", "boundary deviation", report.boundary_deviation);

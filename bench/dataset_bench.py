@@ -105,9 +105,9 @@ def perturbed_markdown(rows):
     for r in rows:
         for e in r.get("perturbed", []):
             f, a = e["frame_paper"], e["auto"]
-            total += 1
-            ok = f["output"]["inverted"] == 0
-            held += ok
+            if e["input"]["inverted"] > 0:  # the claim is about copies the noise tangled
+                total += 1
+                held += f["output"]["inverted"] == 0
             lines.append(
                 f"| {r['mesh']} | {e['amount']} | {fmt(e['input']['min_sj'])} | {e['input']['inverted']} | "
                 f"{fmt(f['output']['min_sj'])} / {f['output']['inverted']} / {f['stages'][0]['iterations'] if f['stages'] else 0} | "
@@ -126,7 +126,7 @@ def targets(rows, held, total):
         lines.append(f"- {r['mesh']}: min SJ {h['output']['min_sj']:.3f} vs edge-cone {r['edge_cone']['min_sj']:.3f}, "
                      f"deviation {h['boundary_deviation']:.2e}: **{'met' if met else 'not met'}**.")
     lines.append(f"- The paper's claim (frame stage alone, <= 2 iterations, makes perturbed valid meshes inversion-free): "
-                 f"holds for **{held} of {total}** perturbed copies.")
+                 f"holds for **{held} of {total}** perturbed copies that the noise left with inverted hexes.")
     slow = [r for r in rows if r["input"]["hexes"] <= 12000 and r["hexframe"]["seconds"] > 5]
     lines.append(f"- A few seconds for 10k hexes: **{'met' if not slow else 'not met'}**"
                  + ("" if not slow else f" ({', '.join(r['mesh'] + ' ' + format(r['hexframe']['seconds'], '.1f') + ' s' for r in slow)})") + ".")
@@ -168,11 +168,18 @@ def main():
     ap.add_argument("--perturb-max-hexes", type=int, default=50000,
                     help="perturb only meshes up to this size (default 50000)")
     ap.add_argument("--no-docs", action="store_true", help="print, do not rewrite docs/")
+    ap.add_argument("--from-json", action="store_true",
+                    help="render the tables from bench/results/dataset.json without running")
+    ap.add_argument("--note", default="", help="a line about the run (machine load) for the docs")
     a = ap.parse_args()
     names = sorted(n for n in os.listdir(a.data) if re.search(r"\.(msh|mesh|vtk)$", n) and not n.endswith("_out.mesh"))
     if a.only:
         names = [n for n in names if any(o in n for o in a.only)]
     rows = []
+    if a.from_json:
+        with open(os.path.join(HERE, "results", "dataset.json")) as f:
+            rows = json.load(f)
+        names = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in names:
             print(f"{n} ...", file=sys.stderr, flush=True)
@@ -182,7 +189,7 @@ def main():
                 print(f"  skipped: {e}", file=sys.stderr)
     main_table = markdown(rows)
     pert_table, held, total = perturbed_markdown(rows)
-    text = "\n\n".join([main_table, "Perturbed copies of the valid meshes (seed 1):", pert_table,
+    text = "\n\n".join(([a.note] if a.note else []) + [main_table, "Perturbed copies of the valid meshes (seed 1):", pert_table,
                         "Targets:", targets(rows, held, total)])
     print(text)
     if a.no_docs:

@@ -22,7 +22,7 @@ if [ "${HEXFRAME_SKIP_ASAN:-0}" != 1 ]; then
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXFRAME_SANITIZE=ON > /dev/null
   cmake --build build-asan -j "$jobs"
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    LSAN_OPTIONS="suppressions=$PWD/../tests/sanitizer/lsan.supp" \
+    LSAN_OPTIONS="suppressions=$PWD/../tests/sanitizer/lsan.supp:print_suppressions=0" \
     ctest --output-on-failure -j "$jobs" -LE python)
   # (The Python tests load the sanitized library into an uninstrumented
   # interpreter, which ASan refuses; they run in the native step above.)

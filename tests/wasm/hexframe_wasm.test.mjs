@@ -231,7 +231,12 @@ test('perturb gives the native CLI\'s mesh', { skip: !have_cli && 'no native CLI
   assert.equal(hexframe.perturb(info.handle, 0.6, 3).error, undefined);
   const mine = hexframe.save(info.handle, undefined);
   hexframe.release(info.handle);
-  assert.ok(Buffer.from(mine.bytes).equals(readFileSync(perturbed)), 'perturb matches the CLI byte for byte');
+  // Same random draws on both sides; the coordinates may still differ in the
+  // last bit (Eigen's SSE sums natively), as the optimize tests allow.
+  const wasm_out = join(work, 'box_perturbed_wasm.msh');
+  writeFileSync(wasm_out, mine.bytes);
+  const diff = max_coord_diff(coords_of(perturbed), coords_of(wasm_out));
+  assert.ok(diff <= 1e-12, `perturb: max coordinate difference ${diff}`);
 });
 
 test('optimize gives the native CLI\'s coordinates (perturbed box with inverted hexes, options)', { skip: !have_cli && 'no native CLI' }, () => {

@@ -140,9 +140,14 @@ HexTopology build_topology(const HexMesh& mesh, const std::string& name) {
     for (int v : hex) ++t.vert_hex_start[v + 1];
   for (int v = 0; v < nv; ++v) t.vert_hex_start[v + 1] += t.vert_hex_start[v];
   t.vert_hexes.resize(t.vert_hex_start[nv]);
+  t.vert_hex_corner.resize(t.vert_hex_start[nv]);
   std::vector<int> fill(t.vert_hex_start.begin(), t.vert_hex_start.end() - 1);
   for (int h = 0; h < nh; ++h)
-    for (int v : mesh.hexes[h]) t.vert_hexes[fill[v]++] = h;
+    for (int lv = 0; lv < 8; ++lv) {
+      const int i = fill[mesh.hexes[h][lv]]++;
+      t.vert_hexes[i] = h;
+      t.vert_hex_corner[i] = static_cast<std::uint8_t>(lv);
+    }
   return t;
 }
 

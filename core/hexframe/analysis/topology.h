@@ -9,6 +9,8 @@
 //                        the four vertices oriented outward;
 //   hex_boundary[h][lf]  index into `boundary`, or -1 for interior faces;
 //   vert_hex_start/vert_hexes   vertex -> incident hexes (CSR, sorted by hex);
+//   vert_hex_corner      parallel to vert_hexes: the local corner (0..7) of the
+//                        vertex in that hex, so mesh.hexes[vert_hexes[i]][vert_hex_corner[i]] == v;
 //   vert_is_boundary     1 for vertices on a boundary quad.
 // Throws hexframe::Error naming `name` when a face is shared by more than two
 // hexes (non-manifold). Cost O(n log n) in the hex count (sort of face keys).
@@ -35,6 +37,7 @@ struct HexTopology {
   std::vector<BoundaryQuad> boundary;
   std::vector<int> vert_hex_start;  // size nverts + 1
   std::vector<int> vert_hexes;
+  std::vector<std::uint8_t> vert_hex_corner;  // parallel to vert_hexes
   std::vector<std::uint8_t> vert_is_boundary;
 
   int nboundary() const { return static_cast<int>(boundary.size()); }

@@ -49,11 +49,9 @@ struct Polisher {
   // Parameters.
   double beta = 40.0;
   double step = 0.25;
-  // Working state: SJ per hex, per vertex its (hex, lv) incidences (CSR)
-  // and length scale.
+  // Working state: SJ per hex and per vertex its length scale (the (hex, lv)
+  // incidences are in.topo.vert_hexes / vert_hex_corner).
   std::vector<double> sj;
-  std::vector<int> inc_start;
-  std::vector<std::array<int, 2>> inc;
   std::vector<double> vert_size;
   // Per vertex the class and entity polish moves it by: in.classes', until
   // release_worst() lets boundary vertices of the worst hexes slide.
@@ -102,8 +100,8 @@ struct Polisher {
   double soft_min(int v, const Eigen::Vector3d& pos, Eigen::Vector3d* grad) const {
     terms.clear();
     double qmin = 1e300;
-    for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) {
-      const int h = inc[i][0], lv = inc[i][1];
+    for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
+      const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
       auto p = corners(h);
       p[lv] = pos;
       for (int k = 0; k < kHexNumFrames; ++k) {
@@ -147,7 +145,7 @@ struct Polisher {
       const VertexMotion motion = vertex_motion(cls, entity, in.surface, x0);
       if (motion.dims == 0) return total_gain;
       double m0 = 1e300;
-      for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) m0 = std::min(m0, sj[inc[i][0]]);
+      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) m0 = std::min(m0, sj[in.topo.vert_hexes[i]]);
       Eigen::Vector3d g;
       const double s0 = soft_min(v, x0, &g);
       const auto basis = motion.basis.leftCols(motion.dims);
@@ -155,7 +153,7 @@ struct Polisher {
       const double dn = d.norm();
       if (!(dn > 1e-14 / vert_size[v]) || !d.allFinite()) return total_gain;
       d /= dn;
-      const int ninc = inc_start[v + 1] - inc_start[v];
+      const int ninc = in.topo.vert_hex_start[v + 1] - in.topo.vert_hex_start[v];
       nsj.resize(ninc);
       bool moved = false;
       double len = length;
@@ -172,7 +170,7 @@ struct Polisher {
         double m1 = 1e300;
         bool ok = true;
         for (int i = 0; i < ninc && ok; ++i) {
-          const int h = inc[inc_start[v] + i][0];
+          const int h = in.topo.vert_hexes[in.topo.vert_hex_start[v] + i];
           nsj[i] = hex_scaled_jacobian(corners(h));
           m1 = std::min(m1, nsj[i]);
           if (sj[h] > 0 && nsj[i] <= 0) ok = false;
@@ -185,7 +183,7 @@ struct Polisher {
           ok = m1 > m0 + kMinGain || s1 > s0 + kMinGain;
         }
         if (ok) {
-          for (int i = 0; i < ninc; ++i) sj[inc[inc_start[v] + i][0]] = nsj[i];
+          for (int i = 0; i < ninc; ++i) sj[in.topo.vert_hexes[in.topo.vert_hex_start[v] + i]] = nsj[i];
           total_gain += gain;
           moved = true;
           length = std::min(max_length, 2.0 * len);
@@ -229,15 +227,6 @@ struct Polisher {
     mean_size = nsized && mean_size > 0 ? mean_size / nsized : 1.0;
     for (int v = 0; v < nv; ++v)
       if (!(vert_size[v] > 0)) vert_size[v] = mean_size;
-    inc_start.assign(nv + 1, 0);
-    inc.clear();
-    for (int v = 0; v < nv; ++v) {
-      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
-        const int h = in.topo.vert_hexes[i];
-        inc.push_back({h, hex_local_vertex(mesh.hexes[h], v)});
-      }
-      inc_start[v + 1] = static_cast<int>(inc.size());
-    }
     sj.resize(nh);
     for (int h = 0; h < nh; ++h) sj[h] = hex_scaled_jacobian(corners(h));
     floor_sj = nh ? *std::min_element(sj.begin(), sj.end()) : -1.0;
@@ -340,7 +329,7 @@ struct Polisher {
   bool vert_moves(int v) const {
     const VertClass c = vclass[v];
     return (c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature) &&
-           !in.mesh.vert_is_locked(v) && inc_start[v + 1] > inc_start[v];
+           !in.mesh.vert_is_locked(v) && in.topo.vert_hex_start[v + 1] > in.topo.vert_hex_start[v];
   }
 
   // The active vertices of this sweep, worst first.
@@ -366,14 +355,14 @@ struct Polisher {
     // Neighbours: every vertex of a hex touching a bad vertex.
     for (int v = 0; v < nv; ++v) {
       if (!bad_vert[v]) continue;
-      for (int i = inc_start[v]; i < inc_start[v + 1]; ++i)
-        for (int w : mesh.hexes[inc[i][0]]) active[w] = 1;
+      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
+        for (int w : mesh.hexes[in.topo.vert_hexes[i]]) active[w] = 1;
     }
     std::vector<int> verts;
     std::vector<double> local(nv, 1e300);
     for (int v = 0; v < nv; ++v) {
       if (!active[v] || !vert_moves(v)) continue;
-      for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) local[v] = std::min(local[v], sj[inc[i][0]]);
+      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) local[v] = std::min(local[v], sj[in.topo.vert_hexes[i]]);
       local[v] = std::floor(local[v] / kKeyQuantum);
       verts.push_back(v);
     }

@@ -62,11 +62,10 @@ struct Untangler {
   // Parameters.
   double lambda = 1.0;
   double eps = 1.0;
-  // Working state: per hex the target edge length, per vertex its (hex, lv)
-  // incidences (CSR) and length scale, the vertices that may move.
+  // Working state: per hex the target edge length, per vertex its length
+  // scale (the (hex, lv) incidences are in.topo.vert_hexes /
+  // vert_hex_corner), the vertices that may move.
   std::vector<double> hex_size;
-  std::vector<int> inc_start;
-  std::vector<std::array<int, 2>> inc;
   std::vector<double> vert_size;
   std::vector<int> movable;
   // Vertices to visit in the next sweep (a neighbour moved, or eps changed
@@ -120,8 +119,8 @@ struct Untangler {
     double e = 0;
     if (grad) grad->setZero();
     if (hess) hess->setZero();
-    for (int i = inc_start[v]; i < inc_start[v + 1]; ++i) {
-      const int h = inc[i][0], lv = inc[i][1];
+    for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
+      const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
       auto p = corners(h);
       p[lv] = pos;
       const double inv_s = 1.0 / hex_size[h];
@@ -224,8 +223,8 @@ struct Untangler {
 
   // Marks v and every vertex sharing a hex with it for the next sweep.
   void mark_star(int v) {
-    for (int i = inc_start[v]; i < inc_start[v + 1]; ++i)
-      for (int w : in.mesh.hexes[inc[i][0]]) dirty[w] = 1;
+    for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
+      for (int w : in.mesh.hexes[in.topo.vert_hexes[i]]) dirty[w] = 1;
   }
 
   // Marks the region that needs work: the hexes with an inverted frame
@@ -241,8 +240,8 @@ struct Untangler {
       std::vector<std::uint8_t> next = vert_in;
       for (int v = 0; v < mesh.nverts(); ++v)
         if (vert_in[v])
-          for (int i = inc_start[v]; i < inc_start[v + 1]; ++i)
-            for (int w : mesh.hexes[inc[i][0]]) next[w] = 1;
+          for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
+            for (int w : mesh.hexes[in.topo.vert_hexes[i]]) next[w] = 1;
       vert_in.swap(next);
     }
     for (int v = 0; v < mesh.nverts(); ++v)
@@ -287,20 +286,11 @@ struct Untangler {
     }
     for (int v = 0; v < nv; ++v)
       if (!(vert_size[v] > 0)) vert_size[v] = mean_size;
-    inc_start.assign(nv + 1, 0);
-    inc.clear();
-    for (int v = 0; v < nv; ++v) {
-      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
-        const int h = in.topo.vert_hexes[i];
-        inc.push_back({h, hex_local_vertex(mesh.hexes[h], v)});
-      }
-      inc_start[v + 1] = static_cast<int>(inc.size());
-    }
     movable.clear();
     for (int v = 0; v < nv; ++v) {
       const VertClass c = classes.vert_class[v];
       const bool moves = c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature;
-      if (moves && !mesh.vert_is_locked(v) && inc_start[v + 1] > inc_start[v]) movable.push_back(v);
+      if (moves && !mesh.vert_is_locked(v) && in.topo.vert_nhexes(v) > 0) movable.push_back(v);
     }
     dirty.assign(nv, 0);
   }

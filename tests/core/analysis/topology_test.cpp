@@ -101,6 +101,30 @@ TEST(BuildTopology, VertexIncidenceAndBoundaryFlags) {
     }
 }
 
+TEST(BuildTopology, VertexHexCornerNamesTheLocalCornerOfEachIncidence) {
+  // A grid with its vertices renumbered (reversed) and each hex's corners
+  // rotated about its z axis (still a valid hex), so local corners are not
+  // in vertex order.
+  HexMesh m = test::make_grid(3, 2, 2);
+  const int nv = m.nverts();
+  for (auto& hex : m.hexes) {
+    const std::array<int, 8> r = {hex[1], hex[2], hex[3], hex[0], hex[5], hex[6], hex[7], hex[4]};
+    for (int lv = 0; lv < 8; ++lv) hex[lv] = nv - 1 - r[lv];
+  }
+  const HexTopology t = build_topology(m);
+  ASSERT_EQ(t.vert_hex_corner.size(), t.vert_hexes.size());
+  ASSERT_EQ(static_cast<int>(t.vert_hexes.size()), 8 * m.nhexes());
+  std::set<std::pair<int, int>> seen;
+  for (int v = 0; v < nv; ++v)
+    for (int i = t.vert_hex_start[v]; i < t.vert_hex_start[v + 1]; ++i) {
+      const int h = t.vert_hexes[i], lv = t.vert_hex_corner[i];
+      ASSERT_LT(lv, 8);
+      EXPECT_EQ(m.hexes[h][lv], v);
+      EXPECT_TRUE(seen.insert({h, lv}).second) << "hex " << h << " corner " << lv << " twice";
+    }
+  EXPECT_EQ(static_cast<int>(seen.size()), 8 * m.nhexes());
+}
+
 TEST(MeshEdges, CountsEdgesOfA3x3x3Grid) {
   const auto edges = mesh_edges(test::make_grid(3, 3, 3));
   EXPECT_EQ(edges.size(), 3u * 4 * 4 * 3);  // 48 lines of 3 edges per direction

@@ -18,7 +18,8 @@ namespace hexframe {
 
 struct Options {
   // "auto" (frame, then untangle only if hexes are still inverted, then
-  // polish), or one stage alone: "frame", "untangle", "polish".
+  // polish; frame is skipped on a valid, mostly irregular mesh: pipeline.h),
+  // or one stage alone: "frame", "untangle", "polish".
   std::string method = "auto";
   // How boundary vertices may move: Features (S/F/C classes, slide on the
   // surface), Corners (every boundary vertex pinned to its input position, as

@@ -21,6 +21,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Eigen::Vector3d;
 
+// Auto policy (pipeline.h, docs/FRAME_ENERGY.md "Auto policy"): on an input
+// with no inverted hex, the frame stage runs only when at least this share of
+// the interior vertices are regular (8 hexes).
+constexpr double kFrameMinRegularShare = 0.5;
+
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -80,6 +85,20 @@ double bbox_diagonal(const HexTopology& topo, const std::vector<Vector3d>& p) {
     any = true;
   }
   return any ? (hi - lo).norm() : 0.0;
+}
+
+// Share of the interior vertices (not on the boundary, in at least one hex)
+// that have exactly 8 incident hexes, as in a structured grid; 1 when there
+// is no interior vertex.
+double regular_share(const HexTopology& topo) {
+  long interior = 0, regular = 0;
+  const int nv = static_cast<int>(topo.vert_is_boundary.size());
+  for (int v = 0; v < nv; ++v) {
+    if (topo.vert_is_boundary[v] || topo.vert_nhexes(v) == 0) continue;
+    ++interior;
+    if (topo.vert_nhexes(v) == 8) ++regular;
+  }
+  return interior > 0 ? static_cast<double>(regular) / interior : 1.0;
 }
 
 // Fewer inverted hexes, then a higher minimum SJ.
@@ -158,6 +177,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
 
   QualityStats current = input_stats;
   double current_dev = 0;
+  const double regular = regular_share(topo);
   for (const std::string& name : order) {
     StageReport sr;
     sr.name = name;
@@ -166,6 +186,10 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
       sr.note = "skipped: cancelled";
     } else if (options.method == "auto" && name == "untangle" && current.inverted == 0) {
       sr.note = "not needed";
+    } else if (options.method == "auto" && name == "frame" && current.inverted == 0 &&
+               regular < kFrameMinRegularShare) {
+      sr.note = "not run: no inverted hex and an irregular mesh (" + fmt("%.0f%%", 100.0 * regular) +
+                " of interior vertices in 8 hexes)";
     } else {
       std::unique_ptr<Stage> stage = make_stage(name);
       const std::vector<Vector3d> before = points;

@@ -6,7 +6,17 @@
 // Output: `points` holds the result (the input's positions when the guard
 //         kept them), and the Report describes every stage.
 // Order for method "auto": frame; untangle only if hexes are still inverted;
-// polish. A single method runs that stage alone. Never worse: if the result
+// polish. A single method runs that stage alone.
+// Auto policy for the frame stage (measured, docs/FRAME_ENERGY.md "Auto
+// policy"): it always runs on an input with an inverted hex (the paper's
+// method is the core of untangling). On an input with no inverted hex it runs
+// only when at least half of the interior vertices have 8 hexes (a
+// structured or block mesh, where it can regularize: 1000hex-block 0.126 ->
+// 0.998 with it, 0.641 without); on an irregular mesh (Gmsh tet-subdivision
+// meshes: 6% regular) it is skipped with the note "not run: ...", because
+// there it was rolled back every time (t5_subdiv 156k, flange 107k/295k/949k)
+// and cost 13-57% of the run. Either way the guard below still rolls back a
+// stage that makes the mesh worse. Never worse: if the result
 // has a lower min SJ or more inverted hexes than the input, or a boundary
 // vertex beyond max_boundary_deviation, the input is kept (kept_input).
 #pragma once

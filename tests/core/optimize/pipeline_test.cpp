@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/topology.h"
@@ -20,6 +22,100 @@ double max_move(const std::vector<Vector3d>& a, const std::vector<Vector3d>& b) 
   double m = 0;
   for (size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).norm());
   return m;
+}
+
+// A tet-subdivision hex mesh, like Gmsh's SubdivisionAlgorithm=2: an
+// n x n x n grid of unit cubes, each split into the 6 Kuhn tets along its
+// main diagonal (conforming), each tet into 4 hexes (one per tet corner:
+// the corner, its 3 edge midpoints, its 3 face centers, the tet center).
+// Valid, and almost no interior vertex has 8 hexes.
+HexMesh make_subdivided_cubes(int n) {
+  HexMesh m;
+  std::map<std::vector<int>, int> made;  // sorted grid corners -> vertex
+  auto corner = [&](int i, int j, int k) { return i + (n + 1) * (j + (n + 1) * k); };
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) m.points.emplace_back(i, j, k);
+  auto mid = [&](std::vector<int> ids) {  // the centroid of grid corners `ids`
+    std::sort(ids.begin(), ids.end());
+    auto it = made.find(ids);
+    if (it != made.end()) return it->second;
+    Vector3d c = Vector3d::Zero();
+    for (int id : ids) c += m.points[id];
+    m.points.push_back(c / static_cast<double>(ids.size()));
+    return made[ids] = static_cast<int>(m.points.size()) - 1;
+  };
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& perm : perms) {
+          std::array<int, 4> t;
+          int x[3] = {i, j, k};
+          t[0] = corner(x[0], x[1], x[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++x[perm[s]];
+            t[s + 1] = corner(x[0], x[1], x[2]);
+          }
+          const int center = mid({t[0], t[1], t[2], t[3]});
+          for (int a = 0; a < 4; ++a) {
+            const int b = t[(a + 1) % 4], c = t[(a + 2) % 4], d = t[(a + 3) % 4];
+            std::array<int, 8> hex = {t[a],           mid({t[a], b}),    mid({t[a], b, c}),
+                                      mid({t[a], c}), mid({t[a], d}),    mid({t[a], b, d}),
+                                      center,         mid({t[a], c, d})};
+            m.hexes.push_back(hex);
+            m.hex_tags.push_back(0);
+            if (hex_scaled_jacobian(m, m.points, static_cast<int>(m.hexes.size()) - 1) < 0) {
+              std::swap(hex[1], hex[3]);  // mirror: swap the b and c sides
+              std::swap(hex[5], hex[7]);
+              m.hexes.back() = hex;
+            }
+          }
+        }
+  return m;
+}
+
+TEST(Pipeline, AutoSkipsTheFrameStageOnAValidIrregularMesh) {
+  const HexMesh mesh = make_subdivided_cubes(3);
+  const QualityStats in = quality_stats(mesh);
+  ASSERT_EQ(in.inverted, 0);
+  ASSERT_GT(in.min_sj, 0.0);
+  std::vector<Vector3d> pts = mesh.points;
+  const Report r = run_pipeline(mesh, pts, Options{}, {}, nullptr, nullptr);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[0].name, "frame");
+  EXPECT_EQ(r.stages[0].iterations, 0);
+  EXPECT_EQ(r.stages[0].note.rfind("not run: no inverted hex and an irregular mesh", 0), 0u)
+      << r.stages[0].note;
+  EXPECT_EQ(r.stages[1].note, "not needed");
+  EXPECT_GE(r.output.min_sj, r.input.min_sj);
+  // The frame stage alone still runs on it when asked for.
+  std::vector<Vector3d> pf = mesh.points;
+  Options o;
+  o.method = "frame";
+  const Report rf = run_pipeline(mesh, pf, o, {}, nullptr, nullptr);
+  EXPECT_GE(rf.stages[0].iterations, 1);
+}
+
+TEST(Pipeline, AutoRunsTheFrameStageOnATangledIrregularMesh) {
+  HexMesh mesh = make_subdivided_cubes(3);
+  perturb(mesh, 0.6, 5);
+  ASSERT_GT(quality_stats(mesh).inverted, 0);
+  std::vector<Vector3d> pts = mesh.points;
+  const Report r = run_pipeline(mesh, pts, Options{}, {}, nullptr, nullptr);
+  EXPECT_GE(r.stages[0].iterations, 1) << r.stages[0].note;
+  EXPECT_LE(r.output.inverted, r.input.inverted);
+}
+
+TEST(Pipeline, AutoRunsTheFrameStageOnAValidStructuredMesh) {
+  // A graded grid (valid, every interior vertex in 8 hexes): frame runs.
+  HexMesh mesh = test::make_grid(5, 5, 5);
+  for (auto& p : mesh.points) p.x() = p.x() * p.x() / 5.0 + 0.2 * p.x();
+  ASSERT_EQ(quality_stats(mesh).inverted, 0);
+  std::vector<Vector3d> pts = mesh.points;
+  const Report r = run_pipeline(mesh, pts, Options{}, {}, nullptr, nullptr);
+  EXPECT_GE(r.stages[0].iterations, 1) << r.stages[0].note;
+  EXPECT_GE(r.output.min_sj, r.input.min_sj);
 }
 
 TEST(Pipeline, PerfectGridIsAFixedPointOfTheWholePipeline) {

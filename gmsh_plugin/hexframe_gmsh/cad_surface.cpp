@@ -48,6 +48,17 @@ std::vector<int> spread(const std::vector<int>& items, int n) {
   return out;
 }
 
+// The circle through A, B, C: false when they are (nearly) collinear.
+bool circumcircle(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Eigen::Vector3d& C,
+                  double tol, Eigen::Vector3d& centre, Eigen::Vector3d& normal, double& radius) {
+  const Eigen::Vector3d ab = B - A, ac = C - A, m = ab.cross(ac);
+  if (!(m.norm() > tol * tol)) return false;
+  centre = A + (m.cross(ab) * ac.squaredNorm() + ac.cross(m) * ab.squaredNorm()) / (2 * m.squaredNorm());
+  normal = m.normalized();
+  radius = (A - centre).norm();
+  return true;
+}
+
 }  // namespace
 
 bool CadSurface::cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& sp) const {
@@ -105,6 +116,56 @@ bool CadSurface::cad_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& sp
   if (!(len > 0) || !std::isfinite(len) || !sp.point.allFinite()) return false;
   sp.direction /= len;
   return true;
+}
+
+// A torus's tube centres x + s r n (r = 1 / |a principal curvature|, s = +-1)
+// lie on one circle, its centre circle. Both curvatures of the first sample
+// and both signs are tried; a fit is kept only when every sample's tube
+// centre is on that circle and every sample node on the torus with the CAD's
+// normal, within tol.
+CadSurface::Torus CadSurface::fit_torus(int tag, const std::vector<int>& samples,
+                                        const std::vector<SurfacePoint>& at, double tol) const {
+  const std::size_t m = at.size();
+  if (m < 3) return {};
+  std::vector<double> uv, kmax, kmin, dmax, dmin;
+  try {
+    std::lock_guard<std::mutex> lock(gmsh_mutex());
+    gmsh_call("getParametrization", [&] {
+      ::gmsh::model::getParametrization(2, tag, {at[0].point.x(), at[0].point.y(), at[0].point.z()}, uv);
+    });
+    if (uv.size() < 2) return {};
+    gmsh_call("getPrincipalCurvatures",
+              [&] { ::gmsh::model::getPrincipalCurvatures(tag, uv, kmax, kmin, dmax, dmin); });
+  } catch (const Error&) {
+    return {};
+  }
+  if (kmax.empty() || kmin.empty()) return {};
+  for (double k : {kmax[0], kmin[0]}) {
+    if (!(std::abs(k) > 0) || !std::isfinite(k)) continue;
+    for (double s : {1.0, -1.0}) {
+      Torus t;
+      t.r = 1 / std::abs(k);
+      auto tube_centre = [&](std::size_t i) { return Eigen::Vector3d(at[i].point + s * t.r * at[i].direction); };
+      if (!circumcircle(tube_centre(0), tube_centre(m / 3), tube_centre(2 * m / 3), tol, t.c, t.a, t.R)) continue;
+      t.radial_sign = -s;  // x - tube centre = -s r n
+      bool fits = true;
+      for (std::size_t i = 0; i < m && fits; ++i) {
+        const Eigen::Vector3d w = tube_centre(i) - t.c;
+        fits = std::abs(t.a.dot(w)) <= tol && std::abs((w - t.a * t.a.dot(w)).norm() - t.R) <= tol;
+        const Eigen::Vector3d x = mm_.mesh.points[samples[i]];
+        const Eigen::Vector3d wx = x - t.c, wp = wx - t.a * t.a.dot(wx);
+        if (!fits || !(wp.norm() > tol)) break;
+        const Eigen::Vector3d d = x - (t.c + t.R * wp.normalized());
+        fits = std::abs(d.norm() - t.r) <= tol && d.norm() > tol &&
+               t.radial_sign * at[i].direction.dot(d.normalized()) > 1 - 1e-9;
+      }
+      if (fits) {
+        t.on = true;
+        return t;
+      }
+    }
+  }
+  return {};
 }
 
 CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh.points) {
@@ -199,11 +260,12 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
     return type;
   };
   cylinders_.assign(bc.npatches, Cylinder{});
+  tori_.assign(bc.npatches, Torus{});
   circles_.assign(bc.ncurves, Circle{});
   for (int patch = 0; patch < bc.npatches; ++patch) {
     if (!patch_cad_[patch]) continue;
     const std::string type = type_of(2, mm.patch_tag[patch]);
-    if (type != "Plane" && type != "Cylinder") continue;
+    if (type != "Plane" && type != "Cylinder" && type != "Torus") continue;
     const std::vector<int> samples = spread(patch_verts[patch], 64);
     std::vector<SurfacePoint> answers_at;  // CAD answers at the samples
     for (int v : samples) {
@@ -219,6 +281,10 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
         flat = flat && std::abs(first.direction.dot(mm.mesh.points[samples[i]] - first.point)) <= tol &&
                answers_at[i].direction.dot(first.direction) > 1 - 1e-12;
       if (flat) planes_[patch] = {true, first.point, first.direction};
+      continue;
+    }
+    if (type == "Torus") {
+      tori_[patch] = fit_torus(mm_.patch_tag[patch], samples, answers_at, tol);
       continue;
     }
     // Cylinder: the axis is along n0 x ni, and the normal lines meet on it.
@@ -281,15 +347,9 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
       continue;
     }
     if (pts.size() != 9 || der.size() != 3) continue;
-    // Circumcentre of three points of the circle.
-    const Eigen::Vector3d A = vec(pts, 0), B = vec(pts, 1), C = vec(pts, 2);
-    const Eigen::Vector3d ab = B - A, ac = C - A, m = ab.cross(ac);
-    if (!(m.norm() > tol * tol)) continue;
     Circle circle;
-    circle.c = A + (m.cross(ab) * ac.squaredNorm() + ac.cross(m) * ab.squaredNorm()) / (2 * m.squaredNorm());
-    circle.m = m.normalized();
-    circle.r = (A - circle.c).norm();
-    const Eigen::Vector3d u = (B - circle.c).normalized();
+    if (!circumcircle(vec(pts, 0), vec(pts, 1), vec(pts, 2), tol, circle.c, circle.m, circle.r)) continue;
+    const Eigen::Vector3d u = (vec(pts, 1) - circle.c).normalized();
     circle.tangent_sign = vec(der).dot(circle.m.cross(u)) >= 0 ? 1.0 : -1.0;
     bool fits = circle.r > tol;
     for (int v : spread(curve_verts[curve], 64)) {
@@ -314,7 +374,7 @@ int CadSurface::n_mesh_only_curves() const {
 }
 int CadSurface::n_closed_form_patches() const {
   int n = 0;
-  for (std::size_t i = 0; i < planes_.size(); ++i) n += planes_[i].on || cylinders_[i].on;
+  for (std::size_t i = 0; i < planes_.size(); ++i) n += planes_[i].on || cylinders_[i].on || tori_[i].on;
   return n;
 }
 int CadSurface::n_closed_form_curves() const {
@@ -344,6 +404,19 @@ SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) c
     if (len > 1e-9 * cyl.r) {
       const Eigen::Vector3d u = radial / len;
       return {cyl.c + cyl.a * along + cyl.r * u, u * (cyl.radial_sign * patch_sign_[patch])};
+    }
+  }
+  if (tori_[patch].on) {
+    const Torus& t = tori_[patch];
+    const Eigen::Vector3d w = p - t.c, wp = w - t.a * t.a.dot(w);
+    const double len = wp.norm();
+    if (len > 1e-9 * t.R) {
+      const Eigen::Vector3d q = t.c + t.R * (wp / len), d = p - q;
+      const double dl = d.norm();
+      if (dl > 1e-9 * t.r) {
+        const Eigen::Vector3d u = d / dl;
+        return {q + t.r * u, u * (t.radial_sign * patch_sign_[patch])};
+      }
     }
   }
   SurfacePoint sp;

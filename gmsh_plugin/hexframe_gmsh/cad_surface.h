@@ -16,10 +16,11 @@
 // than 1e-6 of the diagonal, or a zero normal/tangent, marks the entity
 // "mesh only", and its queries go to the core's make_mesh_surface over the
 // input boundary instead (Gmsh's S/F/C classification is kept either way).
-// Planes, cylinders, straight lines and circles (entity types "Plane",
-// "Cylinder", "Line", "Circle", fitted from CAD answers and checked against
-// the entity's nodes) are answered in closed form, without Gmsh: mechanical
-// parts are mostly made of them and this is the hot query.
+// Planes, cylinders, tori, straight lines and circles (entity types "Plane",
+// "Cylinder", "Torus", "Line", "Circle", fitted from CAD answers and checked
+// against the entity's nodes) are answered in closed form, without Gmsh:
+// mechanical parts are mostly made of them (a torus is a fillet along a
+// circle), and a Gmsh projection costs 30-150 us, the hot query.
 // Thread-safe: every Gmsh call holds gmsh_mutex(). Construction: a few Gmsh
 // queries per entity plus, when needed, make_mesh_surface (O(n log n)).
 // Query: one to three Gmsh calls. Gmsh errors throw hexframe::Error.
@@ -50,7 +51,7 @@ class CadSurface final : public ReferenceSurface {
   int n_mesh_only_patches() const;
   int n_mesh_only_curves() const;
   bool any_cad() const;
-  // Entities answered in closed form (planes + cylinders, lines + circles).
+  // Entities answered in closed form (planes, cylinders, tori; lines, circles).
   int n_closed_form_patches() const;
   int n_closed_form_curves() const;
   // The core's mesh reference over the input boundary (always built).
@@ -69,8 +70,8 @@ class CadSurface final : public ReferenceSurface {
   std::vector<char> patch_cad_, curve_cad_;
   std::vector<int> patch_sign_;
   std::vector<std::pair<double, double>> curve_bounds_;  // t range per curve
-  // Planes, cylinders, straight lines and circles (Gmsh types "Plane",
-  // "Cylinder", "Line", "Circle"), fitted from CAD answers and verified on
+  // Planes, cylinders, tori, straight lines and circles (Gmsh types "Plane",
+  // "Cylinder", "Torus", "Line", "Circle"), fitted from CAD answers and verified on
   // the entity's nodes, are answered in closed form without Gmsh or the lock
   // (the full plane, cylinder and circle; lines are clamped to their ends).
   struct Plane {
@@ -87,15 +88,24 @@ class CadSurface final : public ReferenceSurface {
     double r = 0;
     double radial_sign = 1;  // CAD normal = radial_sign * radial direction
   };
+  struct Torus {
+    bool on = false;
+    Eigen::Vector3d c, a;  // centre, unit axis
+    double R = 0, r = 0;   // radius of the tube's centre circle, tube radius
+    double radial_sign = 1;  // CAD normal = radial_sign * (x - tube centre) / r
+  };
   struct Circle {
     bool on = false;
     Eigen::Vector3d c, m;  // centre, unit normal of its plane
     double r = 0;
     double tangent_sign = 1;  // CAD tangent = tangent_sign * m x radial
   };
+  Torus fit_torus(int tag, const std::vector<int>& samples, const std::vector<SurfacePoint>& at,
+                  double tol) const;
   std::vector<Plane> planes_;
   std::vector<Line> lines_;
   std::vector<Cylinder> cylinders_;
+  std::vector<Torus> tori_;
   std::vector<Circle> circles_;
   std::unique_ptr<ReferenceSurface> fallback_;
   mutable std::atomic<long> queries_{0};

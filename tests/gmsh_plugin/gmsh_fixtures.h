@@ -46,6 +46,30 @@ inline void make_box_minus_cylinder() {
   ::gmsh::model::occ::synchronize();
 }
 
+// A 2 x 2 x 0.3 plate with a hub (cylinder r 0.4, height 0.5) on top, its
+// root edge filleted (r 0.1): the fillet is an OpenCASCADE torus.
+inline void make_filleted_hub() {
+  ::gmsh::model::add("filleted_hub");
+  const int plate = ::gmsh::model::occ::addBox(-1, -1, 0, 2, 2, 0.3);
+  const int hub = ::gmsh::model::occ::addCylinder(0, 0, 0.3, 0, 0, 0.5, 0.4);
+  ::gmsh::vectorpair out;
+  std::vector<::gmsh::vectorpair> map;
+  ::gmsh::model::occ::fuse({{3, plate}}, {{3, hub}}, out, map);
+  ::gmsh::model::occ::synchronize();
+  std::vector<int> root;
+  ::gmsh::vectorpair curves;
+  ::gmsh::model::getEntities(curves, 1);
+  for (const auto& [dim, tag] : curves) {
+    double x0, y0, z0, x1, y1, z1;
+    ::gmsh::model::getBoundingBox(dim, tag, x0, y0, z0, x1, y1, z1);
+    const bool flat = std::abs(z0 - 0.3) < 1e-6 && std::abs(z1 - 0.3) < 1e-6;
+    if (flat && std::abs(x1 - x0 - 0.8) < 1e-6 && std::abs(y1 - y0 - 0.8) < 1e-6) root.push_back(tag);
+  }
+  ::gmsh::vectorpair filleted;
+  ::gmsh::model::occ::fillet({out[0].second}, root, {0.1}, filleted);
+  ::gmsh::model::occ::synchronize();
+}
+
 // All-hex by subdivision (tets split into hexes).
 inline void mesh_subdivision(double size) {
   ::gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 2);

@@ -3,6 +3,8 @@
 // parametric coordinates (through substitute optimizers), discrete and
 // partitioned models, locked nodes of mixed meshes.
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <string>
 #include <set>
 
 #include "gmsh_plugin/gmsh_fixtures.h"
@@ -133,13 +135,12 @@ TEST_F(GmshTranslation, CadQueriesAnswerWithOutwardNormals) {
   }
 }
 
-TEST_F(GmshTranslation, ClosedFormsAgreeWithGmsh) {
-  make_box_minus_cylinder();
-  mesh_subdivision(0.3);
-  const hg::ModelMesh mm = hg::read_model_mesh();
-  const hg::CadSurface cad(mm);
-  EXPECT_EQ(cad.n_closed_form_patches(), 7);  // 6 planes and the cylinder
-  EXPECT_EQ(cad.n_closed_form_curves(), 15);  // 12 box edges, 2 circles, the seam line
+// Closed-form answers agree with Gmsh's own at points near the surface and
+// curve nodes (every third node, moved by up to 0.03). Points whose closest
+// point Gmsh cannot parametrize (past a trimmed face's bounds: it throws)
+// are skipped; at least 90% must be compared.
+void expect_closed_forms_agree_with_gmsh(const hg::ModelMesh& mm, const hg::CadSurface& cad) {
+  int compared = 0, skipped = 0;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-0.03, 0.03);
   for (int v = 0; v < mm.mesh.nverts(); v += 3) {
@@ -152,7 +153,13 @@ TEST_F(GmshTranslation, ClosedFormsAgreeWithGmsh) {
     const SurfacePoint mine = dim == 2 ? cad.closest_on_patch(id, p) : cad.closest_on_curve(id, p);
     std::vector<double> closest, param, dir;
     ::gmsh::model::getClosestPoint(dim, tag, {p.x(), p.y(), p.z()}, closest, param);
-    ::gmsh::model::getParametrization(dim, tag, closest, param);
+    try {
+      ::gmsh::model::getParametrization(dim, tag, closest, param);
+    } catch (...) {
+      ++skipped;
+      continue;
+    }
+    ++compared;
     if (dim == 2) {
       ::gmsh::model::getNormal(tag, param, dir);
     } else {
@@ -169,6 +176,37 @@ TEST_F(GmshTranslation, ClosedFormsAgreeWithGmsh) {
       EXPECT_NEAR(dot, 1.0, 1e-9) << "curve " << tag;  // same sense as dC/dt
     }
   }
+  EXPECT_GE(compared, 9 * (compared + skipped) / 10) << skipped << " points skipped";
+  EXPECT_GT(compared, 50);
+}
+
+TEST_F(GmshTranslation, ClosedFormsAgreeWithGmsh) {
+  make_box_minus_cylinder();
+  mesh_subdivision(0.3);
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  const hg::CadSurface cad(mm);
+  EXPECT_EQ(cad.n_closed_form_patches(), 7);  // 6 planes and the cylinder
+  EXPECT_EQ(cad.n_closed_form_curves(), 15);  // 12 box edges, 2 circles, the seam line
+  expect_closed_forms_agree_with_gmsh(mm, cad);
+}
+
+TEST_F(GmshTranslation, TorusFilletInClosedForm) {
+  make_filleted_hub();
+  std::vector<std::string> types;
+  ::gmsh::vectorpair surfaces;
+  ::gmsh::model::getEntities(surfaces, 2);
+  for (const auto& [dim, tag] : surfaces) {
+    std::string type;
+    ::gmsh::model::getType(dim, tag, type);
+    types.push_back(type);
+  }
+  ASSERT_EQ(std::count(types.begin(), types.end(), "Torus"), 1);
+  mesh_subdivision(0.15);
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  const hg::CadSurface cad(mm);
+  // Every patch is a plane, a cylinder or the torus.
+  EXPECT_EQ(cad.n_closed_form_patches(), static_cast<int>(types.size()));
+  expect_closed_forms_agree_with_gmsh(mm, cad);
 }
 
 TEST_F(GmshTranslation, IdentityWritesNothing) {

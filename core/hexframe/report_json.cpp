@@ -72,7 +72,10 @@ std::string report_json(const Report& r) {
     o << (i ? "," : "") << "{\"name\":" << str(s.name) << ",\"iterations\":" << s.iterations
       << ",\"seconds\":" << num(s.seconds) << ",\"quality\":" << summary(s.quality)
       << ",\"boundary_deviation\":" << num(s.boundary_deviation) << ",\"note\":" << str(s.note)
-      << "}";
+      << ",\"solver_iterations\":[";
+    for (size_t k = 0; k < s.solver_iterations.size(); ++k)
+      o << (k ? "," : "") << s.solver_iterations[k];
+    o << "],\"solver_seconds\":" << num(s.solver_seconds) << "}";
   }
   o << "],\"boundary_deviation\":" << num(r.boundary_deviation) << ",\"seconds\":" << num(r.seconds)
     << ",\"kept_input\":" << (r.kept_input ? "true" : "false")

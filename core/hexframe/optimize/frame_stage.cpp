@@ -4,8 +4,11 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <string>
 
 #include "hexframe/analysis/quality.h"
@@ -21,6 +24,10 @@ namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+
+// The preconditioner of the frame system's CG (linear_solve.h); measured in
+// docs/FRAME_ENERGY.md "Solve".
+constexpr Preconditioner kFramePreconditioner = Preconditioner::Diagonal;
 
 // What the frame stage does with a vertex.
 enum class Role : std::uint8_t {
@@ -120,26 +127,37 @@ Vector3d face_center(const HexMesh& mesh, const std::vector<Vector3d>& p, int h,
 
 // One run's frame system: which vertices are unknowns, the fixed sparsity
 // pattern, and, per iteration, the targets and the assembled equations.
+// Matrices are stored as their lower triangle only (with the diagonal):
+// they are symmetric, and this halves the largest allocation of the stage.
+// `stop`, when set, is polled every few thousand rows or hexes and every CG
+// iteration; once it returns true, stopped() is true and the system must not
+// be used further (the constructor, assemble and rebuild return early).
 class FrameSystem {
  public:
-  explicit FrameSystem(const StageInput& in);
+  FrameSystem(const StageInput& in, std::function<bool()> stop);
 
+  bool stopped() const { return stopped_; }
   // Targets and normal equations from the mesh at `p`; false when the mesh
-  // has no length scale (every edge of zero length).
+  // has no length scale (every edge of zero length) or when stopped.
   bool assemble(const std::vector<Vector3d>& p);
   // The unknowns at the mesh assemble() was called with.
   const Eigen::VectorXd& current() const { return z0_; }
   double energy_at(const Eigen::VectorXd& z) const {
-    return z.dot(A_ * z) - 2.0 * b_.dot(z) + constant_;
+    Eigen::VectorXd az;
+    spd_multiply(A_, true, z, az);
+    return z.dot(az) - 2.0 * b_.dot(z) + constant_;
   }
-  SolveInfo solve(Eigen::VectorXd& z) const {
-    SolveOptions so;
-    so.tolerance = in_.options.frame_solver_tolerance;
-    return solve_spd(A_, b_, z, so);
+  SolveInfo solve(Eigen::VectorXd& z) {
+    SolveOptions so = solve_options();
+    so.preconditioner = kFramePreconditioner;
+    so.blocks3 = nnodes_;
+    const SolveInfo info = solve_spd(A_, b_, z, so);
+    if (info.stopped) stopped_ = true;
+    return info;
   }
   // Vertex positions from solved unknowns z (see frame_stage.h, step 3);
   // `p` holds the current positions on entry.
-  void rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) const;
+  void rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p);
   // Step control: where a hex valid in `cur` is inverted in `next`, its
   // vertices' steps are halved (then undone) until no valid hex inverts.
   // Returns how many vertices had their step cut.
@@ -149,12 +167,44 @@ class FrameSystem {
   // The endpoint of frame vector (h, lf) in h's local nodes.
   Lin endpoint(int h, int lf, const std::vector<Vector3d>& p) const;
   int local_of(int h, int node) const {
-    const auto& nodes = hex_nodes_[h];
-    for (int k = 0; k < static_cast<int>(nodes.size()); ++k)
-      if (nodes[k] == node) return k;
+    for (int k = hex_node_start_[h]; k < hex_node_start_[h + 1]; ++k)
+      if (hex_node_list_[k] == node) return k - hex_node_start_[h];
     HF_ASSERT(false);
     return -1;
   }
+  int hex_nnodes(int h) const { return hex_node_start_[h + 1] - hex_node_start_[h]; }
+  // A_(row, col) += val for row >= col (the stored triangle); the entry is in
+  // the fixed pattern.
+  void add(int row, int col, double val) {
+    if (row < col) std::swap(row, col);
+    double* v = entry(A_, row, col);
+    *v += val;
+  }
+  static double* entry(Eigen::SparseMatrix<double>& M, int row, int col) {
+    const int* inner = M.innerIndexPtr();
+    const int* lo = inner + M.outerIndexPtr()[col];
+    const int* hi = inner + M.outerIndexPtr()[col + 1];
+    const int* it = std::lower_bound(lo, hi, row);
+    HF_ASSERT(it != hi && *it == row);
+    return M.valuePtr() + (it - inner);
+  }
+  SolveOptions solve_options() {
+    SolveOptions so;
+    so.tolerance = in_.options.frame_solver_tolerance;
+    so.lower_only = true;
+    if (stop_) so.should_stop = [this] { return poll(); };
+    return so;
+  }
+  // The stop hook, every call; sets stopped_.
+  bool poll() {
+    if (!stopped_ && stop_ && stop_()) stopped_ = true;
+    return stopped_;
+  }
+  // Every kPollEvery-th call of tick(i) polls.
+  bool tick(int i) { return (i & (kPollEvery - 1)) == 0 && poll(); }
+  static constexpr int kPollEvery = 4096;
+  void build_pattern();
+  void build_rebuild_matrix();
   // False when every hex has zero mean edge length.
   bool compute_targets(const std::vector<Vector3d>& p);
   Vector3d boundary_normal(int q, const Vector3d& f, const std::vector<Vector3d>& p) const;
@@ -172,7 +222,11 @@ class FrameSystem {
   std::vector<int> vert_node_;              // per vertex, its node or -1
   std::vector<int> node_vert_;              // per boundary node (index - nh)
   std::vector<int> vert_adof_;              // per vertex, its a-dof or -1
-  std::vector<std::vector<int>> hex_nodes_; // per hex: itself, neighbours, boundary unknowns
+  std::function<bool()> stop_;
+  bool stopped_ = false;
+  // Per hex (CSR): its local nodes, itself first, then its neighbours and
+  // its boundary unknowns.
+  std::vector<int> hex_node_start_, hex_node_list_;
   std::vector<std::array<int, 6>> nbr_lf_;  // lf of the shared face in the neighbour
   // Reconstruction of the Interior vertices (docs/FRAME_ENERGY.md): index
   // among them, their edge neighbours, and the fixed matrix
@@ -182,7 +236,7 @@ class FrameSystem {
   std::vector<std::array<int, 2>> surface_edges_;
   std::vector<int> vert_int_;               // per vertex, its row or -1
   std::vector<int> int_vert_;               // per row, its vertex
-  std::vector<std::vector<int>> vert_adj_;  // per row, Interior edge neighbours (rows)
+  std::vector<int> adj_start_, adj_list_;   // per row (CSR), Interior edge neighbours (rows)
   Eigen::SparseMatrix<double> R_;
   double lambda_ = 0;
   // Working state, refilled by assemble().
@@ -196,7 +250,8 @@ class FrameSystem {
   double constant_ = 0;
 };
 
-FrameSystem::FrameSystem(const StageInput& in) : in_(in) {
+FrameSystem::FrameSystem(const StageInput& in, std::function<bool()> stop)
+    : in_(in), stop_(std::move(stop)) {
   const HexMesh& mesh = in.mesh;
   const HexTopology& topo = in.topo;
   const BoundaryClasses& cls = in.classes;
@@ -243,10 +298,17 @@ FrameSystem::FrameSystem(const StageInput& in) : in_(in) {
     if (role_[v] == Role::Feature) vert_adof_[v] = ndofs_++;
 
   nbr_lf_.assign(nh_, {-1, -1, -1, -1, -1, -1});
-  hex_nodes_.resize(nh_);
+  hex_node_start_.assign(nh_ + 1, 0);
+  hex_node_list_.reserve(static_cast<size_t>(nh_) * 7);
   for (int h = 0; h < nh_; ++h) {
-    auto& nodes = hex_nodes_[h];
-    nodes.push_back(h);
+    if (tick(h)) return;
+    const size_t first = hex_node_list_.size();
+    auto push = [&](int node) {
+      if (std::find(hex_node_list_.begin() + first, hex_node_list_.end(), node) ==
+          hex_node_list_.end())
+        hex_node_list_.push_back(node);
+    };
+    hex_node_list_.push_back(h);
     for (int lf = 0; lf < 6; ++lf) {
       const int n = topo.hex_neighbor[h][lf];
       if (n >= 0) {
@@ -255,52 +317,19 @@ FrameSystem::FrameSystem(const StageInput& in) : in_(in) {
             nbr_lf_[h][lf] = lf2;
             break;
           }
-        if (std::find(nodes.begin(), nodes.end(), n) == nodes.end()) nodes.push_back(n);
+        push(n);
       } else {
         for (int lv : kHexFaces[lf]) {
           const int node = vert_node_[mesh.hexes[h][lv]];
-          if (node >= 0 && std::find(nodes.begin(), nodes.end(), node) == nodes.end())
-            nodes.push_back(node);
+          if (node >= 0) push(node);
         }
       }
     }
+    hex_node_start_[h + 1] = static_cast<int>(hex_node_list_.size());
   }
-
-  // Fixed pattern: every pair of nodes that share a hex, 3x3 blocks, plus
-  // each a-dof with its vertex's block.
-  std::vector<std::vector<int>> adj(nnodes_);
-  for (int h = 0; h < nh_; ++h)
-    for (int a : hex_nodes_[h])
-      for (int b : hex_nodes_[h]) adj[a].push_back(b);
-  for (auto& list : adj) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  Eigen::VectorXi sizes(ndofs_);
-  for (int k = 0; k < nnodes_; ++k) {
-    const int extra = (k >= nh_ && vert_adof_[node_vert_[k - nh_]] >= 0) ? 1 : 0;
-    for (int c = 0; c < 3; ++c) sizes[3 * k + c] = 3 * static_cast<int>(adj[k].size()) + extra;
-  }
-  for (int v = 0; v < nv; ++v)
-    if (vert_adof_[v] >= 0) sizes[vert_adof_[v]] = 4;
-  A_.resize(ndofs_, ndofs_);
-  A_.reserve(sizes);
-  for (int k = 0; k < nnodes_; ++k) {
-    const int adof = k >= nh_ ? vert_adof_[node_vert_[k - nh_]] : -1;
-    for (int c = 0; c < 3; ++c) {
-      const int col = 3 * k + c;
-      for (int l : adj[k])
-        for (int r = 0; r < 3; ++r) A_.insert(3 * l + r, col) = 0.0;
-      if (adof >= 0) A_.insert(adof, col) = 0.0;
-    }
-  }
-  for (int v = 0; v < nv; ++v) {
-    const int adof = vert_adof_[v];
-    if (adof < 0) continue;
-    for (int r = 0; r < 3; ++r) A_.insert(3 * vert_node_[v] + r, adof) = 0.0;
-    A_.insert(adof, adof) = 0.0;
-  }
-  A_.makeCompressed();
+  hex_node_list_.shrink_to_fit();
+  build_pattern();
+  if (stopped_) return;
 
   for (const auto& q : topo.boundary)
     for (int i = 0; i < 4; ++i) {
@@ -312,6 +341,97 @@ FrameSystem::FrameSystem(const StageInput& in) : in_(in) {
   surface_edges_.erase(std::unique(surface_edges_.begin(), surface_edges_.end()),
                        surface_edges_.end());
 
+  build_rebuild_matrix();
+  if (stopped_) return;
+  b_.setZero(ndofs_);
+  z0_.setZero(ndofs_);
+  extent_.resize(nh_);
+  target_.resize(nh_);
+  hex_scale_.resize(nh_);
+  vert_scale_.resize(nv);
+}
+
+// The fixed pattern of A, lower triangle: every pair of nodes that share a
+// hex, 3x3 blocks, plus each a-dof with its vertex's block. Built as CSC
+// directly: the hexes of each node (counted, then filled), then per node the
+// nodes >= it among those hexes' nodes, counted in a first pass and written
+// in a second.
+void FrameSystem::build_pattern() {
+  std::vector<int> node_hex_start(nnodes_ + 1, 0);
+  for (int node : hex_node_list_) ++node_hex_start[node + 1];
+  for (int k = 0; k < nnodes_; ++k) node_hex_start[k + 1] += node_hex_start[k];
+  std::vector<int> node_hexes(node_hex_start[nnodes_]);
+  {
+    std::vector<int> fill(node_hex_start.begin(), node_hex_start.end() - 1);
+    for (int h = 0; h < nh_; ++h)
+      for (int i = hex_node_start_[h]; i < hex_node_start_[h + 1]; ++i)
+        node_hexes[fill[hex_node_list_[i]]++] = h;
+  }
+  auto adof_of = [&](int k) { return k >= nh_ ? vert_adof_[node_vert_[k - nh_]] : -1; };
+  std::vector<int> mark(nnodes_, -1), nbrs;
+  // The nodes l >= k sharing a hex with node k, sorted, into nbrs.
+  auto gather = [&](int k) {
+    nbrs.clear();
+    for (int i = node_hex_start[k]; i < node_hex_start[k + 1]; ++i) {
+      const int h = node_hexes[i];
+      for (int j = hex_node_start_[h]; j < hex_node_start_[h + 1]; ++j) {
+        const int l = hex_node_list_[j];
+        if (l >= k && mark[l] != k) {
+          mark[l] = k;
+          nbrs.push_back(l);
+        }
+      }
+    }
+    std::sort(nbrs.begin(), nbrs.end());
+  };
+  // Pass 1: column sizes. Column 3k+c holds rows 3k+c..3k+2 of its own
+  // block, the 3 rows of every other neighbour block, and its a-dof.
+  std::vector<long long> col_size(ndofs_ + 1, 0);
+  for (int k = 0; k < nnodes_; ++k) {
+    if (tick(k)) return;
+    gather(k);
+    const long long others = 3 * (static_cast<long long>(nbrs.size()) - 1);
+    const int extra = adof_of(k) >= 0 ? 1 : 0;
+    for (int c = 0; c < 3; ++c) col_size[3 * k + c + 1] = (3 - c) + others + extra;
+  }
+  for (int d = 3 * nnodes_; d < ndofs_; ++d) col_size[d + 1] = 1;
+  for (int d = 0; d < ndofs_; ++d) col_size[d + 1] += col_size[d];
+  const long long nnz = col_size[ndofs_];
+  if (nnz > std::numeric_limits<int>::max())
+    throw Error("frame stage: the system has " + std::to_string(nnz) +
+                " nonzeros, more than this build's 32-bit indices can hold");
+  A_ = Eigen::SparseMatrix<double>(ndofs_, ndofs_);
+  A_.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  int* outer = A_.outerIndexPtr();
+  int* inner = A_.innerIndexPtr();
+  for (int d = 0; d <= ndofs_; ++d) outer[d] = static_cast<int>(col_size[d]);
+  std::vector<long long>().swap(col_size);
+  std::fill(mark.begin(), mark.end(), -1);
+  // Pass 2: rows.
+  for (int k = 0; k < nnodes_; ++k) {
+    if (tick(k)) return;
+    gather(k);
+    const int adof = adof_of(k);
+    for (int c = 0; c < 3; ++c) {
+      int pos = outer[3 * k + c];
+      for (int l : nbrs)
+        for (int r = (l == k ? c : 0); r < 3; ++r) inner[pos++] = 3 * l + r;
+      if (adof >= 0) inner[pos++] = adof;
+      HF_ASSERT(pos == outer[3 * k + c + 1]);
+    }
+  }
+  for (int d = 3 * nnodes_; d < ndofs_; ++d) inner[outer[d]] = d;
+  std::fill(A_.valuePtr(), A_.valuePtr() + nnz, 0.0);
+  HF_ASSERT(A_.isCompressed());
+}
+
+// The rebuild's Interior vertices, their edge adjacency, and the fixed
+// matrix R = sum_h (1/64) P_h^T P_h + lambda I (lower triangle, CSC built
+// directly: entry (a, b) is lambda [a = b] + (hexes containing both) / 64).
+void FrameSystem::build_rebuild_matrix() {
+  const HexMesh& mesh = in_.mesh;
+  const HexTopology& topo = in_.topo;
+  const int nv = mesh.nverts();
   vert_int_.assign(nv, -1);
   for (int v = 0; v < nv; ++v)
     if (role_[v] == Role::Interior) {
@@ -319,31 +439,66 @@ FrameSystem::FrameSystem(const StageInput& in) : in_(in) {
       int_vert_.push_back(v);
     }
   const int ni = static_cast<int>(int_vert_.size());
-  vert_adj_.assign(ni, {});
-  for (const auto& e : mesh_edges(mesh)) {
-    const int a = vert_int_[e[0]], b = vert_int_[e[1]];
-    if (a >= 0 && b >= 0) {
-      vert_adj_[a].push_back(b);
-      vert_adj_[b].push_back(a);
+  {
+    const std::vector<std::array<int, 2>> edges = mesh_edges(mesh);
+    adj_start_.assign(ni + 1, 0);
+    for (const auto& e : edges) {
+      const int a = vert_int_[e[0]], b = vert_int_[e[1]];
+      if (a >= 0 && b >= 0) {
+        ++adj_start_[a + 1];
+        ++adj_start_[b + 1];
+      }
+    }
+    for (int j = 0; j < ni; ++j) adj_start_[j + 1] += adj_start_[j];
+    adj_list_.resize(adj_start_[ni]);
+    std::vector<int> fill(adj_start_.begin(), adj_start_.end() - 1);
+    for (const auto& e : edges) {  // edges are sorted: each row's list comes out in the old order
+      const int a = vert_int_[e[0]], b = vert_int_[e[1]];
+      if (a >= 0 && b >= 0) {
+        adj_list_[fill[a]++] = b;
+        adj_list_[fill[b]++] = a;
+      }
     }
   }
-  lambda_ = in.options.frame_rebuild_weight;
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(static_cast<size_t>(nh_) * 64 + ni);
-  for (int h = 0; h < nh_; ++h)
-    for (int va : mesh.hexes[h])
-      for (int vb : mesh.hexes[h])
-        if (vert_int_[va] >= 0 && vert_int_[vb] >= 0)
-          trip.emplace_back(vert_int_[va], vert_int_[vb], 1.0 / 64.0);
-  for (int j = 0; j < ni; ++j) trip.emplace_back(j, j, lambda_);
-  R_.resize(ni, ni);
-  R_.setFromTriplets(trip.begin(), trip.end());
-  b_.setZero(ndofs_);
-  z0_.setZero(ndofs_);
-  extent_.resize(nh_);
-  target_.resize(nh_);
-  hex_scale_.resize(nh_);
-  vert_scale_.resize(nv);
+  if (poll()) return;
+  lambda_ = in_.options.frame_rebuild_weight;
+  std::vector<int> count(ni, 0), rows;
+  auto gather = [&](int j) {  // rows >= j sharing a hex with row j, sorted; count[] = hexes
+    rows.clear();
+    const int v = int_vert_[j];
+    for (int k = topo.vert_hex_start[v]; k < topo.vert_hex_start[v + 1]; ++k)
+      for (int u : mesh.hexes[topo.vert_hexes[k]]) {
+        const int i = vert_int_[u];
+        if (i < j) continue;
+        if (count[i]++ == 0) rows.push_back(i);
+      }
+    std::sort(rows.begin(), rows.end());
+  };
+  std::vector<int> outer(ni + 1, 0);
+  for (int j = 0; j < ni; ++j) {
+    if (tick(j)) return;
+    gather(j);
+    outer[j + 1] = outer[j] + static_cast<int>(rows.size());
+    for (int i : rows) count[i] = 0;
+  }
+  R_ = Eigen::SparseMatrix<double>(ni, ni);
+  R_.resizeNonZeros(outer[ni]);
+  std::copy(outer.begin(), outer.end(), R_.outerIndexPtr());
+  int* inner = R_.innerIndexPtr();
+  double* val = R_.valuePtr();
+  for (int j = 0; j < ni; ++j) {
+    if (tick(j)) return;
+    gather(j);
+    int pos = outer[j];
+    for (int i : rows) {
+      inner[pos] = i;
+      // Each hex containing both vertices adds 1/64 once per ordered pair
+      // of their corners; k/64 is exact, as was the sum of k triplets.
+      val[pos] = count[i] / 64.0 + (i == j ? lambda_ : 0.0);
+      count[i] = 0;
+      ++pos;
+    }
+  }
 }
 
 bool FrameSystem::compute_targets(const std::vector<Vector3d>& p) {
@@ -444,17 +599,20 @@ Vector3d FrameSystem::boundary_normal(int q, const Vector3d& f,
 }
 
 void FrameSystem::scatter(int h, const LocalSystem& ls) {
-  const auto& nodes = hex_nodes_[h];
+  const int* nodes = hex_node_list_.data() + hex_node_start_[h];
   for (int k = 0; k < ls.m; ++k) {
     const int gk = nodes[k];
     b_.segment<3>(3 * gk) += ls.r.segment<3>(3 * k);
     for (int l = 0; l < ls.m; ++l) {
       const int gl = nodes[l];
-      for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r) {
-          const double val = ls.K(3 * l + r, 3 * k + c);
-          if (val != 0.0) A_.coeffRef(3 * gl + r, 3 * gk + c) += val;
-        }
+      if (gl < gk) continue;  // upper triangle: not stored
+      // Rows 3gl..3gl+2 (from row 3gk+c in the diagonal block) are
+      // consecutive in column 3gk+c of the pattern.
+      for (int c = 0; c < 3; ++c) {
+        const int r0 = gl == gk ? c : 0;
+        double* v = entry(A_, 3 * gl + r0, 3 * gk + c);
+        for (int r = r0; r < 3; ++r) *v++ += ls.K(3 * l + r, 3 * k + c);
+      }
     }
   }
   constant_ += ls.constant;
@@ -467,7 +625,7 @@ void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
   const double il2 = 1.0 / (L * L);
   const Vector3d& x = p[v];
   auto add_iso = [&](double w, const Vector3d& target) {  // w |x - target|^2 / L^2
-    for (int c = 0; c < 3; ++c) A_.coeffRef(3 * k + c, 3 * k + c) += w * il2;
+    for (int c = 0; c < 3; ++c) add(3 * k + c, 3 * k + c, w * il2);
     b_.segment<3>(3 * k) += w * il2 * target;
     constant_ += w * il2 * target.squaredNorm();
   };
@@ -481,7 +639,7 @@ void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
       const double t = n.dot(sp.point);
       const Matrix3d nn = n * n.transpose();
       for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r) A_.coeffRef(3 * k + r, 3 * k + c) += o.beta * il2 * nn(r, c);
+        for (int r = c; r < 3; ++r) add(3 * k + r, 3 * k + c, o.beta * il2 * nn(r, c));
       b_.segment<3>(3 * k) += o.beta * il2 * t * n;
       constant_ += o.beta * il2 * t * t;
       break;
@@ -494,11 +652,10 @@ void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
       const int ad = vert_adof_[v];
       const double il = 1.0 / L;
       for (int c = 0; c < 3; ++c) {
-        A_.coeffRef(3 * k + c, 3 * k + c) += o.alpha * il2;
-        A_.coeffRef(3 * k + c, ad) -= o.alpha * il * t[c];
-        A_.coeffRef(ad, 3 * k + c) -= o.alpha * il * t[c];
+        add(3 * k + c, 3 * k + c, o.alpha * il2);
+        add(ad, 3 * k + c, -(o.alpha * il * t[c]));
       }
-      A_.coeffRef(ad, ad) += o.alpha * t.squaredNorm() + 1.0;
+      add(ad, ad, o.alpha * t.squaredNorm() + 1.0);
       b_.segment<3>(3 * k) += o.alpha * il2 * sp.point;
       b_[ad] -= o.alpha * il * t.dot(sp.point);
       constant_ += o.alpha * il2 * sp.point.squaredNorm();
@@ -526,7 +683,8 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
   std::array<Vector3d, 6> cur;  // the current frame vectors
   std::array<bool, 6> has_dir{};
   for (int h = 0; h < nh_; ++h) {
-    ls.reset(static_cast<int>(hex_nodes_[h].size()));
+    if (tick(h)) return false;
+    ls.reset(hex_nnodes(h));
     const Vector3d c = hex_center(mesh, p, h);
     z0_.segment<3>(3 * h) = c;
     const auto& L = target_[h];
@@ -588,12 +746,9 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
       // residual (x_a - x_b) - (p_a - p_b), unknown ends only.
       const Vector3d t = p[e[0]] - p[e[1]];
       for (int c = 0; c < 3; ++c) {
-        if (ka >= 0) A_.coeffRef(3 * ka + c, 3 * ka + c) += w;
-        if (kb >= 0) A_.coeffRef(3 * kb + c, 3 * kb + c) += w;
-        if (ka >= 0 && kb >= 0) {
-          A_.coeffRef(3 * ka + c, 3 * kb + c) -= w;
-          A_.coeffRef(3 * kb + c, 3 * ka + c) -= w;
-        }
+        if (ka >= 0) add(3 * ka + c, 3 * ka + c, w);
+        if (kb >= 0) add(3 * kb + c, 3 * kb + c, w);
+        if (ka >= 0 && kb >= 0) add(3 * ka + c, 3 * kb + c, -w);
       }
       // Constant ends keep x = p, so the target of the unknown end is its p.
       const Vector3d ta = ka >= 0 && kb >= 0 ? Vector3d(t) : Vector3d(p[e[0]]);
@@ -606,7 +761,7 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
   return true;
 }
 
-void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) const {
+void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) {
   const HexMesh& mesh = in_.mesh;
   const HexTopology& topo = in_.topo;
   const std::vector<Vector3d> cur = p;
@@ -649,8 +804,8 @@ void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) co
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(ni, 3);
   for (int j = 0; j < ni; ++j) {
     Vector3d o = offset[j];
-    for (int n : vert_adj_[j]) o += offset[n];
-    o /= static_cast<double>(1 + vert_adj_[j].size());
+    for (int a = adj_start_[j]; a < adj_start_[j + 1]; ++a) o += offset[adj_list_[a]];
+    o /= static_cast<double>(1 + adj_start_[j + 1] - adj_start_[j]);
     rhs.row(j) = lambda_ * (mean_new[j] + o).transpose();
   }
   // The fit: the new mesh's hex centers should be the solved centers.
@@ -661,13 +816,12 @@ void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) co
     for (int v : mesh.hexes[h])
       if (vert_int_[v] >= 0) rhs.row(vert_int_[v]) += (t / 8.0).transpose();
   }
-  SolveOptions so;
-  so.tolerance = in_.options.frame_solver_tolerance;
+  const SolveOptions so = solve_options();
   for (int c = 0; c < 3; ++c) {
     Eigen::VectorXd x(ni);
     for (int j = 0; j < ni; ++j) x[j] = cur[int_vert_[j]][c];
     const Eigen::VectorXd b = rhs.col(c);
-    solve_spd(R_, b, x, so);
+    if (solve_spd(R_, b, x, so).stopped) return;
     for (int j = 0; j < ni; ++j) p[int_vert_[j]][c] = x[j];
   }
 }
@@ -737,7 +891,20 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     result.note = max_iter <= 0 ? "not run: max_iter is 0" : "not run: no hexes";
     return result;
   }
-  FrameSystem sys(in);
+  // Polled inside the iteration (construction, assembly, every CG
+  // iteration): the pipeline answers from its time limit and earlier
+  // cancellation, without calling the caller's progress callback.
+  int it = 0;
+  auto stop = [&]() {
+    if (!in.progress) return false;
+    Progress pr;
+    pr.stage = "frame";
+    pr.iteration = it;
+    pr.max_iter = max_iter;
+    pr.poll = true;
+    return !in.progress(pr);
+  };
+  FrameSystem sys(in, stop);
   std::vector<Vector3d> best;
   int best_inv = 0;
   double best_min = 0;
@@ -746,16 +913,22 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
   int best_it = 1;
   bool stalled = false;
   constexpr int kStall = 3;
-  for (int it = 1; it <= max_iter; ++it) {
+  for (it = 1; it <= max_iter && !sys.stopped(); ++it) {
     if (!sys.assemble(points)) {
-      result.note = "not run: every edge has zero length";
+      if (!sys.stopped()) result.note = "not run: every edge has zero length";
       break;
     }
     Eigen::VectorXd z = sys.current();
+    const auto ts = std::chrono::steady_clock::now();
     const SolveInfo info = sys.solve(z);
+    result.solver_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+    result.solver_iterations.push_back(info.iterations);
+    if (sys.stopped()) break;
     solver_ok = solver_ok && info.converged;
     std::vector<Vector3d> next = points;
     sys.rebuild(z, next);
+    if (sys.stopped()) break;
     QualityStats stats = quality_stats(in.mesh, next, 0);
     if (in.options.frame_step_control && stats.inverted > 0) {
       // The controlled step wins only when it is better: on heavily
@@ -796,6 +969,8 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
       break;
     }
   }
+  if (sys.stopped()) result.cancelled = true;
+  if (best.empty() && result.cancelled) result.note = "cancelled before the first iteration ended";
   if (!best.empty()) {
     points = best;
     if (result.note.empty()) {
@@ -858,7 +1033,7 @@ FrameEnergies frame_energies(const StageInput& in, const std::vector<Vector3d>& 
       e.align += s * s;
     }
   }
-  FrameSystem sys(in);
+  FrameSystem sys(in, {});
   if (sys.assemble(points)) e.linearized = sys.energy_at(sys.current());
   return e;
 }

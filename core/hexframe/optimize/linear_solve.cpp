@@ -1,7 +1,13 @@
 #include "hexframe/optimize/linear_solve.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
 
 #include "hexframe/util/error.h"
 
@@ -9,62 +15,206 @@ namespace hexframe {
 
 namespace {
 
-double relative_residual(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
-                         const Eigen::VectorXd& x) {
+using Eigen::SparseMatrix;
+using Eigen::VectorXd;
+
+double relative_residual(const SparseMatrix<double>& A, bool lower, const VectorXd& b,
+                         const VectorXd& x) {
+  VectorXd ax;
+  spd_multiply(A, lower, x, ax);
   const double nb = b.norm();
-  if (nb == 0) return (A * x).norm();
-  return (b - A * x).norm() / nb;
+  if (nb == 0) return ax.norm();
+  return (b - ax).norm() / nb;
 }
 
-template <class Preconditioner>
-SolveInfo run_cg(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
-                 Eigen::VectorXd& x, const SolveOptions& options, const char* method,
-                 bool* preconditioner_failed) {
-  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                           Preconditioner>
-      cg;
-  cg.setTolerance(options.tolerance);
-  cg.setMaxIterations(options.max_iterations);
-  cg.compute(A);
+// z = M^{-1} r for the preconditioners of solve_spd.
+class Precond {
+ public:
+  virtual ~Precond() = default;
+  virtual void apply(const VectorXd& r, VectorXd& z) const = 0;
+};
+
+// The diagonal of A (both storages keep it); 1 where it is zero, as Eigen's
+// DiagonalPreconditioner.
+VectorXd inverse_diagonal(const SparseMatrix<double>& A) {
+  VectorXd d = VectorXd::Ones(A.cols());
+  for (int j = 0; j < A.outerSize(); ++j)
+    for (SparseMatrix<double>::InnerIterator it(A, j); it; ++it)
+      if (it.row() == j) {
+        if (it.value() != 0) d[j] = 1.0 / it.value();
+        break;
+      }
+  return d;
+}
+
+class DiagonalPrecond final : public Precond {
+ public:
+  explicit DiagonalPrecond(const SparseMatrix<double>& A) : inv_(inverse_diagonal(A)) {}
+  void apply(const VectorXd& r, VectorXd& z) const override { z = inv_.cwiseProduct(r); }
+
+ private:
+  VectorXd inv_;
+};
+
+class BlockJacobiPrecond final : public Precond {
+ public:
+  BlockJacobiPrecond(const SparseMatrix<double>& A, int blocks3)
+      : nb_(std::min<int>(blocks3, static_cast<int>(A.cols()) / 3)),
+        inv_(inverse_diagonal(A)),
+        blocks_(nb_) {
+    for (int k = 0; k < nb_; ++k) {
+      Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+      for (int c = 0; c < 3; ++c)
+        for (SparseMatrix<double>::InnerIterator it(A, 3 * k + c); it; ++it) {
+          const int r = static_cast<int>(it.row()) - 3 * k;
+          if (r < 0 || r >= 3) continue;
+          B(r, c) = it.value();
+          B(c, r) = it.value();  // lower storage has (r >= c) only; full has both, equal
+        }
+      Eigen::LLT<Eigen::Matrix3d> llt(B);
+      if (llt.info() == Eigen::Success) {
+        blocks_[k] = llt.solve(Eigen::Matrix3d::Identity());
+      } else {
+        blocks_[k] = Eigen::Matrix3d::Zero();
+        for (int c = 0; c < 3; ++c) blocks_[k](c, c) = inv_[3 * k + c];
+      }
+    }
+  }
+  void apply(const VectorXd& r, VectorXd& z) const override {
+    z = inv_.cwiseProduct(r);
+    for (int k = 0; k < nb_; ++k) z.segment<3>(3 * k) = blocks_[k] * r.segment<3>(3 * k);
+  }
+
+ private:
+  int nb_;
+  VectorXd inv_;
+  std::vector<Eigen::Matrix3d> blocks_;
+};
+
+class IcholPrecond final : public Precond {
+ public:
+  // Eigen's factor reads the lower triangle through a selfadjoint view, so
+  // both storages work.
+  explicit IcholPrecond(const SparseMatrix<double>& A) { ic_.compute(A); }
+  bool ok() const { return ic_.info() == Eigen::Success; }
+  void apply(const VectorXd& r, VectorXd& z) const override { z = ic_.solve(r); }
+
+ private:
+  Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>> ic_;
+};
+
+// Eigen's conjugate_gradient recurrence, with a stop hook.
+SolveInfo run_cg(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,
+                 const SolveOptions& options, const Precond& precond, const char* method) {
   SolveInfo info;
   info.method = method;
-  if (cg.info() != Eigen::Success) {
-    if (preconditioner_failed) *preconditioner_failed = true;
+  const bool lower = options.lower_only;
+  const double rhs_norm2 = b.squaredNorm();
+  if (rhs_norm2 == 0) {
+    x.setZero();
+    info.converged = true;
     return info;
   }
-  Eigen::VectorXd sol = cg.solveWithGuess(b, x);
-  info.iterations = static_cast<int>(cg.iterations());
-  if (!sol.allFinite()) {
-    if (preconditioner_failed) *preconditioner_failed = true;
+  const VectorXd x0 = x;
+  VectorXd residual, tmp;
+  spd_multiply(A, lower, x, tmp);
+  residual = b - tmp;
+  const double threshold = std::max(options.tolerance * options.tolerance * rhs_norm2,
+                                    (std::numeric_limits<double>::min)());
+  double residual_norm2 = residual.squaredNorm();
+  int i = 0;
+  if (residual_norm2 >= threshold) {
+    VectorXd p, z;
+    precond.apply(residual, p);
+    double abs_new = residual.dot(p);
+    while (i < options.max_iterations) {
+      if (options.should_stop && options.should_stop()) {
+        info.stopped = true;
+        break;
+      }
+      spd_multiply(A, lower, p, tmp);
+      const double alpha = abs_new / p.dot(tmp);
+      x += alpha * p;
+      residual -= alpha * tmp;
+      residual_norm2 = residual.squaredNorm();
+      if (residual_norm2 < threshold) break;
+      precond.apply(residual, z);
+      const double abs_old = abs_new;
+      abs_new = residual.dot(z);
+      const double beta = abs_new / abs_old;
+      p = z + beta * p;
+      ++i;
+    }
+  }
+  info.iterations = i;
+  if (!x.allFinite()) {
+    x = x0;
+    info.converged = false;
+    info.residual = std::numeric_limits<double>::infinity();
     return info;
   }
-  x = sol;
-  info.residual = relative_residual(A, b, x);
-  info.converged = cg.info() == Eigen::Success;
+  info.residual = std::sqrt(residual_norm2 / rhs_norm2);
+  info.converged = !info.stopped && info.residual <= options.tolerance;
   return info;
 }
 
 }  // namespace
 
-SolveInfo solve_spd(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
-                    Eigen::VectorXd& x, const SolveOptions& options) {
+void spd_multiply(const SparseMatrix<double>& A, bool lower_only, const VectorXd& x, VectorXd& y) {
+  if (!lower_only) {
+    y.noalias() = A * x;
+    return;
+  }
+  y.setZero(A.rows());
+  const int n = static_cast<int>(A.outerSize());
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  const double* xp = x.data();
+  double* yp = y.data();
+  for (int j = 0; j < n; ++j) {
+    const double xj = xp[j];
+    double sum = 0;
+    for (int k = outer[j]; k < outer[j + 1]; ++k) {
+      const int i = inner[k];
+      const double v = val[k];
+      if (i == j) {
+        sum += v * xj;
+      } else {
+        yp[i] += v * xj;
+        sum += v * xp[i];
+      }
+    }
+    yp[j] += sum;
+  }
+}
+
+SolveInfo solve_spd(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,
+                    const SolveOptions& options) {
   if (A.rows() != A.cols() || A.rows() != b.size())
     throw Error("solve_spd: matrix is " + std::to_string(A.rows()) + "x" +
                 std::to_string(A.cols()) + ", right-hand side has " + std::to_string(b.size()) +
                 " entries");
-  if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
-  if (b.size() == 0) return {"none", 0, 0, true};
+  if (!A.isCompressed()) throw Error("solve_spd: the matrix must be compressed");
+  if (x.size() != b.size()) x = VectorXd::Zero(b.size());
+  if (b.size() == 0) {
+    SolveInfo none;
+    none.method = "none";
+    none.converged = true;
+    return none;
+  }
 
   if (A.rows() <= options.direct_max_unknowns) {
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+    // SimplicialLDLT reads the lower triangle only: both storages work.
+    Eigen::SimplicialLDLT<SparseMatrix<double>, Eigen::Lower> ldlt(A);
     SolveInfo info;
     info.method = "ldlt";
     info.iterations = 1;
     if (ldlt.info() == Eigen::Success) {
-      Eigen::VectorXd sol = ldlt.solve(b);
+      VectorXd sol = ldlt.solve(b);
       if (ldlt.info() == Eigen::Success && sol.allFinite()) {
         x = sol;
-        info.residual = relative_residual(A, b, x);
+        info.residual = relative_residual(A, options.lower_only, b, x);
         info.converged = info.residual <= std::max(options.tolerance, 1e-8);
         return info;
       }
@@ -73,13 +223,15 @@ SolveInfo solve_spd(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd&
   }
 
   if (options.preconditioner == Preconditioner::IncompleteCholesky) {
-    bool failed = false;
-    SolveInfo info =
-        run_cg<Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>(
-            A, b, x, options, "cg+ichol", &failed);
-    if (!failed) return info;
+    IcholPrecond ic(A);
+    if (ic.ok()) {
+      SolveInfo info = run_cg(A, b, x, options, ic, "cg+ichol");
+      if (std::isfinite(info.residual)) return info;
+    }
   }
-  return run_cg<Eigen::DiagonalPreconditioner<double>>(A, b, x, options, "cg+diag", nullptr);
+  if (options.preconditioner == Preconditioner::BlockJacobi3 && options.blocks3 > 0)
+    return run_cg(A, b, x, options, BlockJacobiPrecond(A, options.blocks3), "cg+block3");
+  return run_cg(A, b, x, options, DiagonalPrecond(A), "cg+diag");
 }
 
 }  // namespace hexframe

@@ -90,6 +90,11 @@ struct Progress {
   int max_iter = 0;
   double min_sj = 0;
   int inverted = 0;
+  // A stage polling for cancellation inside an iteration (the frame stage's
+  // assembly and CG): no new figures. run_pipeline answers it from the time
+  // limit and earlier cancellation alone and does not pass it on to the
+  // caller's callback.
+  bool poll = false;
 };
 using ProgressFn = std::function<bool(const Progress&)>;
 
@@ -111,6 +116,10 @@ struct StageReport {
   QualitySummary quality;            // after the stage
   double boundary_deviation = 0;     // largest, relative to the diagonal
   std::string note;                  // e.g. "not needed", "stopped: no gain"
+  // Per stage iteration, the CG iterations of its main linear solve (the
+  // frame stage's system; empty for stages without one), and their time.
+  std::vector<int> solver_iterations;
+  double solver_seconds = 0;
 };
 
 struct Report {

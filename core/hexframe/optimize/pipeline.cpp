@@ -157,7 +157,8 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     return options.time_limit_s > 0 && seconds_since(t0) > options.time_limit_s;
   };
   auto wrapped = [&](const Progress& pr) {
-    if (out_of_time() || (progress && !progress(pr))) {
+    if (cancelled) return false;
+    if (out_of_time() || (!pr.poll && progress && !progress(pr))) {
       cancelled = true;
       return false;
     }
@@ -197,6 +198,8 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
       const StageResult r = stage->run(in, points);
       sr.seconds = seconds_since(ts);
       sr.iterations = r.iterations;
+      sr.solver_iterations = r.solver_iterations;
+      sr.solver_seconds = r.solver_seconds;
       sr.note = r.note;
       cancelled = cancelled || r.cancelled;
       const QualityStats after = quality_stats(mesh, points, 0);

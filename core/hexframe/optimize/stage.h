@@ -38,6 +38,8 @@ struct StageResult {
   int iterations = 0;
   bool cancelled = false;
   std::string note;
+  std::vector<int> solver_iterations;  // per iteration, CG iterations of its main solve (frame)
+  double solver_seconds = 0;           // time in those solves
 };
 
 class Stage {

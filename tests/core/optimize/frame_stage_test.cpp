@@ -283,6 +283,7 @@ TEST(FrameStage, StopsWhenProgressReturnsFalse) {
   std::vector<Vector3d> pts = g.input;
   const StageResult r = make_frame_stage()->run(g.stage_input([&](const Progress& p) {
     EXPECT_EQ(p.stage, "frame");
+    if (p.poll) return true;  // polls from inside the iteration
     EXPECT_EQ(p.iteration, calls + 1);
     ++calls;
     return false;
@@ -290,6 +291,50 @@ TEST(FrameStage, StopsWhenProgressReturnsFalse) {
   EXPECT_EQ(calls, 1);
   EXPECT_EQ(r.iterations, 1);
   EXPECT_TRUE(r.cancelled);
+  ASSERT_EQ(r.solver_iterations.size(), 1u);
+  EXPECT_GT(r.solver_iterations[0], 0);
+}
+
+TEST(FrameStage, StopsInsideTheFirstIterationWhenAPollSaysSo) {
+  // A poll (assembly, CG) returning false stops the stage before its first
+  // iteration ends: nothing computed, points untouched, cancelled.
+  HexMesh m = test::make_grid(12, 12, 12);
+  perturb(m, 0.6, 3);
+  GridCase g(std::move(m), Vector3d(0, 0, 0), Vector3d(12, 12, 12), BoundaryMode::Corners);
+  for (int stop_at : {1, 2, 5}) {
+    int polls = 0, reports = 0;
+    std::vector<Vector3d> pts = g.input;
+    const StageResult r = make_frame_stage()->run(g.stage_input([&](const Progress& p) {
+      if (!p.poll) {
+        ++reports;
+        return true;
+      }
+      return ++polls < stop_at;
+    }), pts);
+    EXPECT_EQ(polls, stop_at);
+    EXPECT_EQ(reports, 0);
+    EXPECT_EQ(r.iterations, 0);
+    EXPECT_TRUE(r.cancelled);
+    EXPECT_EQ(pts, g.input);
+    EXPECT_FALSE(r.note.empty());
+  }
+}
+
+TEST(FrameStage, ReportsSolverIterationsPerIteration) {
+  HexMesh m = test::make_grid(10, 10, 10);
+  perturb(m, 0.6, 7);
+  GridCase g(std::move(m), Vector3d(0, 0, 0), Vector3d(10, 10, 10), BoundaryMode::Corners);
+  std::vector<Vector3d> pts = g.input;
+  const StageResult r = make_frame_stage()->run(g.stage_input(), pts);
+  ASSERT_GE(r.iterations, 1);
+  EXPECT_EQ(static_cast<int>(r.solver_iterations.size()), r.iterations);
+  for (int n : r.solver_iterations) EXPECT_GT(n, 0);  // > 1000 unknowns: CG, not LDLT
+  EXPECT_GT(r.solver_seconds, 0.0);
+  // Deterministic: a second run gives the same counts and the same points.
+  std::vector<Vector3d> again = g.input;
+  const StageResult r2 = make_frame_stage()->run(g.stage_input(), again);
+  EXPECT_EQ(r2.solver_iterations, r.solver_iterations);
+  EXPECT_EQ(again, pts);
 }
 
 TEST(FrameStage, RejectsClassesOfAnotherMesh) {

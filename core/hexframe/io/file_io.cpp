@@ -24,10 +24,18 @@ std::string read_file(const std::string& path) {
   if (S_ISDIR(st.st_mode)) throw Error(path + ": is a directory, not a mesh file");
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw Error(path + ": cannot open: " + std::strerror(errno));
+  // One read of the size stat reports (no doubling reallocations, each page
+  // touched once), then whatever is left if the file grew meanwhile.
   std::string bytes;
-  char buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.append(buf, n);
+  const size_t expect = st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0;
+  bytes.resize(expect);
+  size_t got = expect > 0 ? std::fread(&bytes[0], 1, expect, f) : 0;
+  bytes.resize(got);
+  if (got == expect) {
+    char buf[1 << 16];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.append(buf, n);
+  }
   const bool failed = std::ferror(f) != 0;
   std::fclose(f);
   if (failed) throw Error(path + ": read error");

@@ -35,51 +35,17 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "gmsh_plugin", "examples"))
 
 import gmsh  # noqa: E402
-
-
-def part_block():
-    occ = gmsh.model.occ
-    box = occ.addBox(0, 0, 0, 2, 1, 1)
-    cyl = occ.addCylinder(1, 0.5, -0.5, 0, 0, 2, 0.25)
-    occ.cut([(3, box)], [(3, cyl)])
-    occ.synchronize()
-
-
-def part_bracket():
-    import demo_part
-    demo_part.build_part()
-
-
-def part_flange():
-    occ = gmsh.model.occ
-    disk = occ.addCylinder(0, 0, 0, 0, 0, 12, 50)
-    hub = occ.addCylinder(0, 0, 12, 0, 0, 18, 22)
-    body, _ = occ.fuse([(3, disk)], [(3, hub)])
-    occ.synchronize()
-    root = []
-    for dim, tag in gmsh.model.getEntities(1):
-        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
-        if abs(z0 - 12) < 1e-6 and abs(z1 - 12) < 1e-6 and 40 < x1 - x0 < 50:
-            root.append(tag)
-    vol = body[0][1]
-    if root:
-        vol = occ.fillet([vol], root, [4.0])[0][1]
-    tools = [(3, occ.addCylinder(0, 0, -1, 0, 0, 32, 12))]
-    for k in range(6):
-        a = 2 * math.pi * k / 6
-        tools.append((3, occ.addCylinder(36 * math.cos(a), 36 * math.sin(a), -1, 0, 0, 14, 5)))
-    occ.cut([(3, vol)], tools)
-    occ.synchronize()
+from cad_parts import build_block, build_bracket, build_flange  # noqa: E402
 
 
 PARTS = {
     # Default sizes give about 10k, 100k and 500k hexes per part (measured:
     # block 0.15 -> 12.3k, 0.07 -> 108.5k; bracket 8 -> 10.7k, 2.0 -> 159k;
     # flange 9 -> 10.6k, 2.75 -> 107k, 1.58 -> 497k).
-    "block": (part_block, "2 x 1 x 1 block minus a D0.5 cylinder", [0.15, 0.07, 0.042]),
-    "bracket": (part_bracket, "plate with R8 corners, 4 holes, boss with bore and R3 root fillet",
+    "block": (build_block, "2 x 1 x 1 block minus a D0.5 cylinder", [0.15, 0.07, 0.042]),
+    "bracket": (build_bracket, "plate with R8 corners, 4 holes, boss with bore and R3 root fillet",
                 [8, 2.4, 1.35]),
-    "flange": (part_flange, "D100 flange, hub with R4 root fillet, bore, 6 bolt holes", [9, 2.75, 1.58]),
+    "flange": (build_flange, "D100 flange, hub with R4 root fillet, bore, 6 bolt holes", [9, 2.75, 1.58]),
 }
 
 

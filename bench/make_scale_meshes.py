@@ -24,7 +24,6 @@ Sizes are label=mesh_size pairs. Cost: Gmsh's meshing time (about 10-40 s for
 """
 import argparse
 import json
-import math
 import os
 import resource
 import sys
@@ -35,31 +34,11 @@ WORK = os.path.join(HERE, "work")
 
 import gmsh  # noqa: E402  (Debian's python3-gmsh: run with /usr/bin/python3)
 
+sys.path.insert(0, HERE)
+from cad_parts import build_flange  # noqa: E402,F401  (also imported from here by wasm_bench.mjs)
+
 # Mesh sizes (Mesh.MeshSizeMax) measured to give about 100k, 300k and 1M hexes.
 DEFAULT_SIZES = "100k=2.75,300k=1.9,1M=1.27"
-
-
-def build_flange():
-    occ = gmsh.model.occ
-    disk = occ.addCylinder(0, 0, 0, 0, 0, 12, 50)
-    hub = occ.addCylinder(0, 0, 12, 0, 0, 18, 22)
-    body, _ = occ.fuse([(3, disk)], [(3, hub)])
-    occ.synchronize()
-    # The circle where the hub meets the disk's top face gets the root fillet.
-    root = []
-    for dim, tag in gmsh.model.getEntities(1):
-        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(dim, tag)
-        if abs(z0 - 12) < 1e-6 and abs(z1 - 12) < 1e-6 and 40 < x1 - x0 < 50:
-            root.append(tag)
-    vol = body[0][1]
-    if root:
-        vol = occ.fillet([vol], root, [4.0])[0][1]
-    tools = [(3, occ.addCylinder(0, 0, -1, 0, 0, 32, 12))]
-    for k in range(6):
-        a = 2 * math.pi * k / 6
-        tools.append((3, occ.addCylinder(36 * math.cos(a), 36 * math.sin(a), -1, 0, 0, 14, 5)))
-    occ.cut([(3, vol)], tools)
-    occ.synchronize()
 
 
 def cpu_seconds():

@@ -278,6 +278,50 @@ TEST(Pipeline, TimeLimitStopsTheRun) {
   EXPECT_TRUE(r.cancelled);
 }
 
+TEST(Pipeline, TimeLimitStopsInsideTheFrameStage) {
+  // 32^3 hexes, tangled: one frame iteration (assembly + CG) takes far
+  // longer than the limit, so the limit is met inside it (the stage polls in
+  // assembly and in every CG iteration). Stopped, reported, never worse.
+  HexMesh mesh = test::make_grid(32, 32, 32);
+  perturb(mesh, 0.6, 11);
+  const QualityStats in = quality_stats(mesh);
+  ASSERT_GT(in.inverted, 0);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.time_limit_s = 0.05;
+  const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+  EXPECT_TRUE(r.cancelled);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_LT(r.stages[0].iterations, o.max_iter);
+  EXPECT_EQ(r.stages[2].note, "skipped: cancelled");
+  EXPECT_NE(r.message.find("stopped early"), std::string::npos) << r.message;
+  const QualityStats out = quality_stats(mesh, pts);
+  EXPECT_LE(out.inverted, in.inverted);
+  EXPECT_GE(out.min_sj, in.min_sj);
+}
+
+TEST(Pipeline, PollsDoNotReachTheCallersCallback) {
+  // The frame stage polls inside its iterations; the caller's callback sees
+  // only per-iteration reports (figures set, poll false).
+  HexMesh mesh = test::make_grid(12, 12, 12);
+  perturb(mesh, 0.6, 13);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.method = "frame";
+  int calls = 0;
+  const Report r = run_pipeline(
+      mesh, pts, o,
+      [&](const Progress& p) {
+        EXPECT_FALSE(p.poll);
+        EXPECT_GE(p.iteration, 1);
+        ++calls;
+        return true;
+      },
+      nullptr, nullptr);
+  EXPECT_EQ(calls, r.stages[0].iterations);
+  EXPECT_EQ(static_cast<int>(r.stages[0].solver_iterations.size()), r.stages[0].iterations);
+}
+
 TEST(Pipeline, RejectsAnUnknownMethod) {
   const HexMesh mesh = test::make_grid(1, 1, 1);
   std::vector<Vector3d> pts = mesh.points;

@@ -188,9 +188,10 @@ int node_index(const MshNodeBlock& b, std::size_t i) {
   return b.index.empty() ? static_cast<int>(b.first + i) : b.index[i];
 }
 
-void emit_nodes4(Out& o, const std::vector<MshNodeBlock>& blocks, const std::vector<Eigen::Vector3d>& pts,
-                 int version) {
-  o.open("Nodes");
+// The first line of a 4.x Nodes or Elements section: the number of blocks
+// and of items and, in 4.1, the smallest and largest tag (0 0 when empty).
+template <class Block>
+void emit_section_counts(Out& o, const std::vector<Block>& blocks, int version) {
   std::uint64_t total = 0, lo = UINT64_MAX, hi = 0;
   for (const auto& b : blocks) {
     total += b.tags.size();
@@ -204,15 +205,21 @@ void emit_nodes4(Out& o, const std::vector<MshNodeBlock>& blocks, const std::vec
     o.cnt(hi);
   }
   o.rec();
+}
+
+// A 4.x block's entity: "dim tag" in 4.1, "tag dim" in 4.0.
+void emit_block_entity(Out& o, int dim, int tag, int version) {
+  o.i32(version == 41 ? dim : tag);
+  o.i32(version == 41 ? tag : dim);
+}
+
+void emit_nodes4(Out& o, const std::vector<MshNodeBlock>& blocks, const std::vector<Eigen::Vector3d>& pts,
+                 int version) {
+  o.open("Nodes");
+  emit_section_counts(o, blocks, version);
   const int tw = version == 41 ? 8 : 4;
   for (const auto& b : blocks) {
-    if (version == 41) {
-      o.i32(b.dim);
-      o.i32(b.tag);
-    } else {
-      o.i32(b.tag);
-      o.i32(b.dim);
-    }
+    emit_block_entity(o, b.dim, b.tag, version);
     // 4.x parametric nodes carry dim values; fewer (from 2.2) cannot be parametric here.
     const bool param = b.parametric && b.nparam == b.dim;
     o.i32(param ? 1 : 0);
@@ -245,28 +252,10 @@ void emit_nodes4(Out& o, const std::vector<MshNodeBlock>& blocks, const std::vec
 
 void emit_elements4(Out& o, const std::vector<MshElementBlock>& blocks, int version) {
   o.open("Elements");
-  std::uint64_t total = 0, lo = UINT64_MAX, hi = 0;
-  for (const auto& b : blocks) {
-    total += b.tags.size();
-    for (auto t : b.tags) lo = std::min(lo, t), hi = std::max(hi, t);
-  }
-  if (total == 0) lo = 0;
-  o.cnt(blocks.size());
-  o.cnt(total);
-  if (version == 41) {
-    o.cnt(lo);
-    o.cnt(hi);
-  }
-  o.rec();
+  emit_section_counts(o, blocks, version);
   const int tw = version == 41 ? 8 : 4;
   for (const auto& b : blocks) {
-    if (version == 41) {
-      o.i32(b.dim);
-      o.i32(b.entity_tag);
-    } else {
-      o.i32(b.entity_tag);
-      o.i32(b.dim);
-    }
+    emit_block_entity(o, b.dim, b.entity_tag, version);
     o.i32(b.type);
     o.cnt(b.tags.size());
     o.rec();

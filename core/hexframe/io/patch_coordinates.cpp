@@ -1,6 +1,7 @@
 #include "hexframe/io/patch_coordinates.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <numeric>
@@ -13,6 +14,12 @@ std::string format_point(const Eigen::Vector3d& p) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g", p.x(), p.y(), p.z());
   return buf;
+}
+
+void append_int(std::string& out, long long value) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, r.ptr);
 }
 
 namespace {

@@ -20,4 +20,7 @@ std::string patch_coordinates(const HexMesh& mesh);
 // "x y z" with %.17g each, the text every writer uses for a coordinate triple.
 std::string format_point(const Eigen::Vector3d& p);
 
+// Appends the decimal text of `value` to `out` (the writers' integers).
+void append_int(std::string& out, long long value);
+
 }  // namespace hexframe

@@ -1,18 +1,10 @@
 #include "hexframe/io/write_medit.h"
 
-#include <charconv>
-
 #include "hexframe/io/patch_coordinates.h"
 
 namespace hexframe {
 
 namespace {
-
-void append_int(std::string& out, long long value) {
-  char buf[24];
-  const auto r = std::to_chars(buf, buf + sizeof buf, value);
-  out.append(buf, r.ptr);
-}
 
 // A new file: the model's vertices (reference 0: HexMesh keeps no vertex
 // references), hexes with hex_tags, boundary quads with quad_tags. Sections

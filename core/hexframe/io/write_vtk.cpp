@@ -1,18 +1,10 @@
 #include "hexframe/io/write_vtk.h"
 
-#include <charconv>
-
 #include "hexframe/io/patch_coordinates.h"
 
 namespace hexframe {
 
 namespace {
-
-void append_int(std::string& out, long long value) {
-  char buf[24];
-  const auto r = std::to_chars(buf, buf + sizeof buf, value);
-  out.append(buf, r.ptr);
-}
 
 // A new legacy file: POINTS double, the hexes as CELLS / CELL_TYPES 12 and,
 // when some vertices are locked, a POINT_DATA scalar "fixed" (1 = locked, as

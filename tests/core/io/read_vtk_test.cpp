@@ -7,12 +7,12 @@
 
 #include <filesystem>
 #include <map>
-#include <random>
 #include <string>
 
 #include "hexframe/io/file_io.h"
 #include "hexframe/io/write_vtk.h"
 #include "hexframe/util/error.h"
+#include "support/damaged_text.h"
 #include "support/mesh_builders.h"
 
 namespace hexframe {
@@ -302,25 +302,9 @@ TEST(ReadVtk, RejectsPointIndexOutOfRange) {
 }
 
 TEST(ReadVtk, EveryTruncationAndCorruptionGivesAnErrorOrAMesh) {
-  // No crash, no other exception type, whatever the cut or the damage.
-  auto check = [](const std::string& text) {
-    try {
-      const HexMesh m = read_vtk(text, "cut");
-      for (const auto& hex : m.hexes)
-        for (int v : hex) ASSERT_TRUE(v >= 0 && v < m.nverts());
-      ASSERT_EQ(m.source->coord_spans.size(), m.points.size());
-    } catch (const Error&) {
-    }
-  };
-  for (std::size_t n = 0; n <= kGrid.size(); ++n) check(kGrid.substr(0, n));
-  std::mt19937 rng(5);
-  const std::string junk = "x-+.e9#\n\r \t0";
-  for (int trial = 0; trial < 3000; ++trial) {
-    std::string text = kGrid;
-    for (int k = 0; k < 3; ++k)
-      text[rng() % text.size()] = junk[rng() % junk.size()];
-    check(text);
-  }
+  test::expect_damage_gives_error_or_mesh(kGrid, [](const std::string& text, const std::string& name) {
+    return read_vtk(text, name);
+  });
 }
 
 // --- the shared data set -----------------------------------------------------

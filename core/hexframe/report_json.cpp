@@ -79,7 +79,8 @@ std::string report_json(const Report& r) {
   }
   o << "],\"boundary_deviation\":" << num(r.boundary_deviation) << ",\"seconds\":" << num(r.seconds)
     << ",\"kept_input\":" << (r.kept_input ? "true" : "false")
-    << ",\"cancelled\":" << (r.cancelled ? "true" : "false") << ",\"message\":" << str(r.message)
+    << ",\"cancelled\":" << (r.cancelled ? "true" : "false")
+    << ",\"folded_hexes\":" << r.folded_hexes << ",\"message\":" << str(r.message)
     << "}";
   return o.str();
 }

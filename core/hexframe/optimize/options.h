@@ -132,6 +132,9 @@ struct Report {
   double seconds = 0;
   bool kept_input = false;           // never-worse guard returned the input
   bool cancelled = false;            // progress callback or time limit stopped it
+  // Hexes with two boundary faces on one surface patch (analysis/folded_hexes.h):
+  // none can be valid while its nodes stay on the surface.
+  int folded_hexes = 0;
   std::string message;               // one line for the user
 };
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "hexframe/analysis/folded_hexes.h"
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/topology.h"
 #include "hexframe/optimize/frame_stage.h"
@@ -148,6 +149,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
 
   Report report;
   report.nhexes = mesh.nhexes();
+  report.folded_hexes = static_cast<int>(folded_hexes(mesh, topo, classes).size());
   report.nverts = mesh.nverts();
   const QualityStats input_stats = quality_stats(mesh, input, 0);
   report.input = summarize(input_stats);
@@ -251,6 +253,10 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   }
   report.cancelled = cancelled;
   if (cancelled) report.message += " (stopped early: cancelled or time limit)";
+  if (report.output.inverted > 0 && report.folded_hexes > 0)
+    report.message += "; " + std::to_string(report.folded_hexes) +
+                      " hexes are folded on the surface (two faces on one patch) and cannot be "
+                      "valid while their nodes stay on it";
   report.seconds = seconds_since(t0);
   return report;
 }

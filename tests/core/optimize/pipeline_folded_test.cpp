@@ -1,0 +1,48 @@
+// The pipeline's report counts hexes folded on a surface patch (two boundary
+// faces on one patch) and says so when inverted hexes remain: here with the
+// boundary fixed (BoundaryMode::Fixed), so nothing can unfold them.
+#include <gtest/gtest.h>
+
+#include "hexframe/api.h"
+#include "hexframe/optimize/pipeline.h"
+#include "support/mesh_builders.h"
+
+namespace hexframe {
+namespace {
+
+using Eigen::Vector3d;
+
+// A 3 x 1 x 1 row of cubes whose first cube has its -y face swung down into
+// the bottom plane z = 0: that face and the bottom face share an edge on one
+// patch, and the corners at that edge are flat.
+HexMesh folded_row() {
+  HexMesh mesh = test::make_grid(3, 1, 1);
+  // Vertex (i, j, k) is i + 4 * (j + 2 * k); the first cube's -y face has
+  // (0,0,0) (1,0,0) (1,0,1) (0,0,1): move its top edge to y = -1, z = 0.
+  mesh.points[0 + 4 * (0 + 2 * 1)] = Vector3d(0, -1, 0);
+  mesh.points[1 + 4 * (0 + 2 * 1)] = Vector3d(1, -1, 0);
+  return mesh;
+}
+
+TEST(PipelineFolded, ReportCountsFoldedHexesAndSaysWhy) {
+  HexMesh mesh = folded_row();
+  Options options;
+  options.boundary.mode = BoundaryMode::Fixed;
+  std::vector<Vector3d> points = mesh.points;
+  const Report r = run_pipeline(mesh, points, options, nullptr, nullptr, nullptr);
+  EXPECT_EQ(r.folded_hexes, 1);
+  EXPECT_GT(r.output.inverted, 0);
+  EXPECT_NE(r.message.find("1 hexes are folded on the surface"), std::string::npos) << r.message;
+  EXPECT_NE(report_json(r).find("\"folded_hexes\":1"), std::string::npos);
+}
+
+TEST(PipelineFolded, NothingSaidWithoutFoldedHexes) {
+  HexMesh mesh = test::make_grid(3, 1, 1);
+  std::vector<Vector3d> points = mesh.points;
+  const Report r = run_pipeline(mesh, points, Options{}, nullptr, nullptr, nullptr);
+  EXPECT_EQ(r.folded_hexes, 0);
+  EXPECT_EQ(r.message.find("folded"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace hexframe

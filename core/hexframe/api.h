@@ -57,6 +57,9 @@ void perturb(HexMesh& mesh, double amount, unsigned seed);
 std::string report_json(const Report& report);
 // Quality statistics as one JSON object (`hexframe quality --json`).
 std::string quality_json(const QualityStats& stats);
+// `text` as a JSON string literal (quotes, escapes), for front ends that
+// build JSON around these.
+std::string json_string(const std::string& text);
 
 // "0.1.0"
 const char* version();

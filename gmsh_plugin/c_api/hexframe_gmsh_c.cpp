@@ -17,23 +17,8 @@ char* dup(const std::string& s) {
   return out;
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      out += ' ';
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 int fail(char** report_json, int code, const std::string& message) {
-  if (report_json) *report_json = dup("{\"error\":" + json_string(message) + "}");
+  if (report_json) *report_json = dup("{\"error\":" + hexframe::json_string(message) + "}");
   return code;
 }
 

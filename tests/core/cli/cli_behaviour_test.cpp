@@ -54,7 +54,7 @@ TEST(CliFiles, InputNeverOverwrittenWithoutInPlace) {
   const Grid g = perturbed_grid(3, 0.35);
   const std::string in = dir.file("in.mesh"), text = medit(g.pts, g.hexes);
   write_text(in, text);
-  for (const std::string same : {in, dir.file("./in.mesh"), dir.file("sub/../in.mesh")}) {
+  for (const std::string& same : {in, dir.file("./in.mesh"), dir.file("sub/../in.mesh")}) {
     fs::create_directories(dir.file("sub"));
     const CliResult r = cli(opt(in, same));
     EXPECT_EQ(r.code, 2) << same << ": " << r.output;
@@ -196,9 +196,13 @@ TEST(CliLimits, TimeLimitStopsAndNeverWorse) {
     // the run's total time follows the stages array
     const double total = json_number(rep, "seconds", "],\"boundary_deviation\"");
     ASSERT_TRUE(std::isfinite(total)) << rep;
-    if (limit == "0.001") EXPECT_TRUE(cancelled) << rep;
+    if (limit == "0.001") {
+      EXPECT_TRUE(cancelled) << rep;
+    }
     std::cout << "[time-limit " << limit << " s] ran " << total << " s, cancelled " << cancelled << "\n";
-    if (cancelled) EXPECT_NE(rep.find("stopped early"), std::string::npos) << rep;
+    if (cancelled) {
+      EXPECT_NE(rep.find("stopped early"), std::string::npos) << rep;
+    }
     const Quality after = quality(out);
     ASSERT_EQ(after.code, 0);
     EXPECT_GE(after.min_sj, before.min_sj);

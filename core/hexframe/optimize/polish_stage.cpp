@@ -1,14 +1,23 @@
 #include "hexframe/optimize/polish_stage.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <string>
+#include <system_error>
+#include <thread>
 
 #include "hexframe/analysis/quality.h"
+#include "hexframe/mesh/numbering.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
+
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+#include <sched.h>
+#endif
 
 namespace hexframe {
 
@@ -19,28 +28,116 @@ namespace {
 // vertex's edge length).
 constexpr int kHalvings = 12;
 constexpr int kStepsPerVisit = 3;
+// After an accepted step, the next steps of the same visit try only this
+// many halvings (a step that fails there rarely succeeds further down, and
+// the failing last step of every visit was most of the trial cost).
+constexpr int kHalvingsAfterMove = 2;
+// A round is stale when it raises the minimum by less than polish_tol and
+// lowers the bad hexes' deficit by less than this fraction.
+constexpr double kDeficitRel = 0.05;
 // A move must gain at least this much (in SJ units) to be accepted. Far
 // above round-off (1e-16): the same mesh at another scale (coordinates
 // rounded differently) must take the same decisions, and a threshold at
 // round-off level let ties be broken by rounding noise.
 constexpr double kMinGain = 1e-9;
-// Sort keys (the lowest incident SJ of a vertex) are rounded to this
-// quantum, so vertices whose keys differ only by round-off (e.g. two
-// perfect hexes, SJ 1 - 1e-16 and 1) are visited in index order at every
-// scale.
+// Sort keys (the lowest incident SJ of a vertex) and the bad-level test are
+// rounded to this quantum, so values that differ only by round-off (e.g.
+// two perfect hexes, SJ 1 - 1e-16 and 1) compare equal at every scale.
 constexpr double kKeyQuantum = 1e-9;
 // "The lowest incident SJ does not decrease" allows this much round-off: a
 // Feature vertex sliding along a straight edge can leave a frame unchanged
 // in exact arithmetic, and whether its computed SJ came out 1e-16 lower or
 // not decided the move (and, through it, the result at another scale).
 constexpr double kTieTol = 1e-13;
-// Sweeps in a row gaining less than polish_tol before the stage stops.
-constexpr int kPatience = 2;
+// Rounds in a row gaining less than polish_tol before the stage stops.
+constexpr int kPatience = 3;
 // Release rounds (see PolishStage::run) and which hexes count as the worst:
 // SJ within this margin of the global minimum.
 constexpr int kReleaseRounds = 4;
 constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
+// When the rounds stall, the bad level rises to this much above the minimum.
+constexpr double kBand = 0.05;
+// A colour class is split over threads only from this many vertices on
+// (below, starting threads costs more than it saves).
+constexpr int kMinParallel = 256;
+
+double quantize(double q) { return std::round(q / kKeyQuantum); }
+
+// The nine frames in the order of analysis/quality.cpp's
+// hex_scaled_jacobian: 0 the centre frame, 1 + lv the corner frame of lv.
+// kVarFrames[lv]: the five frames that depend on corner lv.
+struct VarFrames {
+  std::array<std::array<int, 5>, 8> f{};
+  VarFrames() {
+    for (int lv = 0; lv < 8; ++lv) {
+      int n = 0;
+      f[lv][n++] = 0;
+      for (int k = 0; k < 8; ++k) {
+        const auto& c = kHexCornerFrame[k];
+        if (k == lv || c[0] == lv || c[1] == lv || c[2] == lv) f[lv][n++] = 1 + k;
+      }
+      HF_ASSERT(n == 5);
+    }
+  }
+};
+const VarFrames kVarFrames;
+
+// det[a, b, c] / (|a||b||c|) with the expression of quality.cpp, so that
+// frame values, and the SJ folded from them, are bit-identical to
+// hex_scaled_jacobian's; -1 and `degenerate` for a zero-length column.
+inline double normalized_det(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                             const Eigen::Vector3d& c, bool& degenerate) {
+  const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+  const double tiny = std::numeric_limits<double>::min();
+  if (la <= tiny || lb <= tiny || lc <= tiny) {
+    degenerate = true;
+    return -1.0;
+  }
+  return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
+}
+
+inline double frame_value(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
+  if (f == 0) {
+    const Eigen::Vector3d x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+    const Eigen::Vector3d x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+    const Eigen::Vector3d x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+    return normalized_det(x1, x2, x3, degenerate);
+  }
+  const int lv = f - 1;
+  const auto& c = kHexCornerFrame[lv];
+  return normalized_det(p[c[0]] - p[lv], p[c[1]] - p[lv], p[c[2]] - p[lv], degenerate);
+}
+
+// The nine frame values of one hex and which are degenerate (bit f).
+struct HexFrames {
+  std::array<double, 9> q;
+  unsigned deg = 0;
+  // Verdict's SJ, folded in quality.cpp's order (same value bit for bit).
+  double sj() const {
+    double s = q[0];
+    for (int f = 1; f < 9; ++f) s = std::min(s, q[f]);
+    if (deg || !std::isfinite(s)) return -1.0;
+    return std::max(-1.0, std::min(1.0, s));
+  }
+};
+
+// Threads polish may use: Options::threads, 0 = the cores this process may
+// run on. The wasm build is single-threaded.
+int worker_count(int requested) {
+#if defined(__EMSCRIPTEN__)
+  (void)requested;
+  return 1;
+#else
+  int cores = static_cast<int>(std::thread::hardware_concurrency());
+#if defined(__linux__)
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = CPU_COUNT(&set);
+#endif
+  if (requested > 0) cores = requested;
+  return std::max(1, std::min(cores, 16));
+#endif
+}
 
 struct Polisher {
   // Inputs.
@@ -49,10 +146,14 @@ struct Polisher {
   // Parameters.
   double beta = 40.0;
   double step = 0.25;
+  int workers = 1;
   // Working state: SJ per hex and per vertex its length scale (the (hex, lv)
   // incidences are in.topo.vert_hexes / vert_hex_corner).
   std::vector<double> sj;
   std::vector<double> vert_size;
+  // Per vertex the first trial length of its next visit: twice its last
+  // accepted step (at most polish_step x vert_size).
+  std::vector<double> vstep;
   // Per vertex the class and entity polish moves it by: in.classes', until
   // release_worst() lets boundary vertices of the worst hexes slide.
   std::vector<VertClass> vclass;
@@ -73,16 +174,38 @@ struct Polisher {
   // The global minimum SJ when the stage started: the tie tolerance may not
   // take any hex below it (so the stage never returns a lower minimum).
   double floor_sj = -1.0;
-  // Scratch buffers.
+  // Hexes with SJ below this level (rounded: quantize) are "bad": the larger
+  // of polish_sj_threshold and the global minimum + kBand. It only rises.
+  double bad_level = 0.3;
+  double bad_key = 0;
+  int nbad0 = 1;
+  // The work queue: vertices to visit in the next round (flag + list).
+  std::vector<std::uint8_t> queued;
+  std::vector<int> next;
+  // Per vertex: its last visit found no move (cleared when it moves).
+  std::vector<std::uint8_t> stuck;
+  // Colouring scratch: per hex, the colours of this round's vertices in it.
+  std::vector<std::uint64_t> hex_colours;
+
+  // Per-thread scratch of a vertex visit.
   struct Term {
     double q;
     Eigen::Vector3d g;
   };
-  mutable std::vector<Term> terms;
-  std::vector<double> nsj;
+  struct Scratch {
+    std::vector<Term> terms;
+    std::vector<std::array<Eigen::Vector3d, 8>> pts;  // incident hexes' corners
+    std::vector<HexFrames> frames;                   // their frames
+    std::vector<double> nsj, old_sj, qs;
+    std::vector<int> requeue;        // hexes whose vertices go into the next round
+    std::vector<int> requeue_verts;  // single vertices for the next round
+    int nmoved = 0;
+  };
 
   Polisher(const StageInput& input, std::vector<Eigen::Vector3d>& points)
       : in(input), x(points) {}
+
+  bool is_bad(double q) const { return quantize(q) < bad_key; }
 
   Eigen::Vector3d snap(const Eigen::Vector3d& p) const {
     if (!(quantum > 0)) return p;
@@ -96,104 +219,168 @@ struct Polisher {
   }
 
   // Soft minimum S of the scaled determinants of the frames depending on v,
-  // with v at pos; its gradient in pos when asked.
-  double soft_min(int v, const Eigen::Vector3d& pos, Eigen::Vector3d* grad) const {
-    terms.clear();
+  // at its current position, and its gradient; s.pts holds the corners of
+  // v's hexes.
+  double soft_min_grad(int v, Eigen::Vector3d& grad, Scratch& s) const {
+    s.terms.clear();
     double qmin = 1e300;
-    for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
-      const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
-      auto p = corners(h);
-      p[lv] = pos;
+    const int b = in.topo.vert_hex_start[v];
+    for (int i = b; i < in.topo.vert_hex_start[v + 1]; ++i) {
+      const int lv = in.topo.vert_hex_corner[i];
+      const auto& p = s.pts[i - b];
       for (int k = 0; k < kHexNumFrames; ++k) {
         if (!hex_frame_uses(k, lv)) continue;
         Term t;
         Eigen::Matrix3d dq;
-        if (!grad) {
-          t.q = frame_scaled_det(hex_frame_matrix(p, k));
-          t.g.setZero();
-        } else if (frame_scaled_det_gradient(hex_frame_matrix(p, k), t.q, dq)) {
+        if (frame_scaled_det_gradient(hex_frame_matrix(p, k), t.q, dq)) {
           t.g = dq * hex_frame_coeff(k, lv);
         } else {  // a zero-length column: degenerate, as in hex_scaled_jacobian
           t.q = -1.0;
           t.g.setZero();
         }
         qmin = std::min(qmin, t.q);
-        terms.push_back(t);
+        s.terms.push_back(t);
       }
     }
-    if (grad) grad->setZero();
-    if (terms.empty()) return 1.0;
+    grad.setZero();
+    if (s.terms.empty()) return 1.0;
     double wsum = 0;
-    for (const Term& t : terms) {
+    for (const Term& t : s.terms) {
       const double w = std::exp(-beta * (t.q - qmin));
       wsum += w;
-      if (grad) *grad += w * t.g;
+      grad += w * t.g;
     }
-    if (grad) *grad /= wsum;
+    grad /= wsum;
     return qmin - std::log(wsum) / beta;
   }
 
-  // Tries to move vertex v; returns the gain (0 when it did not move).
-  double improve_vertex(int v) {
+  // The soft minimum of the values qs.
+  double soft_min_of(const std::vector<double>& qs) const {
+    if (qs.empty()) return 1.0;
+    double qmin = 1e300;
+    for (double q : qs) qmin = std::min(qmin, q);
+    double wsum = 0;
+    for (double q : qs) wsum += std::exp(-beta * (q - qmin));
+    return qmin - std::log(wsum) / beta;
+  }
+
+  // Tries to move vertex v; returns whether it moved. Touches x[v] and the
+  // sj of v's hexes only (so vertices sharing no hex may run concurrently);
+  // appends to s.requeue the hexes whose vertices must be revisited.
+  bool improve_vertex(int v, Scratch& s) {
     const VertClass cls = vclass[v];
     const int entity = ventity[v];
-    double total_gain = 0;
+    const int b = in.topo.vert_hex_start[v];
+    const int ninc = in.topo.vert_hex_start[v + 1] - b;
+    // Corners and frames of the incident hexes: the four frames that do not
+    // use v stay as they are during the visit.
+    s.pts.resize(ninc);
+    s.frames.resize(ninc);
+    s.nsj.resize(ninc);
+    s.old_sj.resize(ninc);
+    for (int i = 0; i < ninc; ++i) {
+      const int h = in.topo.vert_hexes[b + i];
+      s.pts[i] = corners(h);
+      s.old_sj[i] = sj[h];
+      HexFrames& fr = s.frames[i];
+      fr.deg = 0;
+      const auto& var = kVarFrames.f[in.topo.vert_hex_corner[b + i]];
+      for (int f = 0; f < 9; ++f) {
+        if (std::find(var.begin(), var.end(), f) != var.end()) continue;
+        bool d = false;
+        fr.q[f] = frame_value(s.pts[i], f, d);
+        if (d) fr.deg |= 1u << f;
+      }
+    }
+    const bool clamped = !free_limit.empty() && free_limit[v] > 0;
+    bool moved_any = false;
     const double max_length = step * vert_size[v];
-    double length = max_length;
-    for (int s = 0; s < kStepsPerVisit; ++s) {
+    double length = std::min(max_length, vstep[v]);
+    for (int st = 0; st < kStepsPerVisit; ++st) {
       const Eigen::Vector3d x0 = x[v];
       const VertexMotion motion = vertex_motion(cls, entity, in.surface, x0);
-      if (motion.dims == 0) return total_gain;
+      if (motion.dims == 0) break;
       double m0 = 1e300;
-      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) m0 = std::min(m0, sj[in.topo.vert_hexes[i]]);
+      for (int i = 0; i < ninc; ++i) m0 = std::min(m0, sj[in.topo.vert_hexes[b + i]]);
       Eigen::Vector3d g;
-      const double s0 = soft_min(v, x0, &g);
+      const double s0 = soft_min_grad(v, g, s);
       const auto basis = motion.basis.leftCols(motion.dims);
       Eigen::Vector3d d = basis * (basis.transpose() * g);
       const double dn = d.norm();
-      if (!(dn > 1e-14 / vert_size[v]) || !d.allFinite()) return total_gain;
+      if (!(dn > 1e-14 / vert_size[v]) || !d.allFinite()) break;
       d /= dn;
-      const int ninc = in.topo.vert_hex_start[v + 1] - in.topo.vert_hex_start[v];
-      nsj.resize(ninc);
       bool moved = false;
       double len = length;
-      for (int t = 0; t <= kHalvings; ++t, len *= 0.5) {
+      const int halvings = moved_any ? kHalvingsAfterMove : kHalvings;
+      for (int t = 0; t <= halvings; ++t, len *= 0.5) {
         Eigen::Vector3d cand = snap(x0 + len * d);
         if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
-        if (!free_limit.empty() && free_limit[v] > 0) {
+        if (clamped) {
           const Eigen::Vector3d foot = in.surface.closest_on_patch(free_patch[v], cand).point;
           const double off = (cand - foot).norm();
           if (off > free_limit[v]) cand = foot + (cand - foot) * (free_limit[v] / off);
         }
         if (!cand.allFinite() || cand == x0) continue;
-        x[v] = cand;
         double m1 = 1e300;
         bool ok = true;
+        s.qs.clear();
         for (int i = 0; i < ninc && ok; ++i) {
-          const int h = in.topo.vert_hexes[in.topo.vert_hex_start[v] + i];
-          nsj[i] = hex_scaled_jacobian(corners(h));
-          m1 = std::min(m1, nsj[i]);
-          if (sj[h] > 0 && nsj[i] <= 0) ok = false;
-          if (nsj[i] < m0 - kTieTol || nsj[i] < floor_sj) ok = false;
+          const int h = in.topo.vert_hexes[b + i];
+          const int lv = in.topo.vert_hex_corner[b + i];
+          std::array<Eigen::Vector3d, 8>& p = s.pts[i];
+          p[lv] = cand;
+          HexFrames fr = s.frames[i];
+          for (int f : kVarFrames.f[lv]) {
+            bool dg = false;
+            fr.q[f] = frame_value(p, f, dg);
+            if (dg) fr.deg |= 1u << f;
+            s.qs.push_back(fr.q[f]);
+          }
+          s.nsj[i] = fr.sj();
+          m1 = std::min(m1, s.nsj[i]);
+          if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
+          if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) ok = false;
         }
-        double gain = 0;
+        // The soft minimum (exp of every frame) only when the hard one
+        // did not rise enough by itself.
+        if (ok && !(m1 > m0 + kMinGain)) ok = soft_min_of(s.qs) > s0 + kMinGain;
         if (ok) {
-          const double s1 = soft_min(v, cand, nullptr);
-          gain = std::max(m1 - m0, s1 - s0);
-          ok = m1 > m0 + kMinGain || s1 > s0 + kMinGain;
-        }
-        if (ok) {
-          for (int i = 0; i < ninc; ++i) sj[in.topo.vert_hexes[in.topo.vert_hex_start[v] + i]] = nsj[i];
-          total_gain += gain;
+          x[v] = cand;
+          for (int i = 0; i < ninc; ++i) sj[in.topo.vert_hexes[b + i]] = s.nsj[i];
           moved = true;
           length = std::min(max_length, 2.0 * len);
+          vstep[v] = length;
           break;
         }
-        x[v] = x0;
       }
+      // Back to the accepted position in the corner copies.
+      for (int i = 0; i < ninc; ++i) s.pts[i][in.topo.vert_hex_corner[b + i]] = x[v];
       if (!moved) break;
+      moved_any = true;
     }
-    return total_gain;
+    if (moved_any) {
+      // Revisit the vertices of v's hexes that are still bad, and the stuck
+      // vertices of the others (v's move may have made room for them).
+      ++s.nmoved;
+      stuck[v] = 0;
+      for (int i = 0; i < ninc; ++i) {
+        const int h = in.topo.vert_hexes[b + i];
+        if (is_bad(sj[h])) {
+          s.requeue.push_back(h);
+        } else {
+          for (int w : in.mesh.hexes[h])
+            if (stuck[w]) s.requeue_verts.push_back(w);
+        }
+      }
+    } else if (!stuck[v]) {
+      // Stuck in a bad hex: its neighbours get one visit to make room.
+      stuck[v] = 1;
+      bool bad = false;
+      for (int i = 0; i < ninc; ++i) bad = bad || is_bad(sj[in.topo.vert_hexes[b + i]]);
+      if (bad)
+        for (int i = 0; i < ninc; ++i) s.requeue.push_back(in.topo.vert_hexes[b + i]);
+    }
+    return moved_any;
   }
 
   void setup() {
@@ -201,11 +388,13 @@ struct Polisher {
     const int nv = mesh.nverts(), nh = mesh.nhexes();
     HF_ASSERT(static_cast<int>(x.size()) == nv);
     HF_ASSERT(static_cast<int>(in.classes.vert_class.size()) == nv);
+    HF_ASSERT(static_cast<int>(in.topo.vert_hex_corner.size()) == static_cast<int>(in.topo.vert_hexes.size()));
     vclass = in.classes.vert_class;
     ventity = in.classes.vert_entity;
     if (static_cast<int>(ventity.size()) != nv) ventity.assign(nv, -1);
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
+    workers = worker_count(in.options.threads);
     vert_size = vertex_mean_edge_length(mesh, x);
     // The lattice: 2^-30 of the diagonal (1e-9), far below any step (at
     // least polish_step / 2^12 of an edge) and any deviation bound.
@@ -227,9 +416,185 @@ struct Polisher {
     mean_size = nsized && mean_size > 0 ? mean_size / nsized : 1.0;
     for (int v = 0; v < nv; ++v)
       if (!(vert_size[v] > 0)) vert_size[v] = mean_size;
+    vstep.resize(nv);
+    for (int v = 0; v < nv; ++v) vstep[v] = step * vert_size[v];
     sj.resize(nh);
     for (int h = 0; h < nh; ++h) sj[h] = hex_scaled_jacobian(corners(h));
     floor_sj = nh ? *std::min_element(sj.begin(), sj.end()) : -1.0;
+    // The bad level: the threshold, or kBand above the minimum when that is
+    // higher (meshes whose minimum is already above the threshold still get
+    // their worst hexes raised). It follows the minimum up (follow_level).
+    bad_level = std::min(1.0, std::max(in.options.polish_sj_threshold, floor_sj + kBand));
+    bad_key = quantize(bad_level);
+    nbad0 = std::max<int>(1, static_cast<int>(std::count_if(sj.begin(), sj.end(), [&](double q) { return is_bad(q); })));
+    queued.assign(nv, 0);
+    stuck.assign(nv, 0);
+    hex_colours.assign(nh, 0);
+  }
+
+  int count_bad() const {
+    return static_cast<int>(std::count_if(sj.begin(), sj.end(), [&](double q) { return is_bad(q); }));
+  }
+
+  // Raises the bad level to `level` when that is higher, queues the
+  // vertices of the hexes that became bad, and recounts them. O(hexes).
+  bool follow_level(double level) {
+    level = std::min(level, 1.0);  // a perfect hex (SJ 1) is never bad
+    const double key = quantize(level);
+    if (key <= bad_key) return false;
+    for (int h = 0; h < in.mesh.nhexes(); ++h) {
+      const double k = quantize(sj[h]);
+      if (k >= bad_key && k < key) enqueue_hex(h);
+    }
+    bad_level = level;
+    bad_key = key;
+    nbad0 = std::max(1, count_bad());
+    return true;
+  }
+
+  bool vert_moves(int v) const {
+    const VertClass c = vclass[v];
+    return (c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature) &&
+           !in.mesh.vert_is_locked(v) && in.topo.vert_nhexes(v) > 0;
+  }
+
+  void enqueue_vert(int v) {
+    if (!queued[v] && vert_moves(v)) {
+      queued[v] = 1;
+      next.push_back(v);
+    }
+  }
+
+  void enqueue_hex(int h) {
+    for (int v : in.mesh.hexes[h])
+      if (!queued[v] && vert_moves(v)) {
+        queued[v] = 1;
+        next.push_back(v);
+      }
+  }
+
+  // Queues the movable vertices of every bad hex (at the start and after a
+  // release). O(hexes).
+  void seed() {
+    for (int h = 0; h < in.mesh.nhexes(); ++h)
+      if (is_bad(sj[h])) enqueue_hex(h);
+  }
+
+  // Sum over the bad-level deficit of every hex, per bad hex at the start:
+  // falls as the bad hexes rise (the stall test's measure). O(hexes).
+  double deficit() const {
+    double d = 0;
+    for (double q : sj) d += std::max(0.0, bad_level - q);
+    return d / nbad0;
+  }
+
+  // One round: the queued vertices, worst first (lowest incident SJ, then
+  // index), greedily coloured in that order so that no two vertices of a
+  // colour share a hex; the colours are visited in turn, the vertices of
+  // one colour are independent and may be split over threads (interior
+  // vertices only; boundary ones use the reference surface, which need not
+  // be thread safe). The result does not depend on the thread count.
+  // Returns how many vertices moved; fills `next` for the following round.
+  int round() {
+    std::vector<int> verts;
+    verts.swap(next);
+    for (int v : verts) queued[v] = 0;
+    std::vector<double> key(verts.size());
+    for (size_t i = 0; i < verts.size(); ++i) {
+      const int v = verts[i];
+      double m = 1e300;
+      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+        m = std::min(m, sj[in.topo.vert_hexes[j]]);
+      key[i] = std::floor(m / kKeyQuantum);
+    }
+    std::vector<int> order(verts.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return key[a] < key[b] || (key[a] == key[b] && verts[a] < verts[b]);
+    });
+    // Greedy colouring; colour 64 collects what found no free colour and is
+    // visited serially.
+    std::vector<int> colour(order.size());
+    int ncolours = 0;
+    for (size_t i = 0; i < order.size(); ++i) {
+      const int v = verts[order[i]];
+      std::uint64_t used = 0;
+      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+        used |= hex_colours[in.topo.vert_hexes[j]];
+      int c = 64;
+      if (~used) {
+        c = 0;
+        while (used >> c & 1u) ++c;
+        for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+          hex_colours[in.topo.vert_hexes[j]] |= std::uint64_t{1} << c;
+      }
+      colour[i] = c;
+      ncolours = std::max(ncolours, c + 1);
+    }
+    for (int v : verts)
+      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+        hex_colours[in.topo.vert_hexes[j]] = 0;
+    // Vertices by colour, worst first within each (a stable counting sort).
+    std::vector<int> cstart(ncolours + 1, 0);
+    for (int c : colour) ++cstart[c + 1];
+    for (int c = 0; c < ncolours; ++c) cstart[c + 1] += cstart[c];
+    std::vector<int> by_colour(order.size());
+    {
+      std::vector<int> fill(cstart.begin(), cstart.end() - 1);
+      for (size_t i = 0; i < order.size(); ++i) by_colour[fill[colour[i]]++] = verts[order[i]];
+    }
+    std::vector<Scratch> scratch(static_cast<size_t>(workers));
+    for (int c = 0; c < ncolours; ++c) {
+      const int* first = by_colour.data() + cstart[c];
+      const int n = cstart[c + 1] - cstart[c];
+      if (c == 64 || workers <= 1 || n < kMinParallel) {
+        for (int i = 0; i < n; ++i) improve_vertex(first[i], scratch[0]);
+        continue;
+      }
+      run_colour(first, n, scratch);
+    }
+    int nmoved = 0;
+    for (Scratch& s : scratch) {
+      nmoved += s.nmoved;
+      for (int h : s.requeue) enqueue_hex(h);
+      for (int v : s.requeue_verts) enqueue_vert(v);
+    }
+    return nmoved;
+  }
+
+  // The vertices of one colour: boundary and released ones on this thread
+  // (in order), interior ones in contiguous ranges over the workers.
+  void run_colour(const int* first, int n, std::vector<Scratch>& scratch) {
+    std::vector<int> interior, other;
+    for (int i = 0; i < n; ++i) {
+      const int v = first[i];
+      (vclass[v] == VertClass::Interior && (free_limit.empty() || !(free_limit[v] > 0)) ? interior : other)
+          .push_back(v);
+    }
+    const int ni = static_cast<int>(interior.size());
+    auto range = [&](int w, Scratch& s) {
+      const int b = static_cast<int>(static_cast<long long>(ni) * w / workers);
+      const int e = static_cast<int>(static_cast<long long>(ni) * (w + 1) / workers);
+      for (int i = b; i < e; ++i) improve_vertex(interior[i], s);
+    };
+#if !defined(__EMSCRIPTEN__)
+    std::vector<std::thread> threads;
+    std::vector<int> inline_ranges;
+    for (int w = 1; w < workers; ++w) {
+      try {
+        threads.emplace_back([&range, &scratch, w] { range(w, scratch[w]); });
+      } catch (const std::system_error&) {  // no thread available: do it here
+        inline_ranges.push_back(w);
+      }
+    }
+    for (int v : other) improve_vertex(v, scratch[0]);
+    range(0, scratch[0]);
+    for (int w : inline_ranges) range(w, scratch[w]);
+    for (auto& th : threads) th.join();
+#else
+    for (int v : other) improve_vertex(v, scratch[0]);
+    for (int w = 0; w < workers; ++w) range(w, scratch[w]);
+#endif
   }
 
   // Lets the Corner and Feature vertices of the worst hexes (SJ within
@@ -314,63 +679,6 @@ struct Polisher {
   }
 
   double min_sj() const { return *std::min_element(sj.begin(), sj.end()); }
-
-  // Mean SJ of the worst polish_worst_fraction of hexes (at least one).
-  double worst_mean() const {
-    std::vector<double> q = sj;
-    const double frac = std::max(0.0, std::min(1.0, in.options.polish_worst_fraction));
-    const int k = std::max(1, std::min(static_cast<int>(q.size()), static_cast<int>(std::ceil(frac * q.size()))));
-    std::nth_element(q.begin(), q.begin() + (k - 1), q.end());
-    double sum = 0;
-    for (int i = 0; i < k; ++i) sum += q[i];
-    return sum / k;
-  }
-
-  bool vert_moves(int v) const {
-    const VertClass c = vclass[v];
-    return (c == VertClass::Interior || c == VertClass::Surface || c == VertClass::Feature) &&
-           !in.mesh.vert_is_locked(v) && in.topo.vert_hex_start[v + 1] > in.topo.vert_hex_start[v];
-  }
-
-  // The active vertices of this sweep, worst first.
-  std::vector<int> active_vertices() const {
-    const HexMesh& mesh = in.mesh;
-    const int nh = mesh.nhexes(), nv = mesh.nverts();
-    std::vector<int> order(nh);
-    std::iota(order.begin(), order.end(), 0);
-    const double frac = std::max(0.0, std::min(1.0, in.options.polish_worst_fraction));
-    const int nworst = std::min(nh, static_cast<int>(std::ceil(frac * nh)));
-    // Compared on the rounded keys, so which hexes make the worst fraction
-    // does not depend on round-off either.
-    std::vector<double> key(nh);
-    for (int h = 0; h < nh; ++h) key[h] = std::floor(sj[h] / kKeyQuantum);
-    auto worse = [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); };
-    std::nth_element(order.begin(), order.begin() + nworst, order.end(), worse);
-    std::vector<std::uint8_t> bad_vert(nv, 0), active(nv, 0);
-    for (int i = 0; i < nh; ++i) {
-      const int h = order[i];
-      if (i < nworst || sj[h] < in.options.polish_sj_threshold)
-        for (int v : mesh.hexes[h]) bad_vert[v] = 1;
-    }
-    // Neighbours: every vertex of a hex touching a bad vertex.
-    for (int v = 0; v < nv; ++v) {
-      if (!bad_vert[v]) continue;
-      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
-        for (int w : mesh.hexes[in.topo.vert_hexes[i]]) active[w] = 1;
-    }
-    std::vector<int> verts;
-    std::vector<double> local(nv, 1e300);
-    for (int v = 0; v < nv; ++v) {
-      if (!active[v] || !vert_moves(v)) continue;
-      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) local[v] = std::min(local[v], sj[in.topo.vert_hexes[i]]);
-      local[v] = std::floor(local[v] / kKeyQuantum);
-      verts.push_back(v);
-    }
-    std::sort(verts.begin(), verts.end(), [&](int a, int b) {
-      return local[a] < local[b] || (local[a] == local[b] && a < b);
-    });
-    return verts;
-  }
 };
 
 class PolishStage : public Stage {
@@ -387,9 +695,9 @@ class PolishStage : public Stage {
     p.setup();
     const int max_iter = std::max(0, in.options.polish_max_iter);
     result.note = "stopped: iteration limit";
-    double prev_min = p.min_sj(), prev_worst = p.worst_mean();
+    double prev_min = p.min_sj(), prev_deficit = p.deficit();
     int stale = 0;
-    // When the sweeps stall with the minimum still below the bad threshold,
+    // When the rounds stall with the minimum still below the bad threshold,
     // the Corner and Feature vertices of the worst hexes may slide on the
     // surface (BoundaryMode::Features only), up to kReleaseRounds times.
     const bool may_release = in.options.polish_release &&
@@ -420,10 +728,12 @@ class PolishStage : public Stage {
       }
       return false;
     };
+    int levels = 0, prev_levels = 0;
+    long long visits = 0;
+    if (max_iter > 0) p.seed();
     for (int iter = 1; iter <= max_iter; ++iter) {
-      int nmoved = 0;
-      for (int v : p.active_vertices())
-        if (p.improve_vertex(v) > 0) ++nmoved;
+      visits += static_cast<long long>(p.next.size());
+      const int nmoved = p.round();
       result.iterations = iter;
       Progress pr;
       pr.stage = "polish";
@@ -436,30 +746,41 @@ class PolishStage : public Stage {
         result.note = "cancelled";
         break;
       }
-      if (nmoved == 0) {
+      // The level follows the minimum: hexes that came within kBand of it
+      // join the queue.
+      if (p.follow_level(pr.min_sj + kBand)) ++levels;
+      if (nmoved == 0 || p.next.empty()) {
         if (release()) {
           stale = 0;
+          p.seed();
           continue;
         }
-        result.note = "stopped: no move gains";
+        result.note = nmoved == 0 ? "stopped: no move gains" : "stopped: nothing left below the level";
         break;
       }
-      // Gain of the sweep: of the global minimum, or of the mean of the
-      // worst polish_worst_fraction of hexes.
-      const double worst = p.worst_mean();
-      const double gain = std::max(pr.min_sj - prev_min, worst - prev_worst);
+      // Gain of the round: of the global minimum, or of the bad hexes'
+      // deficit below the bad level (recounted when the level moved).
+      if (levels != prev_levels) prev_deficit = p.deficit();
+      prev_levels = levels;
+      const double def = p.deficit();
+      const double drop = prev_deficit - def;
+      const bool gained = pr.min_sj - prev_min >= in.options.polish_tol ||
+                          (drop >= kDeficitRel * prev_deficit && drop >= in.options.polish_tol);
       prev_min = pr.min_sj;
-      prev_worst = worst;
-      stale = gain < in.options.polish_tol ? stale + 1 : 0;
+      prev_deficit = def;
+      stale = gained ? 0 : stale + 1;
       if (stale >= kPatience) {
         if (release()) {
           stale = 0;
+          p.seed();
           continue;
         }
         result.note = "stopped: gain below tolerance";
         break;
       }
     }
+    result.note += "; bad level " + std::to_string(p.bad_level).substr(0, 5) + " (" + std::to_string(levels) +
+                   " raises), " + std::to_string(visits) + " vertex visits";
     if (released > 0)
       result.note += "; released " + std::to_string(released) +
                      " corner/feature vertices of the worst hexes to slide on the surface";

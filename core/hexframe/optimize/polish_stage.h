@@ -1,21 +1,30 @@
-// make_polish_stage: raises the worst hexes by moving one vertex at a time.
+// make_polish_stage: raises the worst hexes by moving one vertex at a time,
+// only where hexes are bad.
 //
-// Active region, rebuilt every sweep: the "bad" hexes (Verdict scaled
-// Jacobian below Options::polish_sj_threshold, or among the worst
-// polish_worst_fraction of all hexes), every hex sharing a vertex with one,
-// and the vertices of those hexes that may move (Interior, Surface, Feature).
-// Sweeps visit them worst first (by the lowest SJ among their hexes, then by
-// index: deterministic, no threads).
+// Work queue, not sweeps: a hex is "bad" when its Verdict scaled Jacobian
+// is below the bad level, max(polish_sj_threshold, global min + 0.05); the
+// level follows the minimum up (never down, at most 1). The queue starts
+// with the vertices that may move (Interior, Surface, Feature, not locked)
+// of the bad hexes. Each round visits the queued vertices worst first (by
+// the lowest SJ among their hexes, then by index), greedily coloured in that
+// order so that no two vertices of one colour share a hex; a moved vertex
+// queues the vertices of its hexes that are still bad and the "stuck"
+// vertices of the others; a vertex of a bad hex that cannot move is stuck
+// and queues the vertices of its hexes once (its neighbours may make room),
+// then waits until a neighbour moves. Hexes that become bad as the level
+// rises join the queue. polish_worst_fraction is not used.
 // Per vertex v the objective is a soft minimum, of sharpness beta
 // (polish_softmin_beta), of the scaled determinants of the hex frames that
 // depend on v (optimize/hex_jacobian.h; Verdict's SJ is their hard minimum):
 //   S(x) = -1/beta log sum_i exp(-beta q_i(x)).
 // The vertex tries steps along the gradient of S (restricted to the tangent
 // plane of its patch for Surface vertices, to the curve tangent for Feature
-// vertices, then projected back onto the reference surface), first of length
-// polish_step times its mean edge length, halved up to 12 times; up to 3
-// accepted steps per visit. A step is accepted only when, with the exact SJ
-// of every incident hex:
+// vertices, then projected back onto the reference surface), first of twice
+// its last accepted step (at most polish_step times its mean edge length),
+// halved up to 12 times (2 after a first accepted step); up to 3 accepted
+// steps per visit. A step is accepted only when, with the exact SJ of every
+// incident hex (the 5 frames that use v recomputed, bit-identical to
+// hex_scaled_jacobian):
 //   - the lowest SJ among them does not decrease, and
 //   - no incident hex with SJ > 0 drops to SJ <= 0, and
 //   - the lowest SJ or S rises.
@@ -23,19 +32,26 @@
 // minimum SJ never decreases and the inverted count never increases, also
 // when the input is still tangled (up to a 1e-13 tie tolerance, never below
 // the starting minimum). Fixed and locked vertices never move; Corner
-// vertices move only when released: when the sweeps stall below
+// vertices move only when released: when the rounds stall below
 // polish_sj_threshold (polish_release, BoundaryMode::Features), the Corner
 // and Feature vertices of the worst hexes slide on their nearest patch, then
 // their boundary vertices may leave the surface within 0.9 x
 // max_boundary_deviation x diagonal, then the soft-min sharpens to beta 100
 // (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
 // diagonal, so results do not depend on the mesh's scale.
-// Stops when no vertex moved in a sweep (and nothing is left to release); when two sweeps in a row raise
-// neither the global minimum SJ nor the mean SJ of the worst
-// polish_worst_fraction of hexes by polish_tol; after polish_max_iter
-// sweeps; or when StageInput::progress (called after every sweep with the
-// min SJ and inverted count) returns false. A perfect grid does not move.
-// Cost per sweep O(active vertices x their hexes).
+// Threads (Options::threads, 0 = all cores; the wasm build is serial): the
+// interior vertices of one colour are split over threads (they share no
+// hex); boundary vertices, which query the reference surface (not
+// necessarily thread safe), stay on the calling thread. The result does not
+// depend on the thread count.
+// Stops when the queue is empty or nothing moved in a round (and nothing is
+// left to release); when three rounds in a row raise the global minimum by
+// less than polish_tol and lower the bad hexes' deficit below the level by
+// less than 5% (or polish_tol); after polish_max_iter rounds; or when
+// StageInput::progress (called after every round with the min SJ and
+// inverted count) returns false. A perfect grid does not move.
+// Cost per round O(queued vertices x their hexes) plus an O(hexes) scan
+// (minimum, deficit, level).
 #pragma once
 
 #include <memory>

@@ -249,6 +249,56 @@ TEST(PolishStage, RespectsTheIterationLimit) {
   EXPECT_EQ(untouched, g.mesh.points);
 }
 
+TEST(PolishStage, ResultDoesNotDependOnTheThreadCount) {
+  // Large enough that colour classes of interior vertices are split over
+  // threads.
+  GridCase g(14, false);
+  perturb(g.mesh, 0.4, 3);
+  const double before = quality_stats(g.mesh, g.mesh.points).min_sj;
+  std::vector<std::vector<Eigen::Vector3d>> results;
+  for (int threads : {1, 2, 3}) {
+    g.options.threads = threads;
+    auto points = g.mesh.points;
+    g.run(*make_polish_stage(), points);
+    results.push_back(points);
+  }
+  EXPECT_GT(quality_stats(g.mesh, results[0]).min_sj, before + 0.1);
+  EXPECT_EQ(results[0], results[1]);
+  EXPECT_EQ(results[0], results[2]);
+}
+
+TEST(PolishStage, MovesOnlyNearTheBadHexes) {
+  // A 12^3 grid with its boundary pinned: one boundary vertex pushed along
+  // its face (it may not move back, so the minimum stays well below 1) and
+  // one interior vertex pushed off centre. The work queue starts at the
+  // hexes near the two and only spreads through hexes that stay bad, so the
+  // rest of the grid is left exactly as it was.
+  const int n = 12;
+  GridCase g(n, /*corners_only=*/true);
+  auto id = [n](int i, int j, int k) { return i + (n + 1) * (j + (n + 1) * k); };
+  g.mesh.points[id(6, 6, 0)] += Eigen::Vector3d(0.35, 0.3, 0.0);
+  g.mesh.points[id(6, 6, 8)] += Eigen::Vector3d(0.45, 0.4, 0.35);
+  const QualityStats before = quality_stats(g.mesh, g.mesh.points);
+  ASSERT_LT(before.min_sj, 0.5);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_polish_stage(), points);
+  const QualityStats after = quality_stats(g.mesh, points);
+  EXPECT_GT(after.min_sj, before.min_sj + 0.05) << r.note;
+  EXPECT_LT(after.min_sj, 0.95) << "the pinned distortion should cap the minimum";
+  int moved = 0;
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        const int v = id(i, j, k);
+        const int ring = std::max({std::abs(i - 6), std::abs(j - 6), std::min(std::abs(k - 0), std::abs(k - 8))});
+        if (points[v] != g.mesh.points[v]) ++moved;
+        if (ring > 3) {
+          EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex (" << i << " " << j << " " << k << ")";
+        }
+      }
+  EXPECT_GT(moved, 1);
+}
+
 TEST(PolishStage, RaisesAnUntangledPublishedMesh) {
   const std::string dir = HEXFRAME_SHARED_DATA;
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared data at " << dir;

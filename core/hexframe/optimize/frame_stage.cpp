@@ -150,6 +150,7 @@ class FrameSystem {
   SolveInfo solve(Eigen::VectorXd& z) {
     SolveOptions so = solve_options();
     so.preconditioner = kFramePreconditioner;
+
     so.blocks3 = nnodes_;
     const SolveInfo info = solve_spd(A_, b_, z, so);
     if (info.stopped) stopped_ = true;

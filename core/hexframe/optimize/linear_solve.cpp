@@ -91,6 +91,56 @@ class BlockJacobiPrecond final : public Precond {
   std::vector<Eigen::Matrix3d> blocks_;
 };
 
+// Symmetric Gauss-Seidel: M = (D + L) D^-1 (D + L)^T, L the strictly lower
+// triangle. Both sweeps run over the columns of the lower triangle (a
+// forward column-oriented substitution, a backward one by column dot
+// products), so one application costs about two lower-triangle products.
+// SPD when the diagonal is positive; a zero or negative diagonal entry
+// falls back to 1 as in the Jacobi case (never for an SPD A).
+class GaussSeidelPrecond final : public Precond {
+ public:
+  GaussSeidelPrecond(const SparseMatrix<double>& A, bool lower_only) {
+    if (!lower_only) {
+      own_ = A.triangularView<Eigen::Lower>();
+      own_.makeCompressed();
+    }
+    L_ = lower_only ? &A : &own_;
+    const int n = static_cast<int>(L_->cols());
+    d_ = VectorXd::Ones(n);
+    for (int j = 0; j < n; ++j) {
+      const int k = L_->outerIndexPtr()[j];
+      if (k < L_->outerIndexPtr()[j + 1] && L_->innerIndexPtr()[k] == j && L_->valuePtr()[k] > 0)
+        d_[j] = L_->valuePtr()[k];
+    }
+  }
+  void apply(const VectorXd& r, VectorXd& z) const override {
+    const int n = static_cast<int>(L_->cols());
+    const int* outer = L_->outerIndexPtr();
+    const int* inner = L_->innerIndexPtr();
+    const double* val = L_->valuePtr();
+    // (D + L) y = r, into z.
+    z = r;
+    for (int j = 0; j < n; ++j) {
+      const double yj = z[j] / d_[j];
+      z[j] = yj;
+      for (int k = outer[j]; k < outer[j + 1]; ++k)
+        if (inner[k] != j) z[inner[k]] -= val[k] * yj;
+    }
+    // (D + L)^T z = D y, in place (entry j is read before it is written).
+    for (int j = n - 1; j >= 0; --j) {
+      double s = d_[j] * z[j];
+      for (int k = outer[j]; k < outer[j + 1]; ++k)
+        if (inner[k] != j) s -= val[k] * z[inner[k]];
+      z[j] = s / d_[j];
+    }
+  }
+
+ private:
+  SparseMatrix<double> own_;
+  const SparseMatrix<double>* L_ = nullptr;
+  VectorXd d_;
+};
+
 class IcholPrecond final : public Precond {
  public:
   // Eigen's factor reads the lower triangle through a selfadjoint view, so
@@ -229,6 +279,8 @@ SolveInfo solve_spd(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& 
       if (std::isfinite(info.residual)) return info;
     }
   }
+  if (options.preconditioner == Preconditioner::SymmetricGaussSeidel)
+    return run_cg(A, b, x, options, GaussSeidelPrecond(A, options.lower_only), "cg+sgs");
   if (options.preconditioner == Preconditioner::BlockJacobi3 && options.blocks3 > 0)
     return run_cg(A, b, x, options, BlockJacobiPrecond(A, options.blocks3), "cg+block3");
   return run_cg(A, b, x, options, DiagonalPrecond(A), "cg+diag");

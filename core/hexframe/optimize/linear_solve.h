@@ -35,7 +35,7 @@
 
 namespace hexframe {
 
-enum class Preconditioner { Diagonal, BlockJacobi3, IncompleteCholesky };
+enum class Preconditioner { Diagonal, BlockJacobi3, SymmetricGaussSeidel, IncompleteCholesky };
 
 struct SolveOptions {
   Preconditioner preconditioner = Preconditioner::Diagonal;

@@ -9,6 +9,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/topology.h"
 #include "hexframe/api.h"
+#include "hexframe/optimize/linear_solve.h"
 #include "support/mesh_builders.h"
 
 namespace hexframe {
@@ -343,6 +344,93 @@ TEST(FrameStage, RejectsClassesOfAnotherMesh) {
   g.classes.vert_class.pop_back();
   std::vector<Vector3d> pts = g.input;
   EXPECT_THROW(make_frame_stage()->run(g.stage_input(), pts), Error);
+}
+
+// solve_spd, as the frame stage calls it: lower-triangle storage, every
+// preconditioner, the stop hook. A: a 3-dof-per-node grid operator (graph
+// Laplacian of a 12x12x12 grid coupled between coordinates, plus a shift),
+// SPD, 5184 unknowns (CG, not the direct solve).
+Eigen::SparseMatrix<double> test_spd(int n, bool lower_only) {
+  const int nodes = n * n * n;
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [&](int i, int j, int k) { return i + n * (j + n * k); };
+  Eigen::Matrix3d C;
+  C << 2.0, 0.3, 0.1, 0.3, 1.5, -0.2, 0.1, -0.2, 1.0;  // SPD coupling
+  auto add_block = [&](int a, int b, double s) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        if (!lower_only || 3 * a + r >= 3 * b + c) t.emplace_back(3 * a + r, 3 * b + c, s * C(r, c));
+  };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int a = id(i, j, k);
+        add_block(a, a, 0.01);
+        const int nb[3] = {i + 1 < n ? id(i + 1, j, k) : -1, j + 1 < n ? id(i, j + 1, k) : -1,
+                           k + 1 < n ? id(i, j, k + 1) : -1};
+        for (int b : nb) {
+          if (b < 0) continue;
+          add_block(a, a, 1.0);
+          add_block(b, b, 1.0);
+          add_block(b, a, -1.0);  // b > a: the lower block
+          if (!lower_only) add_block(a, b, -1.0);
+        }
+      }
+  Eigen::SparseMatrix<double> A(3 * nodes, 3 * nodes);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  return A;
+}
+
+TEST(LinearSolve, EveryPreconditionerSolvesTheLowerStoredSystem) {
+  const Eigen::SparseMatrix<double> full = test_spd(12, false), lower = test_spd(12, true);
+  ASSERT_LT(lower.nonZeros(), full.nonZeros());
+  Eigen::VectorXd b(full.rows());
+  for (int i = 0; i < b.size(); ++i) b[i] = std::sin(0.37 * i) + 0.1;
+  Eigen::VectorXd y_full, y_lower, probe = b.cwiseProduct(b);
+  spd_multiply(full, false, probe, y_full);
+  spd_multiply(lower, true, probe, y_lower);
+  EXPECT_LT((y_full - y_lower).norm(), 1e-12 * y_full.norm());
+  for (Preconditioner pc : {Preconditioner::Diagonal, Preconditioner::BlockJacobi3,
+                            Preconditioner::SymmetricGaussSeidel,
+                            Preconditioner::IncompleteCholesky}) {
+    for (bool lo : {false, true}) {
+      SolveOptions so;
+      so.preconditioner = pc;
+      so.tolerance = 1e-8;
+      so.lower_only = lo;
+      so.blocks3 = static_cast<int>(full.rows() / 3);
+      Eigen::VectorXd x;
+      const SolveInfo info = solve_spd(lo ? lower : full, b, x, so);
+      EXPECT_TRUE(info.converged) << info.method;
+      EXPECT_GT(info.iterations, 0) << info.method;
+      Eigen::VectorXd ax;
+      spd_multiply(full, false, x, ax);
+      EXPECT_LT((b - ax).norm(), 1e-7 * b.norm()) << info.method << " lower " << lo;
+      // Deterministic: the same call gives the same bits.
+      Eigen::VectorXd x2;
+      EXPECT_EQ(solve_spd(lo ? lower : full, b, x2, so).iterations, info.iterations);
+      EXPECT_EQ(x2, x) << info.method;
+    }
+  }
+}
+
+TEST(LinearSolve, StopHookEndsTheSolveAtTheCurrentIterate) {
+  const Eigen::SparseMatrix<double> lower = test_spd(12, true);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(lower.rows());
+  SolveOptions so;
+  so.tolerance = 1e-10;
+  so.lower_only = true;
+  int polls = 0;
+  so.should_stop = [&] { return ++polls > 3; };
+  Eigen::VectorXd x;
+  const SolveInfo info = solve_spd(lower, b, x, so);
+  EXPECT_TRUE(info.stopped);
+  EXPECT_FALSE(info.converged);
+  EXPECT_EQ(info.iterations, 3);
+  EXPECT_TRUE(x.allFinite());
+  EXPECT_TRUE(std::isfinite(info.residual));
+  EXPECT_GT(info.residual, so.tolerance);  // three iterations do not converge here
 }
 
 }  // namespace

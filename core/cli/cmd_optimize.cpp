@@ -153,13 +153,15 @@ int cmd_optimize(const std::vector<std::string>& argv) {
   check_not_input(in, out, args.has("in-place"));
   const bool quiet = args.has("quiet");
 
-  HexMesh mesh = read_mesh(in);
+  HexTopology topology;  // built once, by read_mesh's manifold check
+  HexMesh mesh = read_mesh(in, &topology);
   if (mesh.nhexes() == 0) throw Error(in + ": no 8-node hexahedra to optimize");
   if (!quiet) std::fprintf(stderr, "%s: %d hexes, %d vertices\n", in.c_str(), mesh.nhexes(), mesh.nverts());
   ProgressPrinter printer(quiet);
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
-  const Report report = optimize(mesh, options, [&](const Progress& p) { return printer(p); });
+  const Report report =
+      optimize(mesh, options, [&](const Progress& p) { return printer(p); }, nullptr, nullptr, &topology);
   printer.finish();
   if (g_interrupted) {
     std::fprintf(stderr, "hexframe: interrupted; nothing written\n");

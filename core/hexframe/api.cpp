@@ -7,18 +7,20 @@
 
 namespace hexframe {
 
-HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name) {
+HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
+                        HexTopology* topology) {
   const Format format = format_of_name(name);
   HexMesh mesh = read_by_format(format, bytes, name);
   validate_mesh(mesh, name);
-  build_topology(mesh, name);  // refuses non-manifold meshes
+  HexTopology topo = build_topology(mesh, name);  // refuses non-manifold meshes
+  if (topology) *topology = std::move(topo);
   return mesh;
 }
 
-HexMesh read_mesh(const std::string& path) {
+HexMesh read_mesh(const std::string& path, HexTopology* topology) {
   if (format_of_name(path) == Format::Unknown)
     throw Error(path + ": unknown mesh format (expected .msh, .mesh or .vtk)");
-  return read_mesh_bytes(read_file(path), path);
+  return read_mesh_bytes(read_file(path), path, topology);
 }
 
 std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
@@ -34,9 +36,10 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 }
 
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress,
-                const BoundaryClasses* classes, const ReferenceSurface* surface) {
+                const BoundaryClasses* classes, const ReferenceSurface* surface,
+                const HexTopology* topology) {
   std::vector<Eigen::Vector3d> points = mesh.points;
-  Report report = run_pipeline(mesh, points, options, progress, classes, surface);
+  Report report = run_pipeline(mesh, points, options, progress, classes, surface, topology);
   mesh.points = std::move(points);
   return report;
 }

@@ -11,6 +11,7 @@
 
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/reference_surface.h"
+#include "hexframe/analysis/topology.h"
 #include "hexframe/mesh/hex_mesh.h"
 #include "hexframe/optimize/options.h"
 #include "hexframe/util/error.h"
@@ -27,9 +28,12 @@ struct WriteOptions {
 // Reads a mesh; the format comes from the extension (.msh, .mesh, .vtk).
 // `read_mesh_bytes` takes the file's bytes and a name used for the format and
 // in messages (the wasm and test path). Validates the mesh (validate_mesh and
-// build_topology's manifold check) before returning.
-HexMesh read_mesh(const std::string& path);
-HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name);
+// build_topology's manifold check) before returning. When `topology` is not
+// null it receives that topology, so that optimize need not build it again
+// (1.1 s CPU at 949k hexes).
+HexMesh read_mesh(const std::string& path, HexTopology* topology = nullptr);
+HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
+                        HexTopology* topology = nullptr);
 
 // Writes `mesh` with its current points. When the output format is the
 // source's format and variant, every byte but the moved vertices'
@@ -45,8 +49,11 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
 // classifies the boundary itself and uses the input boundary as reference.
 // Never worse: if the result has a lower min SJ or more inverted hexes than
 // the input, the input positions are kept and Report::kept_input is set.
+// `topology`: the mesh's topology when the caller has it (read_mesh), or
+// null to build it; one of another mesh throws hexframe::Error.
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
-                const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
+                const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr,
+                const HexTopology* topology = nullptr);
 
 // The paper's test protocol: moves every interior, unlocked vertex by a
 // random offset of length up to `amount` times its mean incident edge length

@@ -117,7 +117,7 @@ std::string fmt(const char* format, double a, double b = 0) {
 
 Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Options& options,
                     const ProgressFn& progress, const BoundaryClasses* classes_in,
-                    const ReferenceSurface* surface_in) {
+                    const ReferenceSurface* surface_in, const HexTopology* topo_in) {
   const Clock::time_point t0 = Clock::now();
   if (static_cast<int>(points.size()) != mesh.nverts())
     throw Error("run_pipeline: " + std::to_string(points.size()) + " points for a mesh of " +
@@ -131,7 +131,16 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     throw Error("unknown method '" + options.method +
                 "' (expected auto, frame, untangle or polish)");
 
-  const HexTopology topo = build_topology(mesh);
+  HexTopology own_topo;
+  if (topo_in) {
+    if (static_cast<int>(topo_in->hex_neighbor.size()) != mesh.nhexes() ||
+        static_cast<int>(topo_in->vert_is_boundary.size()) != mesh.nverts() ||
+        static_cast<int>(topo_in->vert_hex_start.size()) != mesh.nverts() + 1)
+      throw Error("run_pipeline: the topology given was built for another mesh");
+  } else {
+    own_topo = build_topology(mesh);
+  }
+  const HexTopology& topo = topo_in ? *topo_in : own_topo;
   BoundaryClasses own_classes;
   if (!classes_in) own_classes = classify_boundary(mesh, topo, options.boundary);
   const BoundaryClasses& classes = classes_in ? *classes_in : own_classes;

@@ -26,13 +26,16 @@
 
 #include "hexframe/analysis/boundary.h"
 #include "hexframe/analysis/reference_surface.h"
+#include "hexframe/analysis/topology.h"
 #include "hexframe/mesh/hex_mesh.h"
 #include "hexframe/optimize/options.h"
 
 namespace hexframe {
 
+// `topology`: the mesh's, when the caller has built it (read_mesh), or null.
 Report run_pipeline(const HexMesh& mesh, std::vector<Eigen::Vector3d>& points,
                     const Options& options, const ProgressFn& progress,
-                    const BoundaryClasses* classes, const ReferenceSurface* surface);
+                    const BoundaryClasses* classes, const ReferenceSurface* surface,
+                    const HexTopology* topology = nullptr);
 
 }  // namespace hexframe

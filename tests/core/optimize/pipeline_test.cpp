@@ -322,6 +322,20 @@ TEST(Pipeline, PollsDoNotReachTheCallersCallback) {
   EXPECT_EQ(static_cast<int>(r.stages[0].solver_iterations.size()), r.stages[0].iterations);
 }
 
+TEST(Pipeline, AGivenTopologyGivesTheSameResultAndAForeignOneThrows) {
+  HexMesh mesh = test::make_grid(6, 6, 6);
+  perturb(mesh, 0.5, 17);
+  const HexTopology topo = build_topology(mesh);
+  std::vector<Vector3d> a = mesh.points, b = mesh.points;
+  const Report ra = run_pipeline(mesh, a, Options{}, {}, nullptr, nullptr);
+  const Report rb = run_pipeline(mesh, b, Options{}, {}, nullptr, nullptr, &topo);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(ra.output.min_sj, rb.output.min_sj);
+  const HexTopology other = build_topology(test::make_grid(2, 2, 2));
+  std::vector<Vector3d> c = mesh.points;
+  EXPECT_THROW(run_pipeline(mesh, c, Options{}, {}, nullptr, nullptr, &other), Error);
+}
+
 TEST(Pipeline, RejectsAnUnknownMethod) {
   const HexMesh mesh = test::make_grid(1, 1, 1);
   std::vector<Vector3d> pts = mesh.points;

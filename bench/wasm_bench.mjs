@@ -33,7 +33,8 @@
 //             the worker fetches the mesh bytes from the same server.
 // Ratio = wasm Report.seconds / native Report.seconds (read/write excluded).
 // Same result: min/mean SJ and inverted count of each output, and whether the
-// output files are byte-identical (SHA-256 of the written MSH).
+// output files are byte-identical (SHA-256 of the written MSH), else the
+// largest coordinate difference (Node's output against the native file).
 // wasm memory: the module's linear memory size after the run (it only grows,
 // so this is the peak of that instance).
 //
@@ -224,7 +225,7 @@ function warm_up(hexframe, options) {
   hexframe.release(info.handle);
 }
 
-async function run_wasm(hexframe, bytes, name, options) {
+async function run_wasm(hexframe, bytes, name, options, want_positions = false) {
   const t0 = performance.now();
   const info = hexframe.load(bytes, name);
   if (info.error) throw new Error(`load: ${info.error}`);
@@ -238,8 +239,10 @@ async function run_wasm(hexframe, bytes, name, options) {
   if (saved.error) throw new Error(`save: ${saved.error}`);
   const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', saved.bytes));
   const heap_bytes = hexframe.HEAP8.buffer.byteLength;
+  const positions = want_positions ? hexframe.positions(info.handle) : null;
   hexframe.release(info.handle);
   return {
+    positions,
     load_s: (t1 - t0) / 1000, wall_s: (t2 - t1) / 1000, report: slim_report(report),
     peak_mb: heap_bytes / (1 << 20),
     sha256: Array.from(digest, (b) => b.toString(16).padStart(2, '0')).join(''),
@@ -250,10 +253,28 @@ async function node_module(a) {
   globalThis.__dirname = join(a.wasm, 'bin');
   const { default: create } = await import(pathToFileURL(join(a.wasm, 'bin/hexframe.mjs')).href);
   const binary = readFileSync(join(a.wasm, 'bin/hexframe.wasm'));
-  return async (mesh) => {
+  // Also: the largest coordinate difference between this output and the
+  // native one (native_out, read back with this module), over the bounding
+  // box diagonal of the output.
+  return async (mesh, native_out) => {
     const hexframe = await create({ wasmBinary: binary });
     warm_up(hexframe, a.options);
-    return run_wasm(hexframe, readFileSync(mesh), basename(mesh), a.options);
+    const r = await run_wasm(hexframe, readFileSync(mesh), basename(mesh), a.options, true);
+    const info = hexframe.load(readFileSync(native_out), basename(native_out));
+    if (info.error) throw new Error(`reading the native output: ${info.error}`);
+    const theirs = hexframe.positions(info.handle), ours = r.positions;
+    hexframe.release(info.handle);
+    let diff = 0;
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < ours.length; i++) {
+      diff = Math.max(diff, Math.abs(ours[i] - theirs[i]));
+      lo[i % 3] = Math.min(lo[i % 3], ours[i]);
+      hi[i % 3] = Math.max(hi[i % 3], ours[i]);
+    }
+    if (theirs.length !== ours.length) diff = Infinity;
+    r.max_diff_native = diff / Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    delete r.positions;
+    return r;
   };
 }
 
@@ -422,20 +443,28 @@ async function responsiveness(a, chromium, mesh, profile_root) {
     if (!message.startsWith('Done')) throw new Error(`page: ${message}`);
     const at = (state, after = 0) => (r.states.find(([s, t]) => s === state && t >= after) || [null, NaN])[1];
     const t_loaded = at('loaded', r.change_at), t_running = at('running', t_loaded), t_done = at('done', t_running);
-    const gaps = (times, from, to) => {
+    const gaps = (times, from, to, at = null) => {
       const g = [];
       for (let i = 1; i < times.length; i++)
-        if (times[i] > from && times[i - 1] < to) g.push(times[i] - times[i - 1]);
+        if (times[i] > from && times[i - 1] < to) {
+          g.push(times[i] - times[i - 1]);
+          if (at && times[i] - times[i - 1] > RESPONSIVE_MS) at.push([times[i - 1], times[i] - times[i - 1]]);
+        }
       return g;
     };
+    // Where in the phase (seconds from its start) the long gaps and tasks were.
+    const where = (from, list) => list.map(([t, d]) => `${t >= from ? '+' : '−'}${(Math.abs(t - from) / 1000).toFixed(1)} s: ${d.toFixed(0)} ms`);
     const phase = (from, to) => {
-      const fg = gaps(r.frames, from, to), bg = gaps(r.beats, from, to);
-      const tasks = r.tasks.filter(([t, d]) => t + d > from && t < to).map(([, d]) => d);
+      const long_gaps = [];
+      const fg = gaps(r.frames, from, to, long_gaps), bg = gaps(r.beats, from, to);
+      const in_phase = r.tasks.filter(([t, d]) => t + d > from && t < to);
+      const tasks = in_phase.map(([, d]) => d);
       return {
         seconds: (to - from) / 1000, frame_gap_ms: Math.max(0, ...fg), beat_gap_ms: Math.max(0, ...bg),
         frames: fg.length, frame_gaps_over: fg.filter((g) => g > RESPONSIVE_MS).length,
         frame_p99_ms: fg.length ? [...fg].sort((p, q) => p - q)[Math.floor(0.99 * (fg.length - 1))] : 0,
         long_tasks: tasks.length, long_task_max_ms: Math.max(0, ...tasks),
+        frame_gaps_at: where(from, long_gaps), long_tasks_at: where(from, in_phase),
       };
     };
     return {
@@ -456,7 +485,8 @@ async function responsiveness(a, chromium, mesh, profile_root) {
 // ------------------------------------------------------------------ report
 
 const f2 = (x) => x.toFixed(2), f4 = (x) => x.toFixed(4);
-const median = (xs) => [...xs].sort((p, q) => p - q)[Math.floor((xs.length - 1) / 2)];
+// Over rounds, the fastest: contention from other jobs only ever adds time.
+const best = (xs) => Math.min(...xs);
 
 function git(args) {
   return spawnSync('git', ['-C', repo, ...args], { encoding: 'utf8' }).stdout.trim();
@@ -478,17 +508,23 @@ function markdown(a, res) {
   L.push(`Run ${res.date} at commit ${res.commit} (native and wasm built from that one tree), ` +
     `Node ${process.version}, Chromium ${res.chromium || 'not run'}, 2 cores shared with other jobs, ` +
     `load average ${res.load_before.toFixed(1)} before, ${res.load_after.toFixed(1)} after` +
-    (a.repeat > 1 ? `; ${a.repeat} rounds, medians shown.` : '.'));
+    (a.repeat > 1 ? `; ${a.repeat} rounds, each time the fastest of its ${a.repeat} runs ` +
+      '(contention only adds time; the quality columns are from the first round).' : '.'));
   L.push('');
   L.push('| hexes | native s | wasm Node s | wasm Chromium s | ratio Node | ratio Chromium | load s native / Node / Chromium | ' +
-    'min SJ in → out (native / Node / Chromium) | mean SJ out | inverted out | output files | peak MB native RSS / wasm heap |');
+    'min SJ in → out (native / Node / Chromium) | mean SJ out | inverted out | outputs: wasm vs native | peak MB native RSS / wasm heap |');
   L.push('|---:|---:|---:|---:|---:|---:|---|---|---|---|---|---|');
   for (const m of res.meshes) {
     const k = ['native', 'node', 'chromium'].filter((p) => m[p]);
-    const sec = (p) => (m[p] ? median(m[p].map((r) => r.report.seconds)) : NaN);
+    const sec = (p) => (m[p] ? best(m[p].map((r) => r.report.seconds)) : NaN);
     const first = (p) => m[p] && m[p][0];
     const ratio = (p) => (m[p] ? f2(sec(p) / sec('native')) : '–');
-    const same_files = k.every((p) => m[p].every((r) => r.sha256 === m.native[0].sha256));
+    const wasm_runs = ['node', 'chromium'].filter((p) => m[p]).flatMap((p) => m[p]);
+    const wasm_same = wasm_runs.every((r) => r.sha256 === wasm_runs[0].sha256);
+    const same_files = wasm_runs.every((r) => r.sha256 === m.native[0].sha256);
+    const diff = Math.max(...m.node.map((r) => r.max_diff_native));
+    const files = same_files ? 'identical bytes (all three)'
+      : `max coordinate Δ ${diff.toExponential(1)} of the diagonal; wasm runs ${wasm_same ? 'byte-identical' : 'DIFFER'}`;
     const peak = `${first('native').peak_mb.toFixed(0)} / ${Math.max(...['node', 'chromium'].filter((p) => m[p])
       .flatMap((p) => m[p].map((r) => r.peak_mb))).toFixed(0)}`;
     L.push(`| ${first('native').report.nhexes} | ${f2(sec('native'))} | ${m.node ? f2(sec('node')) : '–'} | ` +
@@ -496,23 +532,27 @@ function markdown(a, res) {
       `${k.map((p) => f2(first(p).load_s)).join(' / ')} | ${f4(first('native').report.input.min_sj)} → ` +
       `${k.map((p) => f4(first(p).report.output.min_sj)).join(' / ')} | ` +
       `${k.map((p) => f4(first(p).report.output.mean_sj)).join(' / ')} | ` +
-      `${k.map((p) => first(p).report.output.inverted).join(' / ')} | ${same_files ? 'identical' : 'DIFFER'} | ${peak} |`);
+      `${k.map((p) => first(p).report.output.inverted).join(' / ')} | ${files} | ${peak} |`);
   }
   L.push('');
   for (const m of res.meshes) {
     const n = m.native[0].report;
     const k = ['native', 'node', 'chromium'].filter((p) => m[p]);
-    const same_in = k.every((p) => m[p][0].report.input.min_sj === n.input.min_sj &&
-      m[p][0].report.input.mean_sj === n.input.mean_sj && m[p][0].report.input.inverted === n.input.inverted);
+    // Sums may round differently (Eigen's SSE on native): 1e-12 is the issue's bound.
+    const close = (x, y) => Math.abs(x - y) <= 1e-12;
+    const same_in = k.every((p) => close(m[p][0].report.input.min_sj, n.input.min_sj) &&
+      close(m[p][0].report.input.mean_sj, n.input.mean_sj) && m[p][0].report.input.inverted === n.input.inverted);
     const stages = (p) => m[p][0].report.stages.map((s) => `${s.name} ${s.iterations} it. ${f2(s.seconds)} s ` +
       `(min SJ ${f4(s.min_sj)})`).join(', ');
     L.push(`- ${n.nhexes} hexes (${basename(m.path)}, load average ${m.load.toFixed(1)} at start): input quality ` +
-      `${same_in ? 'identical on all three' : 'DIFFERS'} (min SJ ${f4(n.input.min_sj)}, mean ${f4(n.input.mean_sj)}, ` +
+      `${same_in ? 'the same on all three (to 1e-12)' : 'DIFFERS'} (min SJ ${f4(n.input.min_sj)}, mean ${f4(n.input.mean_sj)}, ` +
       `${n.input.inverted} inverted)${n.kept_input ? '; input kept' : ''}. Stages: ` +
       k.map((p) => `${p}: ${stages(p)}`).join('; '));
   }
   L.push('');
-  L.push('"output files" compares the SHA-256 of the MSH written by the CLI with the bytes the wasm `save` returns. ' +
+  L.push('"outputs": the SHA-256 of the MSH the CLI writes against the bytes the wasm `save` returns (Node and ' +
+    'Chromium, every round); when they differ, the largest coordinate difference between the Node and native ' +
+    'outputs over the bounding-box diagonal. ' +
     'wasm heap = the module\'s linear memory after the run (it only grows; `ALLOW_MEMORY_GROWTH`, ' +
     '64 MB initial, 4 GB maximum).');
   if (res.responsive) {
@@ -531,16 +571,21 @@ function markdown(a, res) {
       L.push(`| ${name} | ${f2(p.seconds)} | ${p.frame_gap_ms.toFixed(0)} | ${p.beat_gap_ms.toFixed(0)} | ${p.frames} | ` +
         `${p.frame_gaps_over} | ${p.frame_p99_ms.toFixed(0)} | ${p.long_tasks} (${p.long_task_max_ms.toFixed(0)}) |`);
     L.push('');
+    for (const [name, p] of [['load', r.load], ['optimize', r.optimize], ['result', r.result]])
+      if (p.long_tasks_at.length || p.frame_gaps_at.length)
+        L.push(`- ${name}: long tasks at ${p.long_tasks_at.join(', ') || 'none'}; frame gaps over ` +
+          `${RESPONSIVE_MS} ms at ${p.frame_gaps_at.join(', ') || 'none'} (from the phase's start)`);
+    L.push('');
     L.push(`Time from choosing the file to its quality on screen: ${f2(r.first_quality_s)} s ` +
       `(state \`loaded\` after ${f2(r.loaded_s)} s). The page said: "${r.message}"`);
   }
   L.push('');
   L.push('Targets:');
   for (const m of res.meshes) {
-    const nat = median(m.native.map((r) => r.report.seconds));
+    const nat = best(m.native.map((r) => r.report.seconds));
     for (const p of ['node', 'chromium']) {
       if (!m[p]) continue;
-      const ratio = median(m[p].map((r) => r.report.seconds)) / nat;
+      const ratio = best(m[p].map((r) => r.report.seconds)) / nat;
       L.push(`- wasm (${p === 'node' ? 'Node' : 'Chromium'}) at most ${TARGET_RATIO}x native, ` +
         `${m.native[0].report.nhexes} hexes: ${ratio <= TARGET_RATIO ? 'met' : 'NOT met'} (${f2(ratio)}x)`);
     }
@@ -597,7 +642,7 @@ try {
       if (round === 0) m.load = loadavg()[0];
       m.native.push(run_native(a, m.path, work));
       console.error(`${basename(m.path)}: native ${f2(m.native.at(-1).report.seconds)} s`);
-      m.node.push(await node_run(m.path));
+      m.node.push(await node_run(m.path, join(work, 'native_out.msh')));
       console.error(`${basename(m.path)}: node ${f2(m.node.at(-1).report.seconds)} s`);
       if (browser_run) {
         m.chromium.push(await browser_run(m.path));

@@ -225,15 +225,15 @@ void spd_multiply(const SparseMatrix<double>& A, bool lower_only, const VectorXd
   for (int j = 0; j < n; ++j) {
     const double xj = xp[j];
     double sum = 0;
-    for (int k = outer[j]; k < outer[j + 1]; ++k) {
+    int k = outer[j];
+    const int end = outer[j + 1];
+    // Rows are sorted and >= j: the diagonal, when stored, comes first.
+    if (k < end && inner[k] == j) sum += val[k++] * xj;
+    for (; k < end; ++k) {
       const int i = inner[k];
       const double v = val[k];
-      if (i == j) {
-        sum += v * xj;
-      } else {
-        yp[i] += v * xj;
-        sum += v * xp[i];
-      }
+      yp[i] += v * xj;
+      sum += v * xp[i];
     }
     yp[j] += sum;
   }

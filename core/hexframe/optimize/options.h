@@ -73,6 +73,10 @@ struct Options {
   // When polish stalls below polish_sj_threshold, let Corner and Feature
   // vertices of the worst hexes slide on the surface (Features mode only).
   bool polish_release = true;
+  // After the min phase: sweeps over every movable vertex raising the sum of
+  // its hexes' SJ without taking any below min(its SJ, the final bad level),
+  // so the global minimum cannot fall (0: off). docs/UNTANGLE_POLISH.md.
+  int polish_mean_sweeps = 0;
 
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.

@@ -32,6 +32,9 @@ constexpr int kStepsPerVisit = 3;
 // many halvings (a step that fails there rarely succeeds further down, and
 // the failing last step of every visit was most of the trial cost).
 constexpr int kHalvingsAfterMove = 2;
+// Halvings of the mean phase's trial steps (a move that needs a tinier step
+// gains little mean).
+constexpr int kMeanHalvings = 4;
 // A round is stale when it raises the minimum by less than polish_tol and
 // lowers the bad hexes' deficit by less than this fraction.
 constexpr double kDeficitRel = 0.05;
@@ -184,6 +187,10 @@ struct Polisher {
   std::vector<int> next;
   // Per vertex: its last visit found no move (cleared when it moves).
   std::vector<std::uint8_t> stuck;
+  // Mean phase (after the min phase): moves raise the sum of the incident
+  // SJ and take no hex below min(its SJ, mean_floor).
+  bool mean_mode = false;
+  double mean_floor = 0;
   // Colouring scratch: per hex, the colours of this round's vertices in it.
   std::vector<std::uint64_t> hex_colours;
 
@@ -254,6 +261,35 @@ struct Polisher {
     return qmin - std::log(wsum) / beta;
   }
 
+  // Mean phase: the gradient of the sum over v's hexes of a soft minimum
+  // (sharpness beta) of each hex's nine frames, from the terms
+  // soft_min_grad left in s.terms (five per hex, in incidence order) and the
+  // four constant frames in s.frames.
+  Eigen::Vector3d mean_grad(int v, const Scratch& s) const {
+    const int b = in.topo.vert_hex_start[v];
+    const int ninc = in.topo.vert_hex_start[v + 1] - b;
+    Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+    for (int i = 0; i < ninc; ++i) {
+      const auto& var = kVarFrames.f[in.topo.vert_hex_corner[b + i]];
+      const Term* t = s.terms.data() + 5 * i;
+      double qmin = 1e300;
+      for (int j = 0; j < 5; ++j) qmin = std::min(qmin, t[j].q);
+      for (int f = 0; f < 9; ++f)
+        if (std::find(var.begin(), var.end(), f) == var.end()) qmin = std::min(qmin, s.frames[i].q[f]);
+      double z = 0;
+      Eigen::Vector3d gh = Eigen::Vector3d::Zero();
+      for (int j = 0; j < 5; ++j) {
+        const double w = std::exp(-beta * (t[j].q - qmin));
+        z += w;
+        gh += w * t[j].g;
+      }
+      for (int f = 0; f < 9; ++f)
+        if (std::find(var.begin(), var.end(), f) == var.end()) z += std::exp(-beta * (s.frames[i].q[f] - qmin));
+      grad += gh / z;
+    }
+    return grad;
+  }
+
   // The soft minimum of the values qs.
   double soft_min_of(const std::vector<double>& qs) const {
     if (qs.empty()) return 1.0;
@@ -304,6 +340,11 @@ struct Polisher {
       for (int i = 0; i < ninc; ++i) m0 = std::min(m0, sj[in.topo.vert_hexes[b + i]]);
       Eigen::Vector3d g;
       const double s0 = soft_min_grad(v, g, s);
+      double sum0 = 0;
+      if (mean_mode) {
+        g = mean_grad(v, s);
+        for (int i = 0; i < ninc; ++i) sum0 += sj[in.topo.vert_hexes[b + i]];
+      }
       const auto basis = motion.basis.leftCols(motion.dims);
       Eigen::Vector3d d = basis * (basis.transpose() * g);
       const double dn = d.norm();
@@ -311,7 +352,7 @@ struct Polisher {
       d /= dn;
       bool moved = false;
       double len = length;
-      const int halvings = moved_any ? kHalvingsAfterMove : kHalvings;
+      const int halvings = mean_mode ? kMeanHalvings : moved_any ? kHalvingsAfterMove : kHalvings;
       for (int t = 0; t <= halvings; ++t, len *= 0.5) {
         Eigen::Vector3d cand = snap(x0 + len * d);
         if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
@@ -339,11 +380,21 @@ struct Polisher {
           s.nsj[i] = fr.sj();
           m1 = std::min(m1, s.nsj[i]);
           if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
-          if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) ok = false;
+          if (mean_mode) {
+            if (s.nsj[i] < std::min(sj[h], mean_floor)) ok = false;
+          } else if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) {
+            ok = false;
+          }
         }
-        // The soft minimum (exp of every frame) only when the hard one
-        // did not rise enough by itself.
-        if (ok && !(m1 > m0 + kMinGain)) ok = soft_min_of(s.qs) > s0 + kMinGain;
+        if (mean_mode) {
+          double sum1 = 0;
+          for (int i = 0; i < ninc; ++i) sum1 += s.nsj[i];
+          ok = ok && sum1 > sum0 + kMinGain;
+        } else if (ok && !(m1 > m0 + kMinGain)) {
+          // The soft minimum (exp of every frame) only when the hard one
+          // did not rise enough by itself.
+          ok = soft_min_of(s.qs) > s0 + kMinGain;
+        }
         if (ok) {
           x[v] = cand;
           for (int i = 0; i < ninc; ++i) sj[in.topo.vert_hexes[b + i]] = s.nsj[i];
@@ -358,7 +409,9 @@ struct Polisher {
       if (!moved) break;
       moved_any = true;
     }
-    if (moved_any) {
+    if (mean_mode) {
+      if (moved_any) ++s.nmoved;
+    } else if (moved_any) {
       // Revisit the vertices of v's hexes that are still bad, and the stuck
       // vertices of the others (v's move may have made room for them).
       ++s.nmoved;
@@ -471,6 +524,17 @@ struct Polisher {
         queued[v] = 1;
         next.push_back(v);
       }
+  }
+
+  // Queues every movable vertex (mean phase). O(vertices).
+  void seed_all() {
+    for (int v = 0; v < in.mesh.nverts(); ++v) enqueue_vert(v);
+  }
+
+  double mean_sj() const {
+    double sum = 0;
+    for (double q : sj) sum += q;
+    return sum / static_cast<double>(sj.size());
   }
 
   // Queues the movable vertices of every bad hex (at the start and after a
@@ -781,6 +845,45 @@ class PolishStage : public Stage {
     }
     result.note += "; bad level " + std::to_string(p.bad_level).substr(0, 5) + " (" + std::to_string(levels) +
                    " raises), " + std::to_string(visits) + " vertex visits";
+    // Mean phase: a bounded number of sweeps over every movable vertex, on
+    // a valid mesh only; the floor keeps every hex below the final bad
+    // level where it is, so the minimum found above stays.
+    const int mean_sweeps = std::max(0, in.options.polish_mean_sweeps);
+    if (mean_sweeps > 0 && !result.cancelled && p.min_sj() > 0) {
+      p.mean_mode = true;
+      p.mean_floor = p.bad_level;
+      const double mean_before = p.mean_sj();
+      double prev_mean = mean_before;
+      int sweeps = 0;
+      for (; sweeps < mean_sweeps; ++sweeps) {
+        p.next.clear();
+        p.seed_all();
+        visits += static_cast<long long>(p.next.size());
+        p.round();
+        p.next.clear();
+        for (int v = 0; v < in.mesh.nverts(); ++v) p.queued[v] = 0;
+        ++result.iterations;
+        Progress pr;
+        pr.stage = "polish";
+        pr.iteration = result.iterations;
+        pr.max_iter = max_iter + mean_sweeps;
+        pr.min_sj = p.min_sj();
+        pr.inverted = 0;
+        if (in.progress && !in.progress(pr)) {
+          result.cancelled = true;
+          result.note = "cancelled";
+          break;
+        }
+        const double m = p.mean_sj();
+        if (m - prev_mean < in.options.polish_tol) {
+          ++sweeps;
+          break;
+        }
+        prev_mean = m;
+      }
+      result.note += "; mean phase " + std::to_string(sweeps) + " sweeps, mean SJ " +
+                     std::to_string(mean_before).substr(0, 6) + " -> " + std::to_string(p.mean_sj()).substr(0, 6);
+    }
     if (released > 0)
       result.note += "; released " + std::to_string(released) +
                      " corner/feature vertices of the worst hexes to slide on the surface";

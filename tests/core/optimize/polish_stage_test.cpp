@@ -254,6 +254,7 @@ TEST(PolishStage, ResultDoesNotDependOnTheThreadCount) {
   // threads.
   GridCase g(14, false);
   perturb(g.mesh, 0.4, 3);
+  g.options.polish_mean_sweeps = 2;  // the mean phase visits every vertex
   const double before = quality_stats(g.mesh, g.mesh.points).min_sj;
   std::vector<std::vector<Eigen::Vector3d>> results;
   for (int threads : {1, 2, 3}) {
@@ -265,6 +266,34 @@ TEST(PolishStage, ResultDoesNotDependOnTheThreadCount) {
   EXPECT_GT(quality_stats(g.mesh, results[0]).min_sj, before + 0.1);
   EXPECT_EQ(results[0], results[1]);
   EXPECT_EQ(results[0], results[2]);
+}
+
+TEST(PolishStage, MeanPhaseRaisesTheMeanAndKeepsTheMinimum) {
+  // The boundary slid along the box faces, then pinned: its hexes cap the
+  // minimum, so there is mean left to gain inside.
+  for (unsigned seed : {4u, 5u}) {
+    GridCase g(8, false);
+    slide_boundary(g, 0.3);
+    g.classes = test::box_classes(g.mesh, g.topo, 8, 8, 8, /*corners_only=*/true);
+    g.options.polish_release = false;  // the pinned boundary stays pinned
+    perturb(g.mesh, 0.4, seed);
+    auto base = g.mesh.points;
+    g.options.polish_mean_sweeps = 0;
+    g.run(*make_polish_stage(), base);
+    const QualityStats q0 = quality_stats(g.mesh, base);
+    ASSERT_GT(q0.min_sj, 0);
+    auto with_mean = g.mesh.points;
+    g.options.polish_mean_sweeps = 3;
+    const StageResult r = g.run(*make_polish_stage(), with_mean);
+    const QualityStats q1 = quality_stats(g.mesh, with_mean);
+    EXPECT_GE(q1.min_sj, q0.min_sj) << "seed " << seed << ": " << r.note;
+    EXPECT_GT(q1.mean_sj, q0.mean_sj + 1e-3) << "seed " << seed << ": " << r.note;
+    EXPECT_EQ(q1.inverted, 0);
+    for (int v = 0; v < g.mesh.nverts(); ++v)
+      if (g.classes.vert_class[v] == VertClass::Corner) {
+        EXPECT_EQ(with_mean[v], g.mesh.points[v]);
+      }
+  }
 }
 
 TEST(PolishStage, MovesOnlyNearTheBadHexes) {

@@ -75,8 +75,9 @@ struct Options {
   bool polish_release = true;
   // After the min phase: sweeps over every movable vertex raising the sum of
   // its hexes' SJ without taking any below min(its SJ, the final bad level),
-  // so the global minimum cannot fall (0: off). docs/UNTANGLE_POLISH.md.
-  int polish_mean_sweeps = 0;
+  // so the global minimum cannot fall (0: off; counted in polish_max_iter).
+  // docs/UNTANGLE_POLISH.md.
+  int polish_mean_sweeps = 1;
 
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.

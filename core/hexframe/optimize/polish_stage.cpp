@@ -848,7 +848,8 @@ class PolishStage : public Stage {
     // Mean phase: a bounded number of sweeps over every movable vertex, on
     // a valid mesh only; the floor keeps every hex below the final bad
     // level where it is, so the minimum found above stays.
-    const int mean_sweeps = std::max(0, in.options.polish_mean_sweeps);
+    // polish_max_iter bounds the rounds and the sweeps together.
+    const int mean_sweeps = std::min(std::max(0, in.options.polish_mean_sweeps), max_iter - result.iterations);
     if (mean_sweeps > 0 && !result.cancelled && p.min_sj() > 0) {
       p.mean_mode = true;
       p.mean_floor = p.bad_level;
@@ -866,7 +867,7 @@ class PolishStage : public Stage {
         Progress pr;
         pr.stage = "polish";
         pr.iteration = result.iterations;
-        pr.max_iter = max_iter + mean_sweeps;
+        pr.max_iter = max_iter;
         pr.min_sj = p.min_sj();
         pr.inverted = 0;
         if (in.progress && !in.progress(pr)) {

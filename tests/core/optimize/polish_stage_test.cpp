@@ -50,7 +50,8 @@ TEST(PolishStage, PerfectGridIsAFixedPoint) {
     for (int v = 0; v < g.mesh.nverts(); ++v)
       EXPECT_LE((points[v] - g.mesh.points[v]).norm(), 1e-9) << "h " << h << " vertex " << v;
     EXPECT_FALSE(r.cancelled);
-    EXPECT_LE(r.iterations, 1) << r.note;
+    // One round finds nothing to do, then the mean phase's sweep(s).
+    EXPECT_LE(r.iterations, 1 + g.options.polish_mean_sweeps) << r.note;
   }
 }
 

@@ -682,6 +682,7 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
   LocalSystem ls;
   std::array<Lin, 6> vec;       // frame vectors as functions of the unknowns
   std::array<Vector3d, 6> cur;  // the current frame vectors
+  std::array<Lin, 6> svec;      // vec[lf] / L[lf]
   std::array<bool, 6> has_dir{};
   for (int h = 0; h < nh_; ++h) {
     if (tick(h)) return false;
@@ -698,6 +699,7 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
       cur[lf] = end - c;
       has_dir[lf] = cur[lf].norm() > 1e-12 * L[lf];
       if (has_dir[lf]) cur[lf].normalize();
+      svec[lf] = vec[lf].scaled(1.0 / L[lf]);  // v / L, used by every term below
     }
     // E_o: <v_a / L_a, u_b> for every cross-direction pair, both factors in turn.
     if (o.w_orthogonality > 0)
@@ -705,13 +707,13 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
         for (int j = i + 1; j < 3; ++j)
           for (int a = 2 * i; a <= 2 * i + 1; ++a)
             for (int b = 2 * j; b <= 2 * j + 1; ++b) {
-              if (has_dir[b]) ls.add_dir(vec[a].scaled(1.0 / L[a]), cur[b], 0.0, 0.5 * o.w_orthogonality);
-              if (has_dir[a]) ls.add_dir(vec[b].scaled(1.0 / L[b]), cur[a], 0.0, 0.5 * o.w_orthogonality);
+              if (has_dir[b]) ls.add_dir(svec[a], cur[b], 0.0, 0.5 * o.w_orthogonality);
+              if (has_dir[a]) ls.add_dir(svec[b], cur[a], 0.0, 0.5 * o.w_orthogonality);
             }
     // E_s: |v_- / L_- + v_+ / L_+|^2 per direction.
     if (o.w_straightness > 0)
       for (int d = 0; d < 3; ++d) {
-        Lin s = vec[2 * d].scaled(1.0 / L[2 * d]);
+        Lin s = svec[2 * d];
         s.add(vec[2 * d + 1], 1.0 / L[2 * d + 1]);
         ls.add_iso(s, Vector3d::Zero(), o.w_straightness);
       }
@@ -722,7 +724,7 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
         if (q < 0) continue;
         const Vector3d nrm = boundary_normal(q, face_center(mesh, p, h, lf), p);
         if (nrm.squaredNorm() == 0) continue;
-        ls.add_iso(vec[lf].scaled(1.0 / L[lf]), nrm, o.w_align);
+        ls.add_iso(svec[lf], nrm, o.w_align);
       }
     // Regularization: |c - c_cur|^2 / L^2.
     Lin self;

@@ -161,7 +161,7 @@ int cmd_optimize(const std::vector<std::string>& argv) {
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
   const Report report =
-      optimize(mesh, options, [&](const Progress& p) { return printer(p); }, nullptr, nullptr, &topology);
+      optimize_with_topology(mesh, topology, options, [&](const Progress& p) { return printer(p); });
   printer.finish();
   if (g_interrupted) {
     std::fprintf(stderr, "hexframe: interrupted; nothing written\n");

@@ -36,10 +36,17 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 }
 
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress,
-                const BoundaryClasses* classes, const ReferenceSurface* surface,
-                const HexTopology* topology) {
+                const BoundaryClasses* classes, const ReferenceSurface* surface) {
   std::vector<Eigen::Vector3d> points = mesh.points;
-  Report report = run_pipeline(mesh, points, options, progress, classes, surface, topology);
+  Report report = run_pipeline(mesh, points, options, progress, classes, surface);
+  mesh.points = std::move(points);
+  return report;
+}
+
+Report optimize_with_topology(HexMesh& mesh, const HexTopology& topology, const Options& options,
+                              const ProgressFn& progress) {
+  std::vector<Eigen::Vector3d> points = mesh.points;
+  Report report = run_pipeline(mesh, points, options, progress, nullptr, nullptr, &topology);
   mesh.points = std::move(points);
   return report;
 }

@@ -49,11 +49,13 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
 // classifies the boundary itself and uses the input boundary as reference.
 // Never worse: if the result has a lower min SJ or more inverted hexes than
 // the input, the input positions are kept and Report::kept_input is set.
-// `topology`: the mesh's topology when the caller has it (read_mesh), or
-// null to build it; one of another mesh throws hexframe::Error.
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
-                const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr,
-                const HexTopology* topology = nullptr);
+                const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
+// The same with the mesh's topology from read_mesh, so that it is not built
+// a second time; a topology of another mesh throws hexframe::Error. (A
+// separate name: front ends take &optimize as a function of five arguments.)
+Report optimize_with_topology(HexMesh& mesh, const HexTopology& topology, const Options& options,
+                              const ProgressFn& progress = {});
 
 // The paper's test protocol: moves every interior, unlocked vertex by a
 // random offset of length up to `amount` times its mean incident edge length

@@ -1,7 +1,8 @@
-# The two commands of the README, and a few conveniences. Every target runs
-# scripts/setup.sh first, so a fresh Debian 12 machine needs nothing else.
-#   make demo   install what is missing, build, run the main job on a built-in part
-#   make test   install what is missing, build everything, run every test
+# Conveniences over the README's two commands (scripts/demo.sh and
+# scripts/test.sh, which need only bash: setup.sh installs make itself).
+# Every target runs scripts/setup.sh first.
+#   make demo   = scripts/demo.sh: install what is missing, build, run the main job
+#   make test   = scripts/test.sh: install what is missing, build everything, run every test
 #   make web    build the browser page and serve it on http://127.0.0.1:8080/
 #   make bench  the benchmarks behind docs/BENCHMARKS.md (long)
 JOBS ?= $(shell nproc)
@@ -16,11 +17,11 @@ build: setup
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
-	@sh scripts/demo_gmsh.sh $(BUILD)
+demo:
+	@bash scripts/demo.sh
 
-test: setup
-	@bash scripts/test_all.sh
+test:
+	@bash scripts/test.sh
 
 web: setup
 	@bash scripts/build_web.sh && bash scripts/serve_web.sh

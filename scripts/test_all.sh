@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds everything and runs every test: the README's test command (make test)
+# Builds everything and runs every test: the README's test command (scripts/test.sh)
 # and CI's (.ci/run). Steps, each fatal on failure:
 #   1. native build (build/) and the GoogleTest + Python suites through ctest
 #   2. the same suites under AddressSanitizer + UBSan (build-asan/)

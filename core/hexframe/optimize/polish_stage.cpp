@@ -112,6 +112,45 @@ inline double frame_value(const std::array<Eigen::Vector3d, 8>& p, int f, bool& 
   return normalized_det(p[c[0]] - p[lv], p[c[1]] - p[lv], p[c[2]] - p[lv], degenerate);
 }
 
+// Frame f's scaled determinant q and its gradient g in corner lv (which f
+// uses); false (q, g unset) for a zero-length column. Columns c0, c1, c2:
+// dq/dc0 = (c1 x c2) / L - q c0 / |c0|^2 (L = |c0||c1||c2|), and cyclically.
+// A corner frame's columns are p[a] - p[k], ...; the centre frame's are
+// sums of +-p[lv] with the signs of the reference corners.
+inline bool frame_grad(const std::array<Eigen::Vector3d, 8>& p, int f, int lv, double& q, Eigen::Vector3d& g) {
+  static constexpr int kRef[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                                     {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+  Eigen::Vector3d c0, c1, c2;
+  int k = -1;
+  if (f == 0) {
+    c0 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+    c1 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+    c2 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+  } else {
+    k = f - 1;
+    const auto& c = kHexCornerFrame[k];
+    c0 = p[c[0]] - p[k];
+    c1 = p[c[1]] - p[k];
+    c2 = p[c[2]] - p[k];
+  }
+  const double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
+  const double tiny = std::numeric_limits<double>::min();
+  if (la <= tiny || lb <= tiny || lc <= tiny) return false;
+  const double inv = 1.0 / std::sqrt(la * lb * lc);
+  const Eigen::Vector3d x12 = c1.cross(c2);
+  q = c0.dot(x12) * inv;
+  const Eigen::Vector3d d0 = x12 * inv - (q / la) * c0;
+  const Eigen::Vector3d d1 = c2.cross(c0) * inv - (q / lb) * c1;
+  const Eigen::Vector3d d2 = c0.cross(c1) * inv - (q / lc) * c2;
+  if (k < 0) {
+    g = kRef[lv][0] * d0 + kRef[lv][1] * d1 + kRef[lv][2] * d2;
+  } else {
+    const auto& c = kHexCornerFrame[k];
+    g = lv == k ? Eigen::Vector3d(-(d0 + d1 + d2)) : lv == c[0] ? d0 : lv == c[1] ? d1 : d2;
+  }
+  return true;
+}
+
 // The nine frame values of one hex and which are degenerate (bit f).
 struct HexFrames {
   std::array<double, 9> q;
@@ -235,16 +274,23 @@ struct Polisher {
     for (int i = b; i < in.topo.vert_hex_start[v + 1]; ++i) {
       const int lv = in.topo.vert_hex_corner[i];
       const auto& p = s.pts[i - b];
-      for (int k = 0; k < kHexNumFrames; ++k) {
-        if (!hex_frame_uses(k, lv)) continue;
+      for (int f : kVarFrames.f[lv]) {
         Term t;
-        Eigen::Matrix3d dq;
-        if (frame_scaled_det_gradient(hex_frame_matrix(p, k), t.q, dq)) {
-          t.g = dq * hex_frame_coeff(k, lv);
-        } else {  // a zero-length column: degenerate, as in hex_scaled_jacobian
+        if (!frame_grad(p, f, lv, t.q, t.g)) {  // degenerate, as in hex_scaled_jacobian
           t.q = -1.0;
           t.g.setZero();
         }
+#ifdef HEXFRAME_POLISH_CHECK_GRADIENT
+        {
+          const int kk = f == 0 ? 8 : f - 1;
+          double q2;
+          Eigen::Matrix3d dq;
+          if (frame_scaled_det_gradient(hex_frame_matrix(p, kk), q2, dq)) {
+            const Eigen::Vector3d g2 = dq * hex_frame_coeff(kk, lv);
+            HF_ASSERT(std::abs(q2 - t.q) < 1e-12 && (g2 - t.g).norm() < 1e-9 * (1 + g2.norm()));
+          }
+        }
+#endif
         qmin = std::min(qmin, t.q);
         s.terms.push_back(t);
       }

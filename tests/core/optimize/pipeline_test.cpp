@@ -279,19 +279,28 @@ TEST(Pipeline, TimeLimitStopsTheRun) {
 }
 
 TEST(Pipeline, TimeLimitStopsInsideTheFrameStage) {
-  // 32^3 hexes, tangled: one frame iteration (assembly + CG) takes far
-  // longer than the limit, so the limit is met inside it (the stage polls in
-  // assembly and in every CG iteration). Stopped, reported, never worse.
-  HexMesh mesh = test::make_grid(32, 32, 32);
+  // 40^3 hexes, tangled. The limit is set past the pipeline's setup (timed
+  // here with a frame stage that does nothing) but well inside the first
+  // frame iteration (about 10x the setup), so it is met inside that
+  // iteration, where the stage polls (construction, assembly, every CG
+  // iteration). Stopped, reported, never worse.
+  HexMesh mesh = test::make_grid(40, 40, 40);
   perturb(mesh, 0.6, 11);
   const QualityStats in = quality_stats(mesh);
   ASSERT_GT(in.inverted, 0);
+  Options setup_only;
+  setup_only.method = "frame";
+  setup_only.max_iter = 0;
+  std::vector<Vector3d> p0 = mesh.points;
+  const double setup = run_pipeline(mesh, p0, setup_only, {}, nullptr, nullptr).seconds;
   std::vector<Vector3d> pts = mesh.points;
   Options o;
-  o.time_limit_s = 0.05;
+  o.time_limit_s = 2 * setup + 0.05;
   const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
   EXPECT_TRUE(r.cancelled);
   ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_NE(r.stages[0].note, "skipped: cancelled");  // the frame stage was entered
+  EXPECT_NE(r.stages[0].note.find("cancelled"), std::string::npos) << r.stages[0].note;
   EXPECT_LT(r.stages[0].iterations, o.max_iter);
   EXPECT_EQ(r.stages[2].note, "skipped: cancelled");
   EXPECT_NE(r.message.find("stopped early"), std::string::npos) << r.message;

@@ -32,6 +32,10 @@ constexpr int kStepsPerVisit = 3;
 // many halvings (a step that fails there rarely succeeds further down, and
 // the failing last step of every visit was most of the trial cost).
 constexpr int kHalvingsAfterMove = 2;
+// A stuck vertex revisited because a neighbour moved tries this many: its
+// full search already failed (measured: flange_100k min 0.3972 -> 0.3994,
+// t5_subdiv 0.3633 -> 0.3657 than with 12, at 5-14% more CPU).
+constexpr int kHalvingsWhenStuck = 3;
 // Halvings of the mean phase's trial steps (a move that needs a tinier step
 // gains little mean).
 constexpr int kMeanHalvings = 4;
@@ -398,7 +402,10 @@ struct Polisher {
       d /= dn;
       bool moved = false;
       double len = length;
-      const int halvings = mean_mode ? kMeanHalvings : moved_any ? kHalvingsAfterMove : kHalvings;
+      const int halvings = mean_mode ? kMeanHalvings
+                           : moved_any ? kHalvingsAfterMove
+                           : stuck[v] ? kHalvingsWhenStuck
+                                      : kHalvings;
       for (int t = 0; t <= halvings; ++t, len *= 0.5) {
         Eigen::Vector3d cand = snap(x0 + len * d);
         if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);

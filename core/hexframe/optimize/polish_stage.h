@@ -21,7 +21,8 @@
 // plane of its patch for Surface vertices, to the curve tangent for Feature
 // vertices, then projected back onto the reference surface), first of twice
 // its last accepted step (at most polish_step times its mean edge length),
-// halved up to 12 times (2 after a first accepted step); up to 3 accepted
+// halved up to 12 times (2 after a first accepted step, 3 when the vertex
+// was stuck at its last visit); up to 3 accepted
 // steps per visit. A step is accepted only when, with the exact SJ of every
 // incident hex (the 5 frames that use v recomputed, bit-identical to
 // hex_scaled_jacobian):

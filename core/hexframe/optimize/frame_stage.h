@@ -10,8 +10,9 @@
 //   2. minimize the linearized, dimensionless energy
 //        w_o E_o + w_s E_s + w_align E_align + E_conformity + w_reg E_reg
 //      (in each dot product one factor is the current mesh's unit frame
-//      direction; lengths are the targets), a sparse SPD system solved by
-//      linear_solve (diagonal-preconditioned CG, warm-started);
+//      direction; lengths are the targets), a sparse SPD system (lower
+//      triangle stored) solved by linear_solve (diagonal-preconditioned CG,
+//      warm-started);
 //   3. rebuild: the interior vertices by least squares between the paper's
 //      rule "vertex = mean of its hexes' solved centers" (plus the current
 //      mesh's smoothed offset from that rule, so a mesh whose centers do not
@@ -33,8 +34,16 @@
 // frame_step_control, boundary.mode.
 // Bad input: classes or topology of another mesh throw hexframe::Error; a
 // mesh whose edges all have zero length is returned unchanged with a note.
+// Cancellation: besides the per-iteration report, StageInput::progress is
+// polled with Progress::poll set every 4096 hexes or nodes while the system
+// is built and assembled and at every CG iteration; false stops the stage
+// inside the iteration (cancelled; it returns its best completed iterate,
+// or the input unchanged). StageResult::solver_iterations has the CG
+// iterations of each iteration's frame solve.
 // Cost per iteration O(hexes) to assemble plus the CG solve (O(nnz) per CG
-// iteration).
+// iteration; on the Gmsh flange meshes 66-74 iterations at any size).
+// Memory: the system stored as one triangle, about 2.7 KB per hex with
+// everything else of the stage (peak RSS 2.6 GB at 949k hexes).
 #pragma once
 
 #include <Eigen/Core>

@@ -42,8 +42,8 @@
 // iterations of each iteration's frame solve.
 // Cost per iteration O(hexes) to assemble plus the CG solve (O(nnz) per CG
 // iteration; on the Gmsh flange meshes 66-74 iterations at any size).
-// Memory: the system stored as one triangle, about 2.7 KB per hex with
-// everything else of the stage (peak RSS 2.6 GB at 949k hexes).
+// Memory: the system is stored as one triangle; a whole `--method frame`
+// run peaks at 2.6 GB RSS for 949k hexes (2.7 KB per hex, mesh included).
 #pragma once
 
 #include <Eigen/Core>

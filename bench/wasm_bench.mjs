@@ -5,6 +5,7 @@
 //   node bench/wasm_bench.mjs [--native DIR] [--wasm DIR] [--web DIR]
 //       [--sizes 10k=7,50k=3.5,200k=2.18] [--options JSON] [--repeat N]
 //       [--no-browser] [--no-responsive] [--update-docs] [--docs FILE] [--meshes-only]
+//       [--render JSON] [--responsive-into JSON]
 //   --native DIR   native CMake build dir with bin/hexframe          (build)
 //   --wasm DIR     emcmake build dir with bin/hexframe.{mjs,wasm}    (build/wasm)
 //   --web DIR      the site made by scripts/build_web.sh             (build/web)
@@ -15,6 +16,9 @@
 //   --repeat N     rounds over all meshes (each round alternates per mesh)
 //   --update-docs  rewrite the part of FILE (docs/BENCHMARKS.md) between
 //                  <!-- wasm:begin --> and <!-- wasm:end -->
+//   --meshes-only  make the meshes and stop
+//   --render JSON  no measuring: the markdown of an earlier run's raw figures
+//   --responsive-into JSON  measure only the page's responsiveness, into JSON
 //
 // Meshes: the flange of bench/make_scale_meshes.py (its build_flange), all-hex
 // by Gmsh's subdivision, binary MSH 4.1, made with /usr/bin/python3 + gmsh
@@ -89,6 +93,8 @@ function parse_args(argv) {
     else if (k === '--no-responsive') a.responsive = false;
     else if (k === '--update-docs') a.update_docs = true;
     else if (k === '--meshes-only') a.meshes_only = true;
+    else if (k === '--render') a.render = value();
+    else if (k === '--responsive-into') a.responsive_into = value();
     else throw new Error(`unknown argument ${k} (see the header of bench/wasm_bench.mjs)`);
   }
   const at = (p) => (isAbsolute(p) ? p : resolve(repo, p));
@@ -407,6 +413,8 @@ async function responsiveness(a, chromium, mesh, profile_root) {
       document.addEventListener('DOMContentLoaded', () => {
         new MutationObserver(() => r.states.push([document.body.dataset.state, performance.now()]))
           .observe(document.body, { attributes: true, attributeFilter: ['data-state'] });
+        new MutationObserver(() => { r.last_progress = performance.now(); })
+          .observe(document.getElementById('progress-text'), { childList: true, characterData: true, subtree: true });
         const m = document.getElementById('in-min-sj');
         new MutationObserver(() => {
           if (r.q_dom === null && m.dataset.value) {
@@ -465,6 +473,9 @@ async function responsiveness(a, chromium, mesh, profile_root) {
         frame_p99_ms: fg.length ? [...fg].sort((p, q) => p - q)[Math.floor(0.99 * (fg.length - 1))] : 0,
         long_tasks: tasks.length, long_task_max_ms: Math.max(0, ...tasks),
         frame_gaps_at: where(from, long_gaps), long_tasks_at: where(from, in_phase),
+        // Late frames with no main-thread task over 50 ms in them: the page was
+        // not busy; the frame came late for other reasons (a shared CPU).
+        gaps_without_task: long_gaps.filter(([t, d]) => !in_phase.some(([u, e]) => u < t + d && u + e > t)).length,
       };
     };
     return {
@@ -473,8 +484,11 @@ async function responsiveness(a, chromium, mesh, profile_root) {
       loaded_s: (t_loaded - r.change_at) / 1000,
       idle: phase(idle_from, idle_to),
       load: phase(r.change_at, t_loaded + 2000),
-      optimize: phase(t_running, t_done),
-      result: phase(t_done, t_done + 3000),
+      // The worker's last progress message ends the optimization proper; the
+      // result (quality, positions, file) arrives after it.
+      optimize: phase(t_running, r.last_progress),
+      result: phase(r.last_progress, t_done + 3000),
+      date: new Date().toISOString().slice(0, 16).replace('T', ' ') + ' UTC',
     };
   } finally {
     await context.close();
@@ -492,11 +506,13 @@ function git(args) {
   return spawnSync('git', ['-C', repo, ...args], { encoding: 'utf8' }).stdout.trim();
 }
 
-function markdown(a, res) {
+function markdown(res) {
   const L = [];
-  const opts = Object.keys(a.options).length ? `options \`${JSON.stringify(a.options)}\` (the same on all three)`
+  const repeat = res.repeat || res.meshes[0].native.length;
+  const opts = Object.keys(res.options).length ? `options \`${JSON.stringify(res.options)}\` (the same on all three)`
     : 'default options (the core\'s defaults, the same on all three)';
-  L.push(`\`node bench/wasm_bench.mjs --update-docs\` (after \`cmake --build build --target hexframe\` and ` +
+  const command = res.command || `node bench/wasm_bench.mjs${repeat > 1 ? ` --repeat ${repeat}` : ''} --update-docs`;
+  L.push(`\`${command}\` (after \`cmake --build build --target hexframe\` and ` +
     '`scripts/build_web.sh`, which also builds `build/wasm`; other build dirs with `--native`, `--wasm`, `--web`) ' +
     'makes all-hex Gmsh subdivision meshes of the flange of `bench/make_scale_meshes.py` (binary MSH 4.1) and, ' +
     'mesh by mesh, optimizes each with the native CLI (`--threads 1`), with the wasm module in Node, and with ' +
@@ -508,7 +524,7 @@ function markdown(a, res) {
   L.push(`Run ${res.date} at commit ${res.commit} (native and wasm built from that one tree), ` +
     `Node ${process.version}, Chromium ${res.chromium || 'not run'}, 2 cores shared with other jobs, ` +
     `load average ${res.load_before.toFixed(1)} before, ${res.load_after.toFixed(1)} after` +
-    (a.repeat > 1 ? `; ${a.repeat} rounds, each time the fastest of its ${a.repeat} runs ` +
+    (repeat > 1 ? `; ${repeat} rounds, each time the fastest of its ${repeat} runs ` +
       '(contention only adds time; the quality columns are from the first round).' : '.'));
   L.push('');
   L.push('| hexes | native s | wasm Node s | wasm Chromium s | ratio Node | ratio Chromium | load s native / Node / Chromium | ' +
@@ -550,6 +566,31 @@ function markdown(a, res) {
       k.map((p) => `${p}: ${stages(p)}`).join('; '));
   }
   L.push('');
+  for (const m of res.meshes) {
+    const diff = Math.max(...m.node.map((r) => r.max_diff_native));
+    if (!(diff > 1e-12)) continue;
+    const ns = m.native[0].report.stages, ws = m.node[0].report.stages;
+    const i = ns.findIndex((s, j) => !ws[j] || s.iterations !== ws[j].iterations ||
+      Math.abs(s.min_sj - ws[j].min_sj) > 1e-9);
+    L.push(`- ${m.native[0].report.nhexes} hexes: the outputs differ beyond rounding (${diff.toExponential(1)} of the ` +
+      'diagonal). ' + (i < 0 ? 'Every stage has the same iterations and min SJ.'
+      : `The first stage whose result differs (iterations, or min SJ by more than 1e-9) is ${ns[i].name}: ` +
+        `native ${ns[i].iterations} it., min SJ ${ns[i].min_sj.toPrecision(10)}; wasm ` +
+        `${ws[i] ? ws[i].iterations : '–'} it., min SJ ${ws[i] ? ws[i].min_sj.toPrecision(10) : '–'}. ` +
+        'The later stages start from those different positions.'));
+  }
+  if (repeat > 1) {
+    let spread = 0;
+    for (const m of res.meshes)
+      for (const p of ['native', 'node', 'chromium']) {
+        if (!m[p]) continue;
+        const t = m[p].map((r) => r.report.seconds);
+        spread = Math.max(spread, Math.max(...t) / Math.min(...t) - 1);
+      }
+    L.push(`- The same run differed by up to ${(100 * spread).toFixed(0)}% between rounds (load from other jobs), ` +
+      'so ratios are good to about that.');
+  }
+  L.push('');
   L.push('"outputs": the SHA-256 of the MSH the CLI writes against the bytes the wasm `save` returns (Node and ' +
     'Chromium, every round); when they differ, the largest coordinate difference between the Node and native ' +
     'outputs over the bounding-box diagonal. ' +
@@ -558,7 +599,7 @@ function markdown(a, res) {
   if (res.responsive) {
     const r = res.responsive;
     L.push('');
-    L.push(`Responsiveness, the real page (\`build/web\`, module Web Worker) in headless Chromium on ` +
+    L.push(`Responsiveness${r.date ? ` (run ${r.date}, same build)` : ''}, the real page (\`build/web\`, module Web Worker) in headless Chromium on ` +
       `${res.meshes[res.meshes.length - 1].native[0].report.nhexes} hexes, its default options: a ` +
       'requestAnimationFrame loop and a 10 ms setInterval heartbeat on the main thread record the longest gap.');
     L.push('');
@@ -566,8 +607,8 @@ function markdown(a, res) {
       '99th pct. frame gap ms | long tasks (longest ms) |');
     L.push('|---|---:|---:|---:|---:|---:|---:|---|');
     for (const [name, p] of [['idle page, before the file (baseline)', r.idle],
-      ['load: #file change → loaded, + 2 s', r.load], ['optimize: running → done', r.optimize],
-      ['result shown: done + 3 s', r.result]])
+      ['load: #file change → loaded, + 2 s', r.load], ['optimize: running → last progress message', r.optimize],
+      ['result: last progress → done, + 3 s', r.result]])
       L.push(`| ${name} | ${f2(p.seconds)} | ${p.frame_gap_ms.toFixed(0)} | ${p.beat_gap_ms.toFixed(0)} | ${p.frames} | ` +
         `${p.frame_gaps_over} | ${p.frame_p99_ms.toFixed(0)} | ${p.long_tasks} (${p.long_task_max_ms.toFixed(0)}) |`);
     L.push('');
@@ -596,7 +637,8 @@ function markdown(a, res) {
     const tasks = (p) => `${p.long_tasks} main-thread tasks over 50 ms, longest ${p.long_task_max_ms.toFixed(0)} ms`;
     L.push(`- responsive while optimizing (no main-thread gap over ${RESPONSIVE_MS} ms): ` +
       `${gap(r.optimize) <= RESPONSIVE_MS ? 'met' : 'NOT met'} (longest gap ${gap(r.optimize).toFixed(0)} ms, ` +
-      `${r.optimize.frame_gaps_over} frame gaps over ${RESPONSIVE_MS} ms in ${r.optimize.frames}; ${tasks(r.optimize)}; ` +
+      `${r.optimize.frame_gaps_over} frame gaps over ${RESPONSIVE_MS} ms in ${r.optimize.frames}, ` +
+      `${r.optimize.gaps_without_task} of them with no main-thread task over 50 ms; ${tasks(r.optimize)}; ` +
       `idle baseline: longest gap ${gap(r.idle).toFixed(0)} ms)`);
     L.push(`- responsive while loading and showing the mesh and the result (same bound): ` +
       `${Math.max(gap(r.load), gap(r.result)) <= RESPONSIVE_MS ? 'met' : 'NOT met'} ` +
@@ -619,6 +661,22 @@ function update_docs(file, text) {
 // ------------------------------------------------------------------ main
 
 const a = parse_args(process.argv.slice(2));
+if (a.responsive_into) {
+  // Only the page's responsiveness, into an earlier run's raw figures.
+  const res = JSON.parse(readFileSync(a.responsive_into, 'utf8'));
+  const work = mkdtempSync(join(tmpdir(), 'hexframe-wasm-bench-'));
+  res.responsive = await responsiveness(a, await load_playwright(), res.meshes[res.meshes.length - 1].path, work);
+  rmSync(work, { recursive: true, force: true });
+  writeFileSync(a.responsive_into, JSON.stringify(res, null, 1));
+  a.render = a.responsive_into;
+}
+if (a.render) {
+  // Only the text, from the raw figures of an earlier run.
+  const text = markdown(JSON.parse(readFileSync(a.render, 'utf8')));
+  console.log(text);
+  if (a.update_docs) update_docs(a.docs, text);
+  process.exit(0);
+}
 if (!existsSync(a.cli)) throw new Error(`${a.cli} is missing: build the native CLI (target hexframe)`);
 if (!existsSync(join(a.wasm, 'bin/hexframe.wasm'))) throw new Error(`${a.wasm}/bin/hexframe.wasm is missing: run scripts/build_wasm.sh`);
 make_meshes(a.sizes);
@@ -634,6 +692,9 @@ const res = {
   chromium: browser_run ? browser_run.version : null,
   load_before: loadavg()[0],
   options: a.options,
+  repeat: a.repeat,
+  command: ['node bench/wasm_bench.mjs', ...process.argv.slice(2).filter((x, i, all) =>
+    x !== '--docs' && all[i - 1] !== '--docs')].join(' '),
   meshes: a.sizes.map((s) => ({ path: s.path, label: s.label, native: [], node: [], chromium: browser_run ? [] : null })),
 };
 try {
@@ -659,7 +720,7 @@ if (a.responsive) {
 }
 res.load_after = loadavg()[0];
 writeFileSync(join(repo, 'bench/work/wasm_bench.json'), JSON.stringify(res, null, 1));
-const text = markdown(a, res);
+const text = markdown(res);
 console.log(text);
 if (a.update_docs) update_docs(a.docs, text);
 rmSync(work, { recursive: true, force: true });

@@ -616,6 +616,13 @@ function markdown(res) {
       if (p.long_tasks_at.length || p.frame_gaps_at.length)
         L.push(`- ${name}: long tasks at ${p.long_tasks_at.join(', ') || 'none'}; frame gaps over ` +
           `${RESPONSIVE_MS} ms at ${p.frame_gaps_at.join(', ') || 'none'} (from the phase's start)`);
+    const q_at = r.first_quality_s * 1000;
+    const after_q = r.load.long_tasks_at ? r.load.long_tasks_at.filter((x) => {
+      const t = Number(x.replace('−', '-').split(' s')[0]) * 1000;
+      return t >= q_at;
+    }).length : 0;
+    L.push(`- load: ${after_q} of the ${r.load.long_tasks} long tasks start after the quality is on screen ` +
+      '(the page builds its 3D view then)');
     L.push('');
     L.push(`Time from choosing the file to its quality on screen: ${f2(r.first_quality_s)} s ` +
       `(state \`loaded\` after ${f2(r.loaded_s)} s). The page said: "${r.message}"`);
@@ -634,7 +641,10 @@ function markdown(res) {
   if (res.responsive) {
     const r = res.responsive;
     const gap = (p) => Math.max(p.frame_gap_ms, p.beat_gap_ms);
-    const tasks = (p) => `${p.long_tasks} main-thread tasks over 50 ms, longest ${p.long_task_max_ms.toFixed(0)} ms`;
+    const tasks = (p) => `${p.long_tasks} main-thread task${p.long_tasks === 1 ? '' : 's'} over 50 ms, ` +
+      `longest ${p.long_task_max_ms.toFixed(0)} ms`;
+    L.push(`- no main-thread task over ${RESPONSIVE_MS} ms while optimizing (the page's own blocking): ` +
+      `${r.optimize.long_task_max_ms <= RESPONSIVE_MS ? 'met' : 'NOT met'} (${tasks(r.optimize)})`);
     L.push(`- responsive while optimizing (no main-thread gap over ${RESPONSIVE_MS} ms): ` +
       `${gap(r.optimize) <= RESPONSIVE_MS ? 'met' : 'NOT met'} (longest gap ${gap(r.optimize).toFixed(0)} ms, ` +
       `${r.optimize.frame_gaps_over} frame gaps over ${RESPONSIVE_MS} ms in ${r.optimize.frames}, ` +
@@ -647,6 +657,10 @@ function markdown(res) {
   } else {
     L.push('- responsiveness on the page: not measured in this run');
   }
+  const big = res.meshes[res.meshes.length - 1];
+  const heap = Math.max(...['node', 'chromium'].filter((p) => big[p]).flatMap((p) => big[p].map((r) => r.peak_mb)));
+  L.push(`- wasm memory growth at ${big.native[0].report.nhexes} hexes: works in Node and Chromium, peak linear ` +
+    `memory ${heap.toFixed(0)} MB (${heap < 2048 ? 'under the 2 GB' : 'over 2 GB, under the 4 GB'} limit)`);
   return L.join('\n');
 }
 

@@ -316,9 +316,9 @@ function on_optimized(msg) {
   show_quality('out', msg.quality);
   draw_histograms();
   show_report(report);
-  if (msg.bytes) {
+  if (msg.blob) {
     const a = $('download');
-    page.download_url = URL.createObjectURL(new Blob([msg.bytes], { type: 'application/octet-stream' }));
+    page.download_url = URL.createObjectURL(msg.blob);
     a.href = page.download_url;
     a.download = output_name(page.input.name);
     a.textContent = `Download ${a.download}`;
@@ -368,10 +368,14 @@ async function make_view() {
   const probe = document.createElement('canvas');
   const has_webgl = !!(probe.getContext('webgl2') || probe.getContext('webgl'));
   if (has_webgl) {
+    let view = null;
     try {
       const { ThreeView } = await import('./view_three.js');
-      return new ThreeView(container);
+      view = new ThreeView(container);
+      await view.ready;
+      return view;
     } catch (e) {
+      if (view) view.dispose();
       console.warn('WebGL view unavailable, using the 2D view:', e);
       container.textContent = '';
     }

@@ -1,148 +1,123 @@
-// ThreeView: the WebGL view of a hex mesh (three.js, OrbitControls): the
-// boundary quads flat-shaded and colored by their hex's scaled Jacobian, the
-// quad edges, and the worst hexes' edges drawn on top of everything so they
-// show through the surface. Renders on demand (orbit, zoom, resize, update).
+// ThreeView: the WebGL view of a hex mesh: the boundary quads flat-shaded and
+// colored by their hex's scaled Jacobian, the quad edges, and the worst hexes'
+// edges drawn on top of everything so they show through the surface (the
+// scene itself: scene_three.js). The page keeps only the camera and its
+// OrbitControls (orbit, zoom, pan on a camera that is never rendered here);
+// the canvas moves to a module worker (render_worker.js, OffscreenCanvas)
+// that builds, uploads and renders the scene, so a large mesh never blocks
+// the page. Where a canvas cannot move to a worker, scene_three.js runs on the
+// page instead (same picture, but the page then waits for every frame).
 //
-// new ThreeView(container) throws when WebGL cannot start (the caller falls
-// back to View2D). set_mesh(geometry, sj, worst) with geometry = {positions:
-// Float64Array, hexes, boundary, boundary_hex: Int32Array} as the worker
-// sends them; update(positions, sj, worst) after optimizing (same
-// connectivity); set_transparent(bool). Cost: O(boundary quads) per update.
+// new ThreeView(container); await view.ready (rejects when WebGL cannot start:
+// the caller falls back to View2D). set_mesh(geometry, sj, worst) with
+// geometry = {positions: Float64Array, hexes, boundary, boundary_hex:
+// Int32Array} as the worker sends them; update(positions, sj, worst) after
+// optimizing (same connectivity); set_transparent(bool); dispose(). The arrays are
+// transferred to the render worker: the caller must not use them afterwards.
+// Cost on the page: O(boundary vertices) per set_mesh (the bounds), constant
+// per update and per camera move.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { sj_color } from './colors.js';
-import { bounds, hex_edge_segments, worst_hexes } from './surface_arrays.js';
+import { bounds } from './surface_arrays.js';
 
-// Linear-space colors for 256 SJ levels in [-1, 1] (vertex colors are linear).
-const LUT = (() => {
-  const lut = new Float32Array(256 * 3);
-  const c = new THREE.Color();
-  for (let i = 0; i < 256; i++) {
-    const [r, g, b] = sj_color(-1 + (2 * i) / 255);
-    c.setRGB(r, g, b, THREE.SRGBColorSpace);
-    lut[3 * i] = c.r;
-    lut[3 * i + 1] = c.g;
-    lut[3 * i + 2] = c.b;
-  }
-  return lut;
-})();
-const lut_index = (sj) => Math.max(0, Math.min(255, Math.round(((sj + 1) / 2) * 255)));
+const buffers = (...arrays) => arrays.filter((a) => a && a.buffer instanceof ArrayBuffer).map((a) => a.buffer);
 
 export class ThreeView {
   constructor(container) {
     this.kind = 'webgl';
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
-    this.renderer.setClearColor(0xf7f7f7);
-    container.appendChild(this.renderer.domElement);
-    this.scene = new THREE.Scene();
+    const canvas = document.createElement('canvas');
+    container.appendChild(canvas);
+    this.canvas = canvas;
+    let on_ready, on_fail;
+    this.ready = new Promise((ok, no) => { on_ready = ok; on_fail = no; });
+    this.drawn = 0;
+    const on_reply = (msg) => {
+      if (msg.type === 'ready') on_ready();
+      else if (msg.type === 'drawn') this.canvas.dataset.drawn = String(++this.drawn);
+      else if (msg.type === 'error') {
+        on_fail(new Error(msg.message));
+        console.warn(msg.message);
+      }
+    };
+    if (typeof canvas.transferControlToOffscreen === 'function' && typeof OffscreenCanvas === 'function') {
+      const offscreen = canvas.transferControlToOffscreen();
+      this.worker = new Worker(new URL('./render_worker.js', import.meta.url), { type: 'module' });
+      this.worker.onmessage = (e) => on_reply(e.data);
+      this.worker.onerror = (e) => {
+        e.preventDefault();
+        on_reply({ type: 'error', message: `the 3D view's worker stopped: ${e.message || 'unknown error'}` });
+      };
+      this.worker.postMessage({ type: 'init', canvas: offscreen }, [offscreen]);
+      this.send = (msg, transfer = []) => this.worker.postMessage(msg, transfer);
+      this.where = 'worker';
+    } else {
+      // No OffscreenCanvas: the same scene on the page.
+      this.send = null;
+      this.where = 'page';
+      this.local = import('./scene_three.js').then(({ scene_handler }) => {
+        const handle = scene_handler(canvas, on_reply);
+        this.send = (msg) => handle(msg);
+        for (const [m] of this.queued.splice(0)) handle(m);
+      }, (e) => on_reply({ type: 'error', message: String(e && e.message ? e.message : e) }));
+      this.queued = [];
+    }
     this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
-    this.scene.add(new THREE.AmbientLight(0xffffff, 1.2));
-    const light = new THREE.DirectionalLight(0xffffff, 2.0);
-    light.position.set(0.5, 0.8, 1.0);
-    this.camera.add(light);
-    this.scene.add(this.camera);
-    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.addEventListener('change', () => this.render());
-    this.surface_material = new THREE.MeshLambertMaterial({
-      vertexColors: true, side: THREE.DoubleSide,
-      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
-    });
-    this.edge_material = new THREE.LineBasicMaterial({ color: 0x333333, transparent: true, opacity: 0.35 });
-    this.worst_material = new THREE.LineBasicMaterial({ color: 0x1030ff, depthTest: false, transparent: true });
-    this.group = new THREE.Group();
-    this.scene.add(this.group);
+    // z up (Gmsh's and most CAD's habit); OrbitControls reads it when made.
+    this.camera.up.set(0, 0, 1);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.addEventListener('change', () => this.send_camera());
     this.resize_observer = new ResizeObserver(() => this.resize());
     this.resize_observer.observe(container);
     this.resize();
   }
 
-  resize() {
-    const w = this.container.clientWidth || 400, h = this.container.clientHeight || 300;
-    this.renderer.setSize(w, h);
-    this.camera.aspect = w / h;
-    this.camera.updateProjectionMatrix();
-    this.render();
+  post(msg, transfer) {
+    if (this.send) this.send(msg, transfer);
+    else this.queued.push([msg, transfer]);
   }
 
-  render() {
-    this.renderer.render(this.scene, this.camera);
+  send_camera() {
+    const c = this.camera;
+    this.post({ type: 'camera', position: c.position.toArray(), quaternion: c.quaternion.toArray(),
+      near: c.near, far: c.far, fov: c.fov });
+  }
+
+  resize() {
+    const w = this.container.clientWidth || 400, h = this.container.clientHeight || 300;
+    this.canvas.style.width = `${w}px`;
+    this.canvas.style.height = `${h}px`;
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.post({ type: 'size', width: w, height: h, dpr: window.devicePixelRatio || 1 });
   }
 
   set_transparent(on) {
-    this.surface_material.transparent = on;
-    this.surface_material.opacity = on ? 0.3 : 1;
-    this.surface_material.depthWrite = !on;
-    this.surface_material.needsUpdate = true;
-    this.render();
+    this.post({ type: 'transparent', on });
   }
 
   set_mesh(geometry, sj, worst) {
-    this.geometry = geometry;
     const { center, radius } = bounds(geometry.positions, geometry.boundary);
-    this.center = center;
-    this.radius = radius;
     this.camera.near = radius / 100;
     this.camera.far = radius * 100;
-    // z up, seen from the front-right and above (Gmsh's and most CAD's habit).
-    this.camera.up.set(0, 0, 1);
+    // Seen from the front-right and above.
     this.camera.position.set(1.0 * radius, -1.9 * radius, 1.25 * radius);
     this.camera.updateProjectionMatrix();
     this.controls.target.set(0, 0, 0);
     this.controls.update();
-    this.update(geometry.positions, sj, worst);
+    this.send_camera();
+    const { positions, hexes, boundary, boundary_hex } = geometry;
+    this.post({ type: 'mesh', geometry: { positions, hexes, boundary, boundary_hex }, sj, worst, center },
+      buffers(positions, hexes, boundary, boundary_hex, sj, worst));
+  }
+
+  dispose() {
+    this.resize_observer.disconnect();
+    this.controls.dispose();
+    if (this.worker) this.worker.terminate();
   }
 
   update(positions, sj, worst) {
-    const { boundary, boundary_hex, hexes } = this.geometry;
-    const c = this.center;
-    const nq = boundary.length / 4;
-    const pos = new Float32Array(nq * 18), col = new Float32Array(nq * 18);
-    const edges = new Float32Array(nq * 24);
-    const tri = [0, 1, 2, 0, 2, 3];
-    for (let q = 0; q < nq; q++) {
-      const li = 3 * lut_index(sj[boundary_hex[q]]);
-      for (let k = 0; k < 6; k++) {
-        const v = boundary[4 * q + tri[k]];
-        const o = 18 * q + 3 * k;
-        pos[o] = positions[3 * v] - c[0];
-        pos[o + 1] = positions[3 * v + 1] - c[1];
-        pos[o + 2] = positions[3 * v + 2] - c[2];
-        col[o] = LUT[li];
-        col[o + 1] = LUT[li + 1];
-        col[o + 2] = LUT[li + 2];
-      }
-      for (let k = 0; k < 4; k++) {
-        const a = boundary[4 * q + k], b = boundary[4 * q + ((k + 1) % 4)];
-        const o = 24 * q + 6 * k;
-        for (let d = 0; d < 3; d++) {
-          edges[o + d] = positions[3 * a + d] - c[d];
-          edges[o + 3 + d] = positions[3 * b + d] - c[d];
-        }
-      }
-    }
-    for (const child of [...this.group.children]) {
-      this.group.remove(child);
-      child.geometry.dispose();
-    }
-    const surface = new THREE.BufferGeometry();
-    surface.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    surface.setAttribute('color', new THREE.BufferAttribute(col, 3));
-    surface.computeVertexNormals();
-    this.group.add(new THREE.Mesh(surface, this.surface_material));
-    if (nq <= 400000) {
-      const edge_geometry = new THREE.BufferGeometry();
-      edge_geometry.setAttribute('position', new THREE.BufferAttribute(edges, 3));
-      this.group.add(new THREE.LineSegments(edge_geometry, this.edge_material));
-    }
-    const list = worst_hexes(sj, worst);
-    const worst_geometry = new THREE.BufferGeometry();
-    worst_geometry.setAttribute('position',
-      new THREE.BufferAttribute(hex_edge_segments(positions, hexes, list, c), 3));
-    const worst_lines = new THREE.LineSegments(worst_geometry, this.worst_material);
-    worst_lines.renderOrder = 10;
-    this.group.add(worst_lines);
-    this.render();
+    this.post({ type: 'update', positions, sj, worst }, buffers(positions, sj, worst));
   }
 }

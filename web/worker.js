@@ -11,7 +11,8 @@
 //   {type: 'ready', version}
 //   {type: 'loaded', info, quality, geometry}      typed arrays transferred
 //   {type: 'progress', stage, iteration, max_iter, min_sj, inverted, seconds}
-//   {type: 'optimized', report, quality, positions, bytes, save_error}
+//   {type: 'optimized', report, quality, positions, blob, save_error}  blob: the
+//       saved file (a Blob, null when saving failed)
 //   {type: 'error', during, message, fatal}  fatal: the module is unusable
 //       (a wasm trap or abort), the page must start a new worker.
 // Cost: that of the wasm calls; arrays cross without copies (transferables).
@@ -92,9 +93,11 @@ function on_optimize(msg) {
   const quality = hexframe.quality(handle, 50);
   const positions = hexframe.positions(handle);
   const saved = hexframe.save(handle, undefined);
-  postMessage({ type: 'optimized', report, quality, positions, bytes: saved.bytes || null,
-    save_error: saved.error || null },
-  transfer_list(quality.sj, quality.worst, positions, saved.bytes));
+  // The file goes as a Blob made here: the page only links it (making a Blob
+  // of a large file copies it, which would block the page).
+  const blob = saved.bytes ? new Blob([saved.bytes], { type: 'application/octet-stream' }) : null;
+  postMessage({ type: 'optimized', report, quality, positions, blob, save_error: saved.error || null },
+    transfer_list(quality.sj, quality.worst, positions));
 }
 
 onmessage = async (event) => {

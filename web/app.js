@@ -21,7 +21,7 @@ const page = {
   worker: null,
   worker_ready: false,
   cancel_flag: null,
-  input: null,        // {name, bytes: ArrayBuffer}
+  input: null,        // {name, file: File}: the worker reads it (again after a cancel)
   loaded: null,       // {info, quality, geometry}
   result: null,       // {report, quality, positions}
   view: null,
@@ -101,9 +101,9 @@ function on_worker_crash(why) {
 }
 
 function post_load() {
-  // A copy goes to the worker; the page keeps the bytes to reload after a cancel.
-  const copy = page.input.bytes.slice(0);
-  page.worker.postMessage({ type: 'load', name: page.input.name, bytes: copy }, [copy]);
+  // The File goes by reference; the worker reads it, so that the page never
+  // copies a large file (that alone blocked the page for 0.1 s at 22 MB).
+  page.worker.postMessage({ type: 'load', name: page.input.name, file: page.input.file });
 }
 
 function on_worker_message(msg) {
@@ -163,14 +163,7 @@ async function take_file(file) {
   }
   set_state('idle');
   say(`Reading ${file.name}…`);
-  let bytes;
-  try {
-    bytes = await file.arrayBuffer();
-  } catch (e) {
-    fail(`Could not read ${file.name} from disk: ${e.message || e}`);
-    return;
-  }
-  page.input = { name: file.name, bytes };
+  page.input = { name: file.name, file };
   page.silent_reload = false;
   post_load();
 }

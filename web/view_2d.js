@@ -52,7 +52,7 @@ export class View2D {
 
   set_mesh(geometry, sj, worst) {
     this.geometry = geometry;
-    const b = bounds(geometry.positions, geometry.boundary);
+    const b = geometry.bounds || bounds(geometry.positions, geometry.boundary);
     this.center = b.center;
     this.radius = b.radius;
     this.update(geometry.positions, sj, worst);

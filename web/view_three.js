@@ -97,7 +97,7 @@ export class ThreeView {
   }
 
   set_mesh(geometry, sj, worst) {
-    const { center, radius } = bounds(geometry.positions, geometry.boundary);
+    const { center, radius } = geometry.bounds || bounds(geometry.positions, geometry.boundary);
     this.camera.near = radius / 100;
     this.camera.far = radius * 100;
     // Seen from the front-right and above.

@@ -2,14 +2,15 @@
 // mesh, so parsing, quality and optimization never block the page.
 //
 // Messages in (from app.js):
-//   {type: 'load', bytes: ArrayBuffer, name}
+//   {type: 'load', file: File (or bytes: ArrayBuffer), name}
 //   {type: 'optimize', options}        always from the input positions
 //   {type: 'cancel_flag', flag: SharedArrayBuffer}  optional: when the page is
 //       cross-origin isolated, a nonzero Int32 at index 0 cancels at the next
 //       progress callback. Otherwise the page cancels by terminating us.
 // Messages out:
 //   {type: 'ready', version}
-//   {type: 'loaded', info, quality, geometry}      typed arrays transferred
+//   {type: 'loaded', info, quality, geometry}      typed arrays transferred;
+//       geometry.bounds = {center, radius} of the boundary (surface_arrays.js)
 //   {type: 'progress', stage, iteration, max_iter, min_sj, inverted, seconds}
 //   {type: 'optimized', report, quality, positions, blob, save_error}  blob: the
 //       saved file (a Blob, null when saving failed)
@@ -17,6 +18,7 @@
 //       (a wasm trap or abort), the page must start a new worker.
 // Cost: that of the wasm calls; arrays cross without copies (transferables).
 import createHexframe from './hexframe.mjs';
+import { bounds } from './surface_arrays.js';
 
 let hexframe = null;
 let handle = 0;
@@ -65,8 +67,17 @@ function transfer_list(...arrays) {
   return arrays.filter((a) => a && a.buffer).map((a) => a.buffer);
 }
 
-function on_load(msg) {
-  const info = hexframe.load(new Uint8Array(msg.bytes), msg.name);
+async function on_load(msg) {
+  let bytes = msg.bytes;
+  if (!bytes) {
+    try {
+      bytes = await msg.file.arrayBuffer();
+    } catch (e) {
+      return postMessage({ type: 'error', during: 'load', message: `the file could not be read from disk (${e && e.message ? e.message : String(e)})` });
+    }
+  }
+  const info = hexframe.load(new Uint8Array(bytes), msg.name);
+  bytes = null;
   if (info.error) return postMessage({ type: 'error', during: 'load', message: info.error });
   if (handle) hexframe.release(handle);
   handle = info.handle;
@@ -74,6 +85,8 @@ function on_load(msg) {
   const geometry = hexframe.geometry(handle);
   const failed = quality.error || geometry.error;
   if (failed) return postMessage({ type: 'error', during: 'load', message: failed });
+  // The view's framing, here rather than on the page.
+  geometry.bounds = bounds(geometry.positions, geometry.boundary);
   postMessage({ type: 'loaded', info, quality, geometry },
     transfer_list(quality.sj, quality.worst, geometry.positions, geometry.hexes, geometry.boundary,
       geometry.boundary_hex));
@@ -105,7 +118,7 @@ onmessage = async (event) => {
   await ready;
   if (!hexframe) return;  // start failed, already reported
   try {
-    if (msg.type === 'load') on_load(msg);
+    if (msg.type === 'load') await on_load(msg);
     else if (msg.type === 'optimize') on_optimize(msg);
     else if (msg.type === 'cancel_flag') cancel_flag = new Int32Array(msg.flag);
   } catch (e) {

@@ -6,7 +6,7 @@
 // and own Verdict SJ): it parses, has the same connectivity, no inverted hex,
 // and its min SJ is the one the page shows. Also: a bad file gives a readable
 // message and the error state; the page asks for nothing but its own files;
-// the 2D fallback draws when WebGL is off. Screenshots go to
+// the 2D fallback draws when WebGL is off; a drag orbits the 3D view. Screenshots go to
 // tests/web/artifacts/ (gitignored).
 //
 // Needs: scripts/build_web.sh run first, /usr/bin/chromium, gmsh, and
@@ -188,6 +188,26 @@ test('upload a Gmsh mesh, optimize, download: the file checks out independently'
       `${moved} vertices moved; page said: ${message}`);
 
     await page.screenshot({ path: join(artifacts, 'e2e_done.png'), fullPage: true });
+
+    // The 3D view (rendered in its worker) follows the mouse: a drag orbits
+    // the camera, and a new, different picture reaches the screen.
+    const canvas = page.locator('#view canvas');
+    const drawn = () => page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn || 0));
+    assert.ok(await drawn() >= 1, 'the 3D view drew a frame with the mesh');
+    const picture = await canvas.screenshot();
+    const frames = await drawn();
+    const box = await canvas.boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width / 2 + 150, box.y + box.height / 2 + 40, { steps: 6 });
+    await page.mouse.up();
+    await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
+    let changed = false;
+    for (let i = 0; i < 20 && !changed; i++) {
+      changed = !picture.equals(await canvas.screenshot());
+      if (!changed) await page.waitForTimeout(100);
+    }
+    assert.ok(changed, 'orbiting changed the picture');
     const foreign = requests.filter((u) => !u.startsWith(origin) && !u.startsWith('blob:') && !u.startsWith('data:'));
     assert.deepEqual(foreign, [], 'no request beyond the page\'s own files');
     assert.deepEqual(problems, []);

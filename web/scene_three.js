@@ -72,7 +72,12 @@ const next_frame = (f) => (typeof requestAnimationFrame === 'function' ? request
 export function scene_handler(canvas, post) {
   let renderer;
   try {
-    renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    // Asked here first so that a missing WebGL is a message, not three.js's console error.
+    const attributes = { alpha: false, depth: true, stencil: false, antialias: true, premultipliedAlpha: true,
+      preserveDrawingBuffer: true };
+    const context = canvas.getContext('webgl2', attributes);
+    if (!context) throw new Error('no WebGL2 context');
+    renderer = new THREE.WebGLRenderer({ canvas, context, antialias: true, preserveDrawingBuffer: true });
   } catch (e) {
     post({ type: 'error', message: `WebGL could not start: ${e && e.message ? e.message : String(e)}` });
     return () => {};

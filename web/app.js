@@ -374,7 +374,9 @@ async function make_view() {
     }
   }
   const { View2D } = await import('./view_2d.js');
-  return new View2D(container);
+  const view = new View2D(container);
+  await view.ready;
+  return view;
 }
 
 async function show_view(geometry, quality) {

@@ -261,17 +261,33 @@ test('without WebGL the page draws the 2D fallback view', async () => {
     await wait_state(page, ['loaded'], 60000);
     await page.waitForFunction(() => document.getElementById('view-kind').textContent.length > 0);
     assert.match(await page.textContent('#view-kind'), /2D/);
-    // Something was drawn: the canvas is not a single flat color.
+    // Something was drawn: the canvas (drawn in a worker, so read back from a
+    // screenshot) is not a single flat color.
+    await page.waitForFunction(() => Number(document.querySelector('#view canvas').dataset.drawn || 0) >= 1);
     await page.waitForTimeout(300);
-    const distinct = await page.evaluate(() => {
-      const c = document.querySelector('#view canvas');
-      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const png = await page.locator('#view canvas').screenshot();
+    const distinct = await page.evaluate(async (bytes) => {
+      const img = await createImageBitmap(new Blob([new Uint8Array(bytes)], { type: 'image/png' }));
+      const c = document.createElement('canvas');
+      c.width = img.width;
+      c.height = img.height;
+      const g2 = c.getContext('2d');
+      g2.drawImage(img, 0, 0);
+      const d = g2.getImageData(0, 0, c.width, c.height).data;
       const seen = new Set();
       for (let i = 0; i < d.length; i += 4 * 97) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
       return seen.size;
-    });
+    }, [...png]);
     assert.ok(distinct > 10, `2D view colors: ${distinct}`);
     await page.screenshot({ path: join(artifacts, 'e2e_2d_fallback.png'), fullPage: true });
+    // A drag rotates it: the worker draws a new frame.
+    const frames = await page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn));
+    const box = await page.locator('#view canvas').boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(box.x + box.width / 2 + 100, box.y + box.height / 2, { steps: 4 });
+    await page.mouse.up();
+    await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
     assert.deepEqual(problems, []);
   } finally {
     await context.close();

@@ -4,6 +4,13 @@ add_library(hexframe_core STATIC ${HEXFRAME_CORE_SOURCES})
 target_include_directories(hexframe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexframe_core PUBLIC Eigen3::Eigen)
 target_compile_definitions(hexframe_core PUBLIC HEXFRAME_VERSION="${PROJECT_VERSION}")
+# The same numerics natively and in wasm (issue 5: the same output bitwise):
+# Eigen's SSE/AVX kernels sum dot products and reductions in another order
+# than the scalar code that wasm gets (Eigen has no wasm SIMD path), and on
+# tangled meshes those last-bit differences grew into different untangle
+# iteration counts. Scalar Eigen everywhere; the speed cost natively is in
+# docs/BENCHMARKS.md. No -ffp-contract needed: neither build enables FMA.
+target_compile_definitions(hexframe_core PUBLIC EIGEN_DONT_VECTORIZE)
 
 if(NOT EMSCRIPTEN)
   find_package(Threads REQUIRED)

@@ -10,6 +10,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
+#include "hexframe/util/portable_cbrt.h"
 
 namespace hexframe {
 
@@ -51,7 +52,7 @@ double frame_barrier(const Eigen::Matrix3d& j, double eps, double lambda) {
   const double t = j.squaredNorm();
   const double d = j.determinant();
   const double c = chi_of(d, eps).c;
-  return t / std::cbrt(c * c) + lambda * (d * d + 1.0) / c;
+  return t / portable_cbrt(c * c) + lambda * (d * d + 1.0) / c;
 }
 
 struct Untangler {
@@ -130,7 +131,7 @@ struct Untangler {
         const double t = j.squaredNorm();
         const double d = j.determinant();
         const Chi ch = chi_of(d, eps);
-        const double phi = 1.0 / std::cbrt(ch.c * ch.c);  // chi^(-2/3)
+        const double phi = 1.0 / portable_cbrt(ch.c * ch.c);  // chi^(-2/3), same bits in wasm
         const double psi = (d * d + 1.0) / ch.c;
         e += t * phi + lambda * psi;
         if (!grad) continue;

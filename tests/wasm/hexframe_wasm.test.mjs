@@ -258,6 +258,57 @@ test('optimize gives the native CLI\'s coordinates (perturbed box with inverted 
   assert.ok(c.diff <= 1e-12, `untangle/fixed: ${c.diff}`);
 });
 
+// A hub on a disk with a root fillet (a torus), split into hexes by Gmsh's
+// subdivision: the split tets along the fillet give inverted hexes that the
+// frame stage cannot fix alone (2888 hexes, 12 inverted, min SJ -0.78), so
+// the run goes through several frame iterations, many untangle iterations
+// and polish. This is where native and wasm used to part (Eigen's SSE sums
+// and glibc's cbrt against scalar Eigen and musl's cbrt, last bits only,
+// grown by untangle into different iteration counts).
+const hub_script = `
+import sys, gmsh
+gmsh.initialize(); gmsh.option.setNumber("General.Terminal", 0)
+occ = gmsh.model.occ
+body, _ = occ.fuse([(3, occ.addCylinder(0, 0, 0, 0, 0, 12, 30))], [(3, occ.addCylinder(0, 0, 12, 0, 0, 18, 22))])
+occ.synchronize()
+def is_root(t):
+    x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(1, t)
+    return abs(z0 - 12) < 1e-6 and abs(z1 - 12) < 1e-6 and abs(x1 - x0 - 44) < 1e-3
+vol = occ.fillet([body[0][1]], [t for d, t in gmsh.model.getEntities(1) if is_root(t)], [4.0])[0][1]
+occ.cut([(3, vol)], [(3, occ.addCylinder(0, 0, -1, 0, 0, 32, 11))])
+occ.synchronize()
+gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+gmsh.option.setNumber("Mesh.MeshSizeMax", 12)
+gmsh.model.mesh.generate(3)
+gmsh.write(sys.argv[1])
+gmsh.finalize()
+`;
+const python = '/usr/bin/python3';
+const have_python_gmsh = existsSync(python) && spawnSync(python, ['-c', 'import gmsh']).status === 0;
+
+test('optimize writes the native CLI\'s bytes on a tangled Gmsh mesh (frame, untangle, polish)',
+  { skip: (!have_cli && 'no native CLI') || (!have_python_gmsh && 'no python3-gmsh') }, () => {
+    const input = join(work, 'hub.msh');
+    execFileSync(python, ['-c', hub_script, input], { stdio: 'ignore' });
+    const input_q = own_quality(parse_msh41(readFileSync(input, 'utf8')));
+    assert.ok(input_q.inverted > 0, 'the hub mesh has inverted hexes');
+    // Fewer untangle and polish iterations than the defaults keep the test
+    // short; the stages still run long enough for last bits to grow.
+    const options = { untangle_max_iter: 40, polish_max_iter: 10 };
+    const flags = ['--untangle-max-iter', '40', '--polish-max-iter', '10'];
+    const native_report_path = join(work, 'hub_native_report.json');
+    const r = optimize_both(input, options, [...flags, '--report', native_report_path], 'hub_tangled');
+    const native_report = JSON.parse(readFileSync(native_report_path, 'utf8'));
+    const its = (rep) => rep.stages.map((st) => `${st.name} ${st.iterations}`).join(', ');
+    console.log(`# hub_tangled: native stages ${its(native_report)}; wasm ${its(r.report)}`);
+    assert.equal(its(r.report), its(native_report), 'same stages and iteration counts');
+    const frame = r.report.stages.find((st) => st.name === 'frame');
+    const untangle = r.report.stages.find((st) => st.name === 'untangle');
+    assert.ok(frame.iterations >= 3, `frame ran ${frame.iterations} iterations`);
+    assert.ok(untangle.iterations >= 10, `untangle ran ${untangle.iterations} iterations`);
+    assert.ok(r.identical, `output files differ (max coordinate difference ${r.diff})`);
+  });
+
 test('a progress callback returning false cancels', () => {
   const perturbed_info = load_file(files.part);
   hexframe.perturb(perturbed_info.handle, 0.8, 7);

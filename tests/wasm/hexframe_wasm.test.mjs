@@ -6,11 +6,12 @@
 // Environment: HEXFRAME_WASM_DIR (default <repo>/build/wasm/bin) and
 // HEXFRAME_CLI (default <repo>/build/bin/hexframe); tests that need the CLI
 // are skipped when it is missing. Inputs are made here with the gmsh CLI.
-// Measured at 4a67662: a native build with EIGEN_DONT_VECTORIZE writes the
-// same bytes as wasm on these inputs; the default (SSE) build differs by at
-// most 4.4e-16, because Eigen's SSE code sums 3-vectors in an order that
-// depends on memory alignment. (Before that commit polish amplified such
-// differences to 1e-2.)
+// Both builds use scalar Eigen (EIGEN_DONT_VECTORIZE on hexframe_core: Eigen's
+// SSE kernels sum in another order than wasm's scalar code) and the core's own
+// portable_cbrt (glibc's and musl's cbrt differ in the last bit), so every
+// optimize here must give the native CLI's bytes. Before 34ca7f6 the native
+// build differed by up to 4.4e-16 on the small inputs, and untangle grew the
+// difference to 2e-2 of the diagonal on tangled meshes.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync, spawnSync } from 'node:child_process';
@@ -218,7 +219,7 @@ function optimize_both(input, options, flags, label) {
 
 test('optimize gives the native CLI\'s coordinates (defaults, subdivision part)', { skip: !have_cli && 'no native CLI' }, () => {
   const r = optimize_both(files.part, {}, [], 'part_default');
-  assert.ok(r.diff <= 1e-12, `max coordinate difference ${r.diff}`);
+  assert.ok(r.identical, `output files differ (max coordinate difference ${r.diff})`);
   assert.ok(r.q.min_sj >= r.report.input.min_sj);
   assert.ok(r.stages.length > 0, 'progress was reported');
 });
@@ -231,12 +232,11 @@ test('perturb gives the native CLI\'s mesh', { skip: !have_cli && 'no native CLI
   assert.equal(hexframe.perturb(info.handle, 0.6, 3).error, undefined);
   const mine = hexframe.save(info.handle, undefined);
   hexframe.release(info.handle);
-  // Same random draws on both sides; the coordinates may still differ in the
-  // last bit (Eigen's SSE sums natively), as the optimize tests allow.
+  // Same random draws in a fixed order on both sides: the same bytes.
   const wasm_out = join(work, 'box_perturbed_wasm.msh');
   writeFileSync(wasm_out, mine.bytes);
   const diff = max_coord_diff(coords_of(perturbed), coords_of(wasm_out));
-  assert.ok(diff <= 1e-12, `perturb: max coordinate difference ${diff}`);
+  assert.ok(readFileSync(perturbed).equals(Buffer.from(mine.bytes)), `perturb: files differ (max coordinate difference ${diff})`);
 });
 
 test('optimize gives the native CLI\'s coordinates (perturbed box with inverted hexes, options)', { skip: !have_cli && 'no native CLI' }, () => {
@@ -248,14 +248,14 @@ test('optimize gives the native CLI\'s coordinates (perturbed box with inverted 
   assert.ok(input_q.inverted > 0, 'the perturbed box has inverted hexes');
 
   const a = optimize_both(perturbed, {}, [], 'box_default');
-  assert.ok(a.diff <= 1e-12, `defaults: ${a.diff}`);
+  assert.ok(a.identical, `defaults: files differ (max coordinate difference ${a.diff})`);
   const b = optimize_both(perturbed, { method: 'frame', boundary: 'corners', alpha: 1000, max_iter: 4 },
     ['--method', 'frame', '--boundary', 'corners', '--alpha', '1000', '--max-iter', '4'], 'box_frame_corners');
-  assert.ok(b.diff <= 1e-12, `frame/corners: ${b.diff}`);
+  assert.ok(b.identical, `frame/corners: files differ (max coordinate difference ${b.diff})`);
   assert.deepEqual([...new Set(b.stages)], ['frame']);
   const c = optimize_both(perturbed, { method: 'untangle', boundary: 'fixed' },
     ['--method', 'untangle', '--boundary', 'fixed'], 'box_untangle_fixed');
-  assert.ok(c.diff <= 1e-12, `untangle/fixed: ${c.diff}`);
+  assert.ok(c.identical, `untangle/fixed: files differ (max coordinate difference ${c.diff})`);
 });
 
 // A hub on a disk with a root fillet (a torus), split into hexes by Gmsh's

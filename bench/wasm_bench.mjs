@@ -386,6 +386,10 @@ async function browser_runner(a, chromium, meshes, profile_root) {
 // optimizes (its default options) and shows the result.
 async function responsiveness(a, chromium, mesh, profile_root) {
   if (!existsSync(join(a.web, 'index.html'))) throw new Error(`${a.web}/index.html is missing: run scripts/build_web.sh`);
+  // The page's own commit and the machine's load: this run may come later than the timings above.
+  const page_dirty = git(['status', '--porcelain', '--', 'web']) !== '';
+  const page_commit = git(['rev-parse', '--short', 'HEAD']) + (page_dirty ? ' + uncommitted web/ changes' : '');
+  const load_before = loadavg()[0];
   const server = await serve({ root: a.web });
   const origin = `http://127.0.0.1:${server.address().port}`;
   const context = await chromium.launchPersistentContext(mkdtempSync(join(profile_root, 'profile-')), {
@@ -489,6 +493,8 @@ async function responsiveness(a, chromium, mesh, profile_root) {
       optimize: phase(t_running, r.last_progress),
       result: phase(r.last_progress, t_done + 3000),
       date: new Date().toISOString().slice(0, 16).replace('T', ' ') + ' UTC',
+      commit: page_commit, load_before, load_after: loadavg()[0],
+      web: a.web.startsWith(repo + '/') ? a.web.slice(repo.length + 1) : a.web,
     };
   } finally {
     await context.close();
@@ -501,6 +507,8 @@ async function responsiveness(a, chromium, mesh, profile_root) {
 const f2 = (x) => x.toFixed(2), f4 = (x) => x.toFixed(4);
 // Over rounds, the fastest: contention from other jobs only ever adds time.
 const best = (xs) => Math.min(...xs);
+
+const a_web_label = (r) => r.web || 'build/web';
 
 function git(args) {
   return spawnSync('git', ['-C', repo, ...args], { encoding: 'utf8' }).stdout.trim();
@@ -599,7 +607,9 @@ function markdown(res) {
   if (res.responsive) {
     const r = res.responsive;
     L.push('');
-    L.push(`Responsiveness${r.date ? ` (run ${r.date}, same build)` : ''}, the real page (\`build/web\`, module Web Worker) in headless Chromium on ` +
+    const when = r.commit ? ` (run ${r.date} at commit ${r.commit}, the site in ${a_web_label(r)}; load average ` +
+      `${r.load_before.toFixed(1)} before, ${r.load_after.toFixed(1)} after)` : r.date ? ` (run ${r.date}, same build)` : '';
+    L.push(`Responsiveness${when}, the real page (\`build/web\`, module Web Worker) in headless Chromium on ` +
       `${res.meshes[res.meshes.length - 1].native[0].report.nhexes} hexes, its default options: a ` +
       'requestAnimationFrame loop and a 10 ms setInterval heartbeat on the main thread record the longest gap.');
     L.push('');

@@ -356,7 +356,12 @@ function show_report(report) {
 
 // ---------------------------------------------------------------- view
 
-async function make_view() {
+// Above this many boundary quads the WebGL view draws without multisampling:
+// the quads are a few pixels wide, and a software GL (SwiftShader) spends about
+// half its frame time on it, CPU that the page then lacks.
+const ANTIALIAS_MAX_QUADS = 20000;
+
+async function make_view(nquads) {
   const container = $('view');
   const probe = document.createElement('canvas');
   const has_webgl = !!(probe.getContext('webgl2') || probe.getContext('webgl'));
@@ -364,7 +369,7 @@ async function make_view() {
     let view = null;
     try {
       const { ThreeView } = await import('./view_three.js');
-      view = new ThreeView(container);
+      view = new ThreeView(container, { antialias: nquads <= ANTIALIAS_MAX_QUADS });
       await view.ready;
       return view;
     } catch (e) {
@@ -382,7 +387,7 @@ async function make_view() {
 async function show_view(geometry, quality) {
   try {
     if (!page.view && !page.view_failed) {
-      page.view = await make_view();
+      page.view = await make_view(geometry.boundary.length / 4);
       $('view-kind').textContent = page.view.kind === 'webgl' ? '(WebGL)' : '(2D view: WebGL is not available)';
       page.view.set_transparent($('transparent').checked);
     }

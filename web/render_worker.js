@@ -5,7 +5,7 @@
 // thread wait for every frame; the 2D view sorts and fills every quad) never
 // block the page.
 //
-// Messages in: {type: 'init', canvas: OffscreenCanvas, kind: 'webgl'|'2d'}
+// Messages in: {type: 'init', canvas: OffscreenCanvas, kind: 'webgl'|'2d', options}
 // first (transferred), then those of the scene module (typed arrays
 // transferred). Messages out: those of the scene module ('ready', 'error',
 // 'drawn'). Cost: that of the scene module.
@@ -19,7 +19,7 @@ async function init(msg) {
       handle = scene2d_handler(msg.canvas, (reply) => postMessage(reply));
     } else {
       const { scene_handler } = await import('./scene_three.js');
-      handle = scene_handler(msg.canvas, (reply) => postMessage(reply));
+      handle = scene_handler(msg.canvas, (reply) => postMessage(reply), msg.options);
     }
   } catch (e) {
     postMessage({ type: 'error', message: `the view could not start: ${e && e.message ? e.message : String(e)}` });

@@ -6,10 +6,11 @@
 // on top of everything (so they show through the surface), the GPU upload and
 // the rendering (a software GL waits for the frame on this thread).
 //
-// scene_handler(canvas, post) -> handle(msg). canvas: an OffscreenCanvas or a
-// canvas element; post(msg): how replies go back ({type: 'ready'} once WebGL
-// runs, {type: 'error', message} when it cannot start or a message fails,
-// {type: 'drawn'} after each frame with a mesh).
+// scene_handler(canvas, post, {antialias: bool, default true}) -> handle(msg).
+// canvas: an OffscreenCanvas or a canvas element; post(msg): how replies go
+// back ({type: 'ready'} once WebGL runs, {type: 'error', message} when it
+// cannot start or a message fails, {type: 'drawn'} after each frame with a
+// mesh). antialias: multisampling (a software GL pays about 2x for it).
 // Messages in:
 //   {type: 'size', width, height, dpr}         CSS pixels
 //   {type: 'camera', position: [x,y,z], quaternion: [x,y,z,w], near, far, fov}
@@ -69,15 +70,16 @@ export function surface_arrays(positions, boundary, boundary_hex, sj, c) {
 
 const next_frame = (f) => (typeof requestAnimationFrame === 'function' ? requestAnimationFrame(f) : setTimeout(f, 16));
 
-export function scene_handler(canvas, post) {
+export function scene_handler(canvas, post, options = {}) {
+  const antialias = options.antialias !== false;
   let renderer;
   try {
     // Asked here first so that a missing WebGL is a message, not three.js's console error.
-    const attributes = { alpha: false, depth: true, stencil: false, antialias: true, premultipliedAlpha: true,
+    const attributes = { alpha: false, depth: true, stencil: false, antialias, premultipliedAlpha: true,
       preserveDrawingBuffer: true };
     const context = canvas.getContext('webgl2', attributes);
     if (!context) throw new Error('no WebGL2 context');
-    renderer = new THREE.WebGLRenderer({ canvas, context, antialias: true, preserveDrawingBuffer: true });
+    renderer = new THREE.WebGLRenderer({ canvas, context, antialias, preserveDrawingBuffer: true });
   } catch (e) {
     post({ type: 'error', message: `WebGL could not start: ${e && e.message ? e.message : String(e)}` });
     return () => {};

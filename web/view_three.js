@@ -8,14 +8,15 @@
 // the page. Where a canvas cannot move to a worker, scene_three.js runs on the
 // page instead (same picture, but the page then waits for every frame).
 //
-// new ThreeView(container); await view.ready (rejects when WebGL cannot start:
-// the caller falls back to View2D). set_mesh(geometry, sj, worst) with
-// geometry = {positions: Float64Array, hexes, boundary, boundary_hex:
-// Int32Array} as the worker sends them; update(positions, sj, worst) after
-// optimizing (same connectivity); set_transparent(bool); dispose(). The arrays are
-// transferred to the render worker: the caller must not use them afterwards.
-// Cost on the page: O(boundary vertices) per set_mesh (the bounds), constant
-// per update and per camera move.
+// new ThreeView(container, {antialias: bool, default true}); await view.ready
+// (rejects when WebGL cannot start: the caller falls back to View2D).
+// set_mesh(geometry, sj, worst) with geometry = {positions: Float64Array,
+// hexes, boundary, boundary_hex: Int32Array, bounds?} as the worker sends
+// them; update(positions, sj, worst) after optimizing (same connectivity);
+// set_transparent(bool); dispose(). The arrays are transferred to the render
+// worker: the caller must not use them afterwards. Cost on the page: constant
+// per call and per camera move (O(boundary vertices) when geometry.bounds is
+// missing).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { bounds } from './surface_arrays.js';
@@ -23,7 +24,7 @@ import { bounds } from './surface_arrays.js';
 const buffers = (...arrays) => arrays.filter((a) => a && a.buffer instanceof ArrayBuffer).map((a) => a.buffer);
 
 export class ThreeView {
-  constructor(container) {
+  constructor(container, options = {}) {
     this.kind = 'webgl';
     this.container = container;
     const canvas = document.createElement('canvas');
@@ -48,7 +49,7 @@ export class ThreeView {
         e.preventDefault();
         on_reply({ type: 'error', message: `the 3D view's worker stopped: ${e.message || 'unknown error'}` });
       };
-      this.worker.postMessage({ type: 'init', canvas: offscreen }, [offscreen]);
+      this.worker.postMessage({ type: 'init', canvas: offscreen, options }, [offscreen]);
       this.send = (msg, transfer = []) => this.worker.postMessage(msg, transfer);
       this.where = 'worker';
     } else {
@@ -56,7 +57,7 @@ export class ThreeView {
       this.send = null;
       this.where = 'page';
       this.local = import('./scene_three.js').then(({ scene_handler }) => {
-        const handle = scene_handler(canvas, on_reply);
+        const handle = scene_handler(canvas, on_reply, options);
         this.send = (msg) => handle(msg);
         for (const [m] of this.queued.splice(0)) handle(m);
       }, (e) => on_reply({ type: 'error', message: String(e && e.message ? e.message : e) }));

@@ -167,7 +167,7 @@ def main():
     ap.add_argument("--no-perturbed", action="store_true")
     ap.add_argument("--perturb-max-hexes", type=int, default=50000,
                     help="perturb only meshes up to this size (default 50000)")
-    ap.add_argument("--no-docs", action="store_true", help="print, do not rewrite docs/")
+    ap.add_argument("--no-docs", action="store_true", help="save bench/results/dataset.json and print, do not rewrite docs/")
     ap.add_argument("--from-json", action="store_true",
                     help="render the tables from bench/results/dataset.json without running")
     ap.add_argument("--note", default="", help="a line about the run (machine load) for the docs")
@@ -192,11 +192,12 @@ def main():
     text = "\n\n".join(([a.note] if a.note else []) + [main_table, "Perturbed copies of the valid meshes (seed 1):", pert_table,
                         "Targets:", targets(rows, held, total)])
     print(text)
+    if not a.from_json:
+        os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
+        with open(os.path.join(HERE, "results", "dataset.json"), "w") as f:
+            json.dump(rows, f, indent=1)
     if a.no_docs:
         return 0
-    os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
-    with open(os.path.join(HERE, "results", "dataset.json"), "w") as f:
-        json.dump(rows, f, indent=1)
     plot(rows, os.path.join(ROOT, "docs", "img", "sj_histograms.png"))
     doc = os.path.join(ROOT, "docs", "BENCHMARKS.md")
     body = open(doc).read() if os.path.exists(doc) else "# Benchmarks\n\n<!-- dataset:begin -->\n<!-- dataset:end -->\n"

@@ -45,7 +45,9 @@
 // Responsiveness (largest mesh): the real page from --web, loaded in Chromium;
 // a requestAnimationFrame loop and a 10 ms setInterval heartbeat record
 // main-thread gaps while the page reads the file (#file), shows its quality,
-// optimizes with the page's default options and shows the result.
+// optimizes with the page's default options and shows the result; the run
+// records its own date, commit (of web/) and load average, since with
+// --responsive-into it comes later than the timings it is stored with.
 //
 // Writes bench/work/wasm_bench.json (raw figures) and prints markdown.
 // Cost: about 4x the native optimizer time of all meshes (native + node +

@@ -208,6 +208,17 @@ test('upload a Gmsh mesh, optimize, download: the file checks out independently'
       if (!changed) await page.waitForTimeout(100);
     }
     assert.ok(changed, 'orbiting changed the picture');
+    // The see-through switch reaches the worker too.
+    const opaque = await canvas.screenshot();
+    const frames2 = await drawn();
+    await page.check('#transparent');
+    await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames2);
+    changed = false;
+    for (let i = 0; i < 20 && !changed; i++) {
+      changed = !opaque.equals(await canvas.screenshot());
+      if (!changed) await page.waitForTimeout(100);
+    }
+    assert.ok(changed, 'see-through changed the picture');
     const foreign = requests.filter((u) => !u.startsWith(origin) && !u.startsWith('blob:') && !u.startsWith('data:'));
     assert.deepEqual(foreign, [], 'no request beyond the page\'s own files');
     assert.deepEqual(problems, []);

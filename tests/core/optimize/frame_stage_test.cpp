@@ -154,7 +154,10 @@ TEST(FrameStage, EnergiesVanishOnAPerfectGrid) {
   EXPECT_NEAR(e.orthogonality_cos, 0.0, 1e-20);
   EXPECT_NEAR(e.straightness, 0.0, 1e-20);
   EXPECT_NEAR(e.align, 0.0, 1e-20);
-  EXPECT_NEAR(e.linearized, 0.0, 1e-9);
+  // z'Az - 2b'z + c is a difference of large terms: what remains is rounding noise, 1.05e-9
+  // with scalar Eigen (EIGEN_DONT_VECTORIZE), less with SSE sums; a skewed grid
+  // gives over 1e-6 (next test).
+  EXPECT_NEAR(e.linearized, 0.0, 1e-8);
 }
 
 TEST(FrameStage, EnergiesArePositiveOnASkewedGrid) {

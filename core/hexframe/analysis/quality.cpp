@@ -9,10 +9,7 @@
 #include <thread>
 
 #include "hexframe/mesh/numbering.h"
-
-#if defined(__linux__) && !defined(__EMSCRIPTEN__)
-#include <sched.h>
-#endif
+#include "hexframe/util/cores.h"
 
 namespace hexframe {
 
@@ -37,17 +34,7 @@ double normalized_det(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 constexpr int kMinHexesPerThread = 20000;
 
 int worker_count(int n) {
-#if defined(__EMSCRIPTEN__)
-  (void)n;
-  return 1;
-#else
-  int cores = static_cast<int>(std::thread::hardware_concurrency());
-#if defined(__linux__)
-  cpu_set_t set;
-  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = CPU_COUNT(&set);
-#endif
-  return std::max(1, std::min({cores, 16, n / kMinHexesPerThread}));
-#endif
+  return std::max(1, std::min({usable_cores(), 16, n / kMinHexesPerThread}));
 }
 
 // Calls fn(begin, end) on `workers` contiguous ranges of [0, n), in threads.

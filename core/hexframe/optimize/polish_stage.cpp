@@ -14,10 +14,7 @@
 #include "hexframe/mesh/numbering.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
-
-#if defined(__linux__) && !defined(__EMSCRIPTEN__)
-#include <sched.h>
-#endif
+#include "hexframe/util/cores.h"
 
 namespace hexframe {
 
@@ -171,16 +168,10 @@ struct HexFrames {
 // Threads polish may use: Options::threads, 0 = the cores this process may
 // run on. The wasm build is single-threaded.
 int worker_count(int requested) {
+  const int cores = requested > 0 ? requested : usable_cores();
 #if defined(__EMSCRIPTEN__)
-  (void)requested;
   return 1;
 #else
-  int cores = static_cast<int>(std::thread::hardware_concurrency());
-#if defined(__linux__)
-  cpu_set_t set;
-  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = CPU_COUNT(&set);
-#endif
-  if (requested > 0) cores = requested;
   return std::max(1, std::min(cores, 16));
 #endif
 }

@@ -168,11 +168,11 @@ struct HexFrames {
 // Threads polish may use: Options::threads, 0 = the cores this process may
 // run on. The wasm build is single-threaded.
 int worker_count(int requested) {
-  const int cores = requested > 0 ? requested : usable_cores();
 #if defined(__EMSCRIPTEN__)
+  (void)requested;
   return 1;
 #else
-  return std::max(1, std::min(cores, 16));
+  return std::max(1, std::min(requested > 0 ? requested : usable_cores(), 16));
 #endif
 }
 

@@ -43,7 +43,7 @@ const char* const kOptimizeHelp =
     "  --w-regularization W      pull toward the current centers (1e-3)\n"
     "  --max-iter N              frame-stage iterations (10)\n"
     "  --untangle-max-iter N     untangle outer iterations (200)\n"
-    "  --polish-max-iter N       polish sweeps (100)\n"
+    "  --polish-max-iter N       polish rounds (work-queue passes; 100)\n"
     "  --max-boundary-deviation R  largest boundary move off the input surface, as\n"
     "                            a fraction of the bounding-box diagonal (0.005;\n"
     "                            negative: no bound)\n"

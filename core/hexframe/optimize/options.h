@@ -64,7 +64,7 @@ struct Options {
   bool untangle_rescue = true;
 
   // Polish stage.
-  int polish_max_iter = 100;      // sweeps over the bad region
+  int polish_max_iter = 100;      // rounds of the polish work queue
   double polish_sj_threshold = 0.3;    // hexes below this SJ are "bad"
   double polish_worst_fraction = 0.05; // the worst fraction of hexes is "bad" too
   double polish_softmin_beta = 40.0;   // sharpness of the soft minimum of SJ frames

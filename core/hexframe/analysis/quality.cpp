@@ -15,19 +15,6 @@ namespace hexframe {
 
 namespace {
 
-// det[a, b, c] / (|a| |b| |c|), or nullopt-like NaN flag through `degenerate`.
-double normalized_det(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                      const Eigen::Vector3d& c, bool& degenerate) {
-  const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
-  // Verdict's threshold for a zero-length edge.
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) {
-    degenerate = true;
-    return -1.0;
-  }
-  return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
-}
-
 // Threads for n hexes: the cores this process may run on, at most one per
 // kMinHexesPerThread hexes (below that, starting a thread costs more than it
 // saves). The wasm build is single-threaded.
@@ -65,14 +52,8 @@ void for_ranges(int n, int workers, const Fn& fn) {
 
 double hex_scaled_jacobian(const std::array<Eigen::Vector3d, 8>& p) {
   bool degenerate = false;
-  const Eigen::Vector3d x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
-  const Eigen::Vector3d x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
-  const Eigen::Vector3d x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-  double sj = normalized_det(x1, x2, x3, degenerate);
-  for (int lv = 0; lv < 8; ++lv) {
-    const auto& f = kHexCornerFrame[lv];
-    sj = std::min(sj, normalized_det(p[f[0]] - p[lv], p[f[1]] - p[lv], p[f[2]] - p[lv], degenerate));
-  }
+  double sj = hex_frame_sj(p, 0, degenerate);
+  for (int f = 1; f < 9; ++f) sj = std::min(sj, hex_frame_sj(p, f, degenerate));
   if (degenerate || !std::isfinite(sj)) return -1.0;
   return std::max(-1.0, std::min(1.0, sj));
 }

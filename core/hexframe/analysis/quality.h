@@ -12,14 +12,46 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "hexframe/mesh/hex_mesh.h"
+#include "hexframe/mesh/numbering.h"
 
 namespace hexframe {
 
 double hex_scaled_jacobian(const std::array<Eigen::Vector3d, 8>& corners);
+
+// Frame f of hex_scaled_jacobian, before the minimum: f = 0 the centre frame,
+// f = 1 + lv the corner frame of lv. det[a, b, c] / (|a| |b| |c|), or -1 with
+// `degenerate` set for a zero-length column. Inline and the one definition,
+// so that the polish stage's per-frame trials are bit-identical to
+// hex_scaled_jacobian.
+inline double hex_frame_sj(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
+  Eigen::Vector3d a, b, c;
+  if (f == 0) {
+    a = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
+    b = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
+    c = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
+  } else {
+    const int lv = f - 1;
+    const auto& k = kHexCornerFrame[lv];
+    a = p[k[0]] - p[lv];
+    b = p[k[1]] - p[lv];
+    c = p[k[2]] - p[lv];
+  }
+  const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+  // Verdict's threshold for a zero-length edge.
+  const double tiny = std::numeric_limits<double>::min();
+  if (la <= tiny || lb <= tiny || lc <= tiny) {
+    degenerate = true;
+    return -1.0;
+  }
+  return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
+}
 
 // Scaled Jacobian of hex h of `mesh` with its vertices at `points`.
 double hex_scaled_jacobian(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points, int h);

@@ -87,32 +87,6 @@ struct VarFrames {
 };
 const VarFrames kVarFrames;
 
-// det[a, b, c] / (|a||b||c|) with the expression of quality.cpp, so that
-// frame values, and the SJ folded from them, are bit-identical to
-// hex_scaled_jacobian's; -1 and `degenerate` for a zero-length column.
-inline double normalized_det(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                             const Eigen::Vector3d& c, bool& degenerate) {
-  const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) {
-    degenerate = true;
-    return -1.0;
-  }
-  return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
-}
-
-inline double frame_value(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
-  if (f == 0) {
-    const Eigen::Vector3d x1 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
-    const Eigen::Vector3d x2 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
-    const Eigen::Vector3d x3 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-    return normalized_det(x1, x2, x3, degenerate);
-  }
-  const int lv = f - 1;
-  const auto& c = kHexCornerFrame[lv];
-  return normalized_det(p[c[0]] - p[lv], p[c[1]] - p[lv], p[c[2]] - p[lv], degenerate);
-}
-
 // Frame f's scaled determinant q and its gradient g in corner lv (which f
 // uses); false (q, g unset) for a zero-length column. Columns c0, c1, c2:
 // dq/dc0 = (c1 x c2) / L - q c0 / |c0|^2 (L = |c0||c1||c2|), and cyclically.
@@ -365,7 +339,7 @@ struct Polisher {
       for (int f = 0; f < 9; ++f) {
         if (std::find(var.begin(), var.end(), f) != var.end()) continue;
         bool d = false;
-        fr.q[f] = frame_value(s.pts[i], f, d);
+        fr.q[f] = hex_frame_sj(s.pts[i], f, d);
         if (d) fr.deg |= 1u << f;
       }
     }
@@ -417,7 +391,7 @@ struct Polisher {
           HexFrames fr = s.frames[i];
           for (int f : kVarFrames.f[lv]) {
             bool dg = false;
-            fr.q[f] = frame_value(p, f, dg);
+            fr.q[f] = hex_frame_sj(p, f, dg);
             if (dg) fr.deg |= 1u << f;
             s.qs.push_back(fr.q[f]);
           }

@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +14,9 @@
 
 #ifndef _WIN32
 #include <unistd.h>
+#endif
+#if defined(__linux__) && !defined(__EMSCRIPTEN__)
+#include <sys/mman.h>
 #endif
 
 namespace hexframe {
@@ -28,6 +32,7 @@ std::string read_file(const std::string& path) {
   // touched once), then whatever is left if the file grew meanwhile.
   std::string bytes;
   const size_t expect = st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0;
+  reserve_huge(bytes, expect);
   bytes.resize(expect);
   size_t got = expect > 0 ? std::fread(&bytes[0], 1, expect, f) : 0;
   bytes.resize(got);
@@ -68,6 +73,19 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
     fs::remove(tmp, ec);
     throw Error(path + ": cannot rename the temporary file into place");
   }
+}
+
+void advise_huge_pages(const void* p, std::size_t n) {
+#if defined(__linux__) && !defined(__EMSCRIPTEN__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  if (p == nullptr || n < 2 * kHuge) return;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + n) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)p;
+  (void)n;
+#endif
 }
 
 std::string file_extension(const std::string& path) {

@@ -8,7 +8,9 @@
 // is known to be binary). Every read checks the remaining size first, and
 // check_count() refuses a declared count that the remaining bytes cannot hold,
 // so no allocation is made from an absurd count. Each read is O(its length);
-// lines are counted as the cursor passes them.
+// lines are counted as the cursor passes them. Binary blocks of fixed-width
+// records are read by take() (one bounds check for the whole block) and
+// load_*() per value.
 #pragma once
 
 #include <algorithm>
@@ -204,6 +206,37 @@ class MshCursor {
   void skip(std::size_t n, const char* what) {
     need(n, what);
     pos_ += n;
+  }
+  // The next n bytes, moving past them (for whole blocks of fixed-width
+  // records, read with load_* below after one bounds check).
+  const char* take(std::size_t n, const char* what) {
+    need(n, what);
+    const char* p = data_ + pos_;
+    pos_ += n;
+    return p;
+  }
+  bool swap() const { return swap_; }
+
+  // Fixed-width values at p in the file's byte order (no bounds check: p
+  // comes from take()).
+  std::uint64_t load_u64(const char* p) const {
+    std::uint64_t u;
+    std::memcpy(&u, p, 8);
+    return swap_ ? swap64(u) : u;
+  }
+  std::int32_t load_i32(const char* p) const {
+    std::uint32_t u;
+    std::memcpy(&u, p, 4);
+    if (swap_) u = swap32(u);
+    std::int32_t v;
+    std::memcpy(&v, &u, 4);
+    return v;
+  }
+  double load_f64(const char* p) const {
+    const std::uint64_t u = load_u64(p);
+    double d;
+    std::memcpy(&d, &u, 8);
+    return d;
   }
 
   // Consumes `text` (after whitespace) or fails naming what was expected.

@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "hexframe/io/file_io.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
@@ -407,16 +408,25 @@ void emit_nodes22(Out& o, const std::vector<std::vector<MshNodeBlock>>& sections
   o.close(name);
 }
 
-// An element line of 2.2: type, tags, nodes.
+// An element line of 2.2: type, tags, nodes. The tags are ntags ints at
+// etags_at in Elements22::etags, which elements of one block and physical
+// group share (no allocation per element).
 struct Element22 {
   int type;
   std::uint64_t tag;
-  std::vector<int> etags;
+  std::size_t etags_at;
+  int ntags;
   const std::uint64_t* nodes;
   int nnodes;
 };
 
-void emit_elements22(Out& o, const std::vector<Element22>& elems) {
+struct Elements22 {
+  std::vector<Element22> elems;
+  std::vector<int> etags;
+};
+
+void emit_elements22(Out& o, const Elements22& all) {
+  const std::vector<Element22>& elems = all.elems;
   o.open("Elements");
   o.t_u64(elems.size());
   o.eol();
@@ -424,8 +434,8 @@ void emit_elements22(Out& o, const std::vector<Element22>& elems) {
     for (const auto& e : elems) {
       o.t_u64(e.tag);
       o.t_int(e.type);
-      o.t_int(static_cast<long long>(e.etags.size()));
-      for (int t : e.etags) o.t_int(t);
+      o.t_int(e.ntags);
+      for (int k = 0; k < e.ntags; ++k) o.t_int(all.etags[e.etags_at + k]);
       for (int k = 0; k < e.nnodes; ++k) o.t_u64(e.nodes[k]);
       o.eol();
     }
@@ -433,13 +443,13 @@ void emit_elements22(Out& o, const std::vector<Element22>& elems) {
     std::size_t i = 0;
     while (i < elems.size()) {
       std::size_t j = i + 1;
-      while (j < elems.size() && elems[j].type == elems[i].type && elems[j].etags.size() == elems[i].etags.size()) ++j;
+      while (j < elems.size() && elems[j].type == elems[i].type && elems[j].ntags == elems[i].ntags) ++j;
       o.i32(elems[i].type);
       o.i32(static_cast<int>(j - i));
-      o.i32(static_cast<int>(elems[i].etags.size()));
+      o.i32(elems[i].ntags);
       for (std::size_t k = i; k < j; ++k) {
         o.tag(elems[k].tag, 4);
-        for (int t : elems[k].etags) o.i32(t);
+        for (int t = 0; t < elems[k].ntags; ++t) o.i32(all.etags[elems[k].etags_at + t]);
         for (int n = 0; n < elems[k].nnodes; ++n) o.tag(elems[k].nodes[n], 4);
       }
       i = j;
@@ -448,7 +458,7 @@ void emit_elements22(Out& o, const std::vector<Element22>& elems) {
   o.close("Elements");
 }
 
-std::vector<Element22> elements22_from_v4(const MshModel& m, const std::vector<MshElementBlock>& blocks) {
+void elements22_from_v4(const MshModel& m, const std::vector<MshElementBlock>& blocks, Elements22& out) {
   // entity -> (physicals, elementary, partitions)
   struct Info {
     std::vector<int> phys;
@@ -464,7 +474,12 @@ std::vector<Element22> elements22_from_v4(const MshModel& m, const std::vector<M
   std::unordered_map<std::uint64_t, const std::vector<int>*> ghost_of;
   for (const auto& sec : m.ghosts)
     for (const auto& g : sec) ghost_of[g.tag] = &g.ghost_partitions;
-  std::vector<Element22> out;
+  std::size_t n = out.elems.size();
+  for (const auto& b : blocks) {
+    auto it = info.find({b.dim, b.entity_tag});
+    n += b.tags.size() * std::max<std::size_t>(1, it != info.end() ? it->second.phys.size() : 1);
+  }
+  reserve_huge(out.elems, n);
   for (const auto& b : blocks) {
     auto it = info.find({b.dim, b.entity_tag});
     Info inf = it != info.end() ? it->second : Info{{}, b.entity_tag, {}};
@@ -475,29 +490,37 @@ std::vector<Element22> elements22_from_v4(const MshModel& m, const std::vector<M
         etags.push_back(static_cast<int>(inf.parts.size()));
         etags.insert(etags.end(), inf.parts.begin(), inf.parts.end());
       }
+      const std::size_t shared = out.etags.size();
+      out.etags.insert(out.etags.end(), etags.begin(), etags.end());
       for (std::size_t e = 0; e < b.tags.size(); ++e) {
-        out.push_back({b.type, b.tags[e], etags, b.nodes.data() + e * b.nnodes, b.nnodes});
+        out.elems.push_back({b.type, b.tags[e], shared, static_cast<int>(etags.size()),
+                             b.nodes.data() + e * b.nnodes, b.nnodes});
         auto g = ghost_of.find(b.tags[e]);
         if (g != ghost_of.end() && !inf.parts.empty()) {
-          std::vector<int>& t = out.back().etags;
-          t[2] += static_cast<int>(g->second->size());
-          for (int p : *g->second) t.push_back(-p);
+          // a ghost cell's own tags: the shared ones, more partitions, and the
+          // negative partitions it is a ghost in
+          Element22& el = out.elems.back();
+          el.etags_at = out.etags.size();
+          el.ntags += static_cast<int>(g->second->size());
+          out.etags.insert(out.etags.end(), etags.begin(), etags.end());
+          out.etags[el.etags_at + 2] += static_cast<int>(g->second->size());
+          for (int p : *g->second) out.etags.push_back(-p);
         }
       }
     }
   }
-  return out;
 }
 
-std::vector<Element22> elements22_from_22(const std::vector<MshElementBlock>& blocks) {
-  std::vector<Element22> out;
-  for (const auto& b : blocks)
+void elements22_from_22(const std::vector<MshElementBlock>& blocks, Elements22& out) {
+  std::size_t n = out.elems.size();
+  for (const auto& b : blocks) n += b.tags.size();
+  reserve_huge(out.elems, n);
+  for (const auto& b : blocks) {
+    const std::size_t at = out.etags.size();
+    out.etags.insert(out.etags.end(), b.etags.begin(), b.etags.end());
     for (std::size_t e = 0; e < b.tags.size(); ++e)
-      out.push_back({b.type, b.tags[e],
-                     std::vector<int>(b.etags.begin() + static_cast<long>(e * b.ntags),
-                                      b.etags.begin() + static_cast<long>((e + 1) * b.ntags)),
-                     b.nodes.data() + e * b.nnodes, b.nnodes});
-  return out;
+      out.elems.push_back({b.type, b.tags[e], at + e * b.ntags, b.ntags, b.nodes.data() + e * b.nnodes, b.nnodes});
+  }
 }
 
 // ---- 2.2 model -> 4.x model -------------------------------------------------
@@ -688,18 +711,26 @@ MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) 
   return r;
 }
 
-// A size hint for the output buffer: about the text size of nodes and elements.
-std::size_t size_hint(const MshModel& m, std::size_t npoints) {
-  std::size_t n = npoints * 64;
+// A size hint for the output buffer, at least the size of nodes, elements,
+// data and verbatim sections in most files (text: up to 24 characters a
+// double, 12 an integer), so that it rarely grows. Reserving more than is
+// written costs nothing: untouched pages are never faulted in.
+std::size_t size_hint(const MshModel& m, std::size_t npoints, bool binary) {
+  const std::size_t dbl = binary ? 8 : 24, num = binary ? 8 : 12;
+  std::size_t n = (1 << 16) + npoints * (3 * dbl + num);
+  for (const auto& sec : m.nodes)
+    for (const auto& b : sec) n += b.params.size() * dbl;
   for (const auto& sec : m.elements)
-    for (const auto& b : sec) n += b.nodes.size() * 8 + b.tags.size() * 8;
+    for (const auto& b : sec) n += (b.nodes.size() + b.tags.size() + b.etags.size()) * num;
+  for (const auto& d : m.data) n += d.values.size() * dbl + (d.tags.size() + d.nper.size()) * num;
+  for (const auto& r : m.raw) n += r.body.size() + r.name.size() * 2 + 8;
   return n;
 }
 
 std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, int version, bool binary) {
   Out o(binary);
   if (version == 40) o.tag_limit = INT32_MAX;
-  o.s.reserve(size_hint(m, pts.size()));
+  reserve_huge(o.s, size_hint(m, pts.size(), binary));
   emit_format(o, version);
   for (const auto& [kind, idx] : m.sections) {
     switch (kind) {
@@ -722,7 +753,7 @@ std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
 std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, bool binary) {
   Out o(binary);
   o.tag_limit = INT32_MAX;
-  o.s.reserve(size_hint(m, pts.size()));
+  reserve_huge(o.s, size_hint(m, pts.size(), binary));
   emit_format(o, 22);
   bool nodes_done = false, elements_done = false;
   for (const auto& [kind, idx] : m.sections) {
@@ -734,10 +765,10 @@ std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
         break;
       case MshSection::Elements:
         if (!elements_done) {
-          std::vector<Element22> all;
+          Elements22 all;
           for (const auto& sec : m.elements) {
-            auto part = m.version_major == 2 ? elements22_from_22(sec) : elements22_from_v4(m, sec);
-            all.insert(all.end(), part.begin(), part.end());
+            if (m.version_major == 2) elements22_from_22(sec, all);
+            else elements22_from_v4(m, sec, all);
           }
           emit_elements22(o, all);
         }

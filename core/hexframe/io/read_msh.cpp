@@ -19,6 +19,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "hexframe/io/file_io.h"
 #include "hexframe/io/msh_cursor.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/util/error.h"
@@ -39,30 +40,42 @@ class NodeLookup {
  public:
   std::size_t size() const { return built_for_; }
 
-  // Returns the tag of a duplicate, or 0 when all tags are distinct.
-  std::uint64_t build(const std::vector<std::uint64_t>& tags) {
-    built_for_ = tags.size();
+  // The tags of every node block of every $Nodes section, in file order: the
+  // i-th tag is that of node (point) i. Returns the tag of a duplicate, or 0
+  // when all tags are distinct.
+  std::uint64_t build(const std::vector<std::vector<MshNodeBlock>>& sections) {
+    std::size_t n = 0;
+    std::uint64_t lo = UINT64_MAX, hi = 0;
+    for (const auto& sec : sections)
+      for (const auto& blk : sec) {
+        n += blk.tags.size();
+        for (std::uint64_t t : blk.tags) {
+          lo = std::min(lo, t);
+          hi = std::max(hi, t);
+        }
+      }
+    built_for_ = n;
     dense_.clear();
     sparse_.clear();
-    if (tags.empty()) return 0;
-    std::uint64_t lo = tags[0], hi = tags[0];
-    for (std::uint64_t t : tags) {
-      lo = std::min(lo, t);
-      hi = std::max(hi, t);
-    }
+    if (n == 0) return 0;
     min_ = lo;
-    use_dense_ = hi - lo < 2 * static_cast<std::uint64_t>(tags.size()) + 1024;
+    use_dense_ = hi - lo < 2 * static_cast<std::uint64_t>(n) + 1024;
+    int i = 0;
     if (use_dense_) {
       dense_.assign(static_cast<std::size_t>(hi - lo + 1), -1);
-      for (std::size_t i = 0; i < tags.size(); ++i) {
-        int& slot = dense_[static_cast<std::size_t>(tags[i] - lo)];
-        if (slot >= 0) return tags[i];
-        slot = static_cast<int>(i);
-      }
+      for (const auto& sec : sections)
+        for (const auto& blk : sec)
+          for (std::uint64_t t : blk.tags) {
+            int& slot = dense_[static_cast<std::size_t>(t - lo)];
+            if (slot >= 0) return t;
+            slot = i++;
+          }
     } else {
-      sparse_.reserve(tags.size() * 2);
-      for (std::size_t i = 0; i < tags.size(); ++i)
-        if (!sparse_.emplace(tags[i], static_cast<int>(i)).second) return tags[i];
+      sparse_.reserve(n * 2);
+      for (const auto& sec : sections)
+        for (const auto& blk : sec)
+          for (std::uint64_t t : blk.tags)
+            if (!sparse_.emplace(t, i++).second) return t;
     }
     return 0;
   }
@@ -324,9 +337,7 @@ class Reader {
     }
     cur_.check_count(nblocks, bin() ? 20 : 8, "node block");
     cur_.check_count(nnodes, bin() ? 28 : 7, "node");
-    points_.reserve(points_.size() + static_cast<std::size_t>(nnodes));
-    spans_.reserve(points_.capacity());
-    node_tags_.reserve(points_.capacity());
+    reserve_nodes(static_cast<std::size_t>(nnodes));
     std::vector<MshNodeBlock> blocks;
     blocks.reserve(static_cast<std::size_t>(nblocks));
     std::uint64_t total = 0;
@@ -350,14 +361,17 @@ class Reader {
       total += n;
       if (total > nnodes) cur_.fail_at(at, line, "node blocks hold more nodes than the declared " + std::to_string(nnodes));
       blk.first = points_.size();
+      reserve_huge(blk.tags, static_cast<std::size_t>(n));
       blk.tags.resize(static_cast<std::size_t>(n));
       blk.params.reserve(static_cast<std::size_t>(n) * blk.nparam);
       if (v41) {
-        for (auto& t : blk.tags) t = tag("node tag");
-        for (std::uint64_t i = 0; i < n; ++i) {
-          read_xyz();
-          for (int k = 0; k < blk.nparam; ++k) blk.params.push_back(dval("parametric coordinate"));
-        }
+        if (!bin_tags(blk.tags.data(), blk.tags.size(), "node tag"))
+          for (auto& t : blk.tags) t = tag("node tag");
+        if (blk.nparam > 0 || !bin_xyz_block(static_cast<std::size_t>(n)))
+          for (std::uint64_t i = 0; i < n; ++i) {
+            read_xyz();
+            for (int k = 0; k < blk.nparam; ++k) blk.params.push_back(dval("parametric coordinate"));
+          }
       } else {
         for (std::uint64_t i = 0; i < n; ++i) {
           blk.tags[i] = tag("node tag");
@@ -365,29 +379,79 @@ class Reader {
           for (int k = 0; k < blk.nparam; ++k) blk.params.push_back(dval("parametric coordinate"));
         }
       }
-      node_tags_.insert(node_tags_.end(), blk.tags.begin(), blk.tags.end());
       blocks.push_back(std::move(blk));
     }
     if (total != nnodes) cur_.fail("declared " + std::to_string(nnodes) + " nodes, the blocks hold " + std::to_string(total));
+    add(MshSection::Nodes, model_->nodes, std::move(blocks));
     ensure_lookup();
     end_section("Nodes");
-    add(MshSection::Nodes, model_->nodes, std::move(blocks));
+  }
+
+  // Room for n more nodes, in memory advised to use huge pages.
+  void reserve_nodes(std::size_t n) {
+    reserve_huge(points_, points_.size() + n);
+    reserve_huge(spans_, points_.capacity());
+  }
+
+  // Binary: `n` node or element tags into out[0..n), when the file holds
+  // them all (else false, nothing read, for the value-by-value path and its
+  // exact error). 4-byte tags are checked non-negative, as bin_size does.
+  bool bin_tags(std::uint64_t* out, std::size_t n, const char* what) {
+    const std::size_t w = static_cast<std::size_t>(tag_width());
+    if (!bin() || n > cur_.remaining() / w) return false;
+    const std::size_t base = cur_.pos();
+    const char* p = cur_.take(n * w, what);
+    if (w == 8) {
+      std::memcpy(out, p, n * 8);
+      if (swap_)
+        for (std::size_t i = 0; i < n; ++i) out[i] = MshCursor::swap64(out[i]);
+      return true;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t v = cur_.load_i32(p + 4 * i);
+      if (v < 0) cur_.fail_at(base + 4 * i, cur_.line(), std::string(what) + " is negative: " + std::to_string(v));
+      out[i] = static_cast<std::uint64_t>(v);
+    }
+    return true;
+  }
+
+  // Binary: the coordinates of `n` nodes stored back to back (24 bytes each),
+  // appended to points_ and spans_ in one copy, when the file holds them all
+  // (else false and nothing read).
+  bool bin_xyz_block(std::size_t n) {
+    static_assert(sizeof(Eigen::Vector3d) == 24, "Vector3d is three packed doubles");
+    if (!bin() || n > cur_.remaining() / 24) return false;
+    if (n == 0) return true;
+    const std::size_t base = cur_.pos();
+    const char* p = cur_.take(n * 24, "node coordinates");
+    const std::size_t first = points_.size();
+    points_.resize(first + n);
+    double* xyz = points_[first].data();
+    std::memcpy(xyz, p, n * 24);
+    if (swap_)
+      for (std::size_t i = 0; i < 3 * n; ++i) xyz[i] = cur_.load_f64(p + 8 * i);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(xyz[3 * i]) || !std::isfinite(xyz[3 * i + 1]) || !std::isfinite(xyz[3 * i + 2]))
+        cur_.fail_at(base + 24 * i, cur_.line(), "non-finite node coordinate");
+      spans_.push_back({base + 24 * i, 24});
+    }
+    return true;
   }
 
   void read_nodes22(bool parametric) {
     const std::uint64_t n = cur_.read_size("node count");
     if (bin()) cur_.skip_line_end();
     cur_.check_count(n, bin() ? 28 : 8, "node");
-    points_.reserve(points_.size() + static_cast<std::size_t>(n));
-    spans_.reserve(points_.capacity());
-    node_tags_.reserve(points_.capacity());
+    reserve_nodes(static_cast<std::size_t>(n));
     std::vector<MshNodeBlock> blocks;
     if (!parametric) {
       blocks.emplace_back();
       blocks.back().first = points_.size();
-      blocks.back().tags.reserve(static_cast<std::size_t>(n));
+      reserve_huge(blocks.back().tags, static_cast<std::size_t>(n));
     }
-    for (std::uint64_t i = 0; i < n; ++i) {
+    const bool records = !parametric && bin() && n <= cur_.remaining() / 28;
+    if (records) bin_nodes22(blocks.back().tags, static_cast<std::size_t>(n));
+    for (std::uint64_t i = 0; i < (records ? 0 : n); ++i) {
       const std::uint64_t t = tag("node tag");
       read_xyz();
       if (parametric) {
@@ -407,17 +471,32 @@ class Reader {
         for (int k = 0; k < blocks.back().nparam; ++k) blocks.back().params.push_back(dval("parametric coordinate"));
       }
       blocks.back().tags.push_back(t);
-      node_tags_.push_back(t);
     }
     if (parametric) model_->parametric_nodes_22 = true;
+    add(MshSection::Nodes, model_->nodes, std::move(blocks));
     ensure_lookup();
     end_section(parametric ? "ParametricNodes" : "Nodes");
-    add(MshSection::Nodes, model_->nodes, std::move(blocks));
+  }
+
+  // Binary 2.2 $Nodes: n records of int tag and three doubles (28 bytes),
+  // all in the file; the same checks as tag() and read_xyz().
+  void bin_nodes22(std::vector<std::uint64_t>& tags, std::size_t n) {
+    const std::size_t base = cur_.pos();
+    const char* p = cur_.take(n * 28, "node tag");
+    for (std::size_t i = 0; i < n; ++i, p += 28) {
+      const std::int32_t t = cur_.load_i32(p);
+      if (t < 0) cur_.fail_at(base + 28 * i, cur_.line(), "node tag is negative: " + std::to_string(t));
+      const Eigen::Vector3d xyz(cur_.load_f64(p + 4), cur_.load_f64(p + 12), cur_.load_f64(p + 20));
+      if (!xyz.allFinite()) cur_.fail_at(base + 28 * i + 4, cur_.line(), "non-finite node coordinate");
+      tags.push_back(static_cast<std::uint64_t>(t));
+      points_.push_back(xyz);
+      spans_.push_back({base + 28 * i + 4, 24});
+    }
   }
 
   void ensure_lookup() {
-    if (lookup_.size() == node_tags_.size()) return;
-    if (std::uint64_t dup = lookup_.build(node_tags_))
+    if (lookup_.size() == points_.size()) return;
+    if (std::uint64_t dup = lookup_.build(model_->nodes))
       cur_.fail_at(section_pos_, section_line_, "duplicate node tag " + std::to_string(dup) + " in this $Nodes section or an earlier one");
   }
 
@@ -467,10 +546,13 @@ class Reader {
       cur_.check_count(n, bin() ? static_cast<std::size_t>(tag_width()) * (nn + 1) : 2 * (nn + 1), "element");
       total += n;
       if (total > nelems) cur_.fail_at(at, line, "element blocks hold more elements than the declared " + std::to_string(nelems));
+      reserve_huge(blk.tags, static_cast<std::size_t>(n));
+      reserve_huge(blk.nodes, static_cast<std::size_t>(n) * nn);
       blk.tags.resize(static_cast<std::size_t>(n));
       blk.nodes.resize(static_cast<std::size_t>(n) * nn);
       std::uint64_t* nodes = blk.nodes.data();
-      for (std::uint64_t i = 0; i < n; ++i, nodes += nn) {
+      const bool records = bin_elements4(blk, line);
+      for (std::uint64_t i = 0; i < (records ? 0 : n); ++i, nodes += nn) {
         const auto [eat, eline] = mark();
         blk.tags[i] = tag("element tag");
         for (int k = 0; k < nn; ++k) nodes[k] = tag("element node tag");
@@ -482,6 +564,44 @@ class Reader {
     if (total != nelems) cur_.fail("declared " + std::to_string(nelems) + " elements, the blocks hold " + std::to_string(total));
     end_section("Elements");
     add(MshSection::Elements, model_->elements, std::move(blocks));
+  }
+
+  // Binary 4.x: the block's records (tag, then nnodes node tags) when the
+  // file holds them all (else false and nothing read), with the checks of
+  // the value-by-value path in the same order: each tag non-negative (4-byte
+  // tags), then the element's nodes known.
+  bool bin_elements4(MshElementBlock& blk, long line) {
+    const std::size_t n = blk.tags.size();
+    const int nn = blk.nnodes;
+    const std::size_t w = static_cast<std::size_t>(tag_width());
+    const std::size_t rec = w * static_cast<std::size_t>(nn + 1);
+    if (!bin() || n > cur_.remaining() / rec) return false;
+    const std::size_t base = cur_.pos();
+    const char* p = cur_.take(n * rec, "element tag");
+    std::uint64_t* nodes = blk.nodes.data();
+    for (std::size_t e = 0; e < n; ++e, p += rec, nodes += nn) {
+      const std::size_t at = base + e * rec;
+      if (w == 8 && !swap_) {
+        std::memcpy(&blk.tags[e], p, 8);
+        std::memcpy(nodes, p + 8, 8 * static_cast<std::size_t>(nn));
+      } else {
+        for (int k = 0; k <= nn; ++k) {
+          std::uint64_t v;
+          if (w == 8) {
+            v = cur_.load_u64(p + 8 * k);
+          } else {
+            const std::int32_t i = cur_.load_i32(p + 4 * k);
+            if (i < 0)
+              cur_.fail_at(at + 4 * k, line, std::string(k == 0 ? "element tag" : "element node tag") +
+                                                 " is negative: " + std::to_string(i));
+            v = static_cast<std::uint64_t>(i);
+          }
+          (k == 0 ? blk.tags[e] : nodes[k - 1]) = v;
+        }
+      }
+      check_nodes(nodes, nn, blk.tags[e], at, line);
+    }
+    return true;
   }
 
   void read_elements22() {
@@ -673,10 +793,10 @@ class Reader {
         if (blk.type == 5) nhex += blk.tags.size();
         if (blk.type == 3) nquad += blk.tags.size();
       }
-    mesh.hexes.reserve(nhex);
-    mesh.hex_tags.reserve(nhex);
-    mesh.quads.reserve(nquad);
-    mesh.quad_tags.reserve(nquad);
+    reserve_huge(mesh.hexes, nhex);
+    reserve_huge(mesh.hex_tags, nhex);
+    reserve_huge(mesh.quads, nquad);
+    reserve_huge(mesh.quad_tags, nquad);
     std::vector<std::uint8_t> locked(points_.size(), 0);
     bool any_locked = false;
     std::unordered_set<std::uint64_t> seen;  // 2.2 repeats an element once per physical group
@@ -735,13 +855,15 @@ class Reader {
     auto src = std::make_shared<SourceFile>();
     src->path = name_;
     src->format = Format::Msh;
-    src->bytes = bytes_;
+    reserve_huge(src->bytes, bytes_.size());
+    src->bytes.assign(bytes_);
     src->binary = model_->binary;
     src->big_endian = big_endian_;
     src->msh_version_major = model_->version_major;
     src->msh_version_minor = model_->version_minor;
     src->coord_spans = std::move(spans_);
-    src->points = points_;
+    reserve_huge(src->points, points_.size());
+    src->points.assign(points_.begin(), points_.end());
     src->model = model_;
     mesh.points = std::move(points_);
     mesh.source = std::move(src);
@@ -758,7 +880,6 @@ class Reader {
   long section_line_ = 1;
   std::vector<Eigen::Vector3d> points_;
   std::vector<CoordSpan> spans_;
-  std::vector<std::uint64_t> node_tags_;
   NodeLookup lookup_;
   std::vector<std::pair<std::size_t, long>> block_pos_;
 };

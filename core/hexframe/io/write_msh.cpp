@@ -2,15 +2,56 @@
 // mode), re-emitting the source's parsed model (another version or mode), and
 // a clean 4.1 model built from the mesh (no MSH source, or a source whose node
 // count no longer matches the mesh). See msh_emit.h for what each version
-// change keeps and loses.
+// change keeps and loses. A binary source is patched here: one copy of its
+// bytes into memory advised to use huge pages (file_io.h), then 24 bytes per
+// moved node, so the write costs about a memcpy of the file; text sources go
+// through patch_coordinates.
 #include "hexframe/io/write_msh.h"
 
+#include <algorithm>
+#include <cstring>
+
+#include "hexframe/io/file_io.h"
 #include "hexframe/io/msh_emit.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/io/patch_coordinates.h"
+#include "hexframe/util/assert.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
+
+namespace {
+
+bool host_big_endian() {
+  const unsigned one = 1;
+  unsigned char first;
+  std::memcpy(&first, &one, 1);
+  return first == 0;
+}
+
+// The binary source's bytes with each moved vertex's three doubles rewritten
+// in the source's byte order (the bytes patch_coordinates gives, without its
+// copy into 4 kB pages).
+std::string patch_binary(const HexMesh& mesh, const SourceFile& src) {
+  HF_ASSERT(src.coord_spans.size() == mesh.points.size() && src.points.size() == mesh.points.size());
+  std::string out;
+  reserve_huge(out, src.bytes.size());
+  out.assign(src.bytes);
+  const bool swap = src.big_endian != host_big_endian();
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    if (mesh.points[v] == src.points[v]) continue;
+    const double xyz[3] = {mesh.points[v].x(), mesh.points[v].y(), mesh.points[v].z()};
+    char raw[24];
+    std::memcpy(raw, xyz, 24);
+    if (swap)
+      for (int k = 0; k < 3; ++k) std::reverse(raw + 8 * k, raw + 8 * k + 8);
+    HF_ASSERT(src.coord_spans[v].offset + 24 <= out.size());
+    std::memcpy(&out[src.coord_spans[v].offset], raw, 24);
+  }
+  return out;
+}
+
+}  // namespace
 
 std::string write_msh(const HexMesh& mesh, int version, int binary) {
   if (version != 0 && version != 22 && version != 40 && version != 41)
@@ -23,7 +64,8 @@ std::string write_msh(const HexMesh& mesh, int version, int binary) {
   const int out_version = version == 0 ? src_version : version;
   const bool out_binary = binary < 0 ? (from_source && src->binary) : binary != 0;
   if (from_source) {
-    if (out_version == src_version && out_binary == src->binary) return patch_coordinates(mesh);
+    if (out_version == src_version && out_binary == src->binary)
+      return src->binary ? patch_binary(mesh, *src) : patch_coordinates(mesh);
     const auto& model = *static_cast<const MshModel*>(src->model.get());
     return msh_emit(model, mesh.points, out_version, out_binary);
   }

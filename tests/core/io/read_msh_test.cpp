@@ -513,6 +513,120 @@ TEST(ReadMsh, MalformedBinaryInputsThrowWithByte) {
   expect_error(good.substr(0, good.rfind("$EndElements")), "byte", "expected '$EndElements'");
 }
 
+// Two hexes sharing a face, binary, in either byte order: 4.1 with the 12
+// nodes in two blocks (tags 101..112) and both hexes in one block, or 2.2
+// with one node record (tag, x, y, z) each. `at` receives the offsets of the
+// first coordinate of the first node block (4.1) or the first node record
+// (2.2), and of the first element record.
+struct BinaryTwoHexes {
+  std::string bytes;
+  std::size_t nodes_at = 0, elements_at = 0;
+};
+
+BinaryTwoHexes binary_two_hexes(bool v22, bool big_endian) {
+  BinaryTwoHexes f;
+  std::string& s = f.bytes;
+  auto put = [&](const void* p, std::size_t n) {
+    std::string b(static_cast<const char*>(p), n);
+    const std::uint32_t one = 1;
+    const bool host_big = *reinterpret_cast<const unsigned char*>(&one) == 0;
+    if (host_big != big_endian) std::reverse(b.begin(), b.end());
+    s += b;
+  };
+  auto i32 = [&](std::int32_t v) { put(&v, 4); };
+  auto u64 = [&](std::uint64_t v) { put(&v, 8); };
+  auto f64 = [&](double v) { put(&v, 8); };
+  double xyz[12][3];
+  for (int i = 0; i < 12; ++i) {
+    xyz[i][0] = i % 2 + (i >= 8 ? 0.0 : 0.0);
+    xyz[i][1] = (i / 2) % 2;
+    xyz[i][2] = i / 4;
+  }
+  const int hexes[2][8] = {{0, 1, 3, 2, 4, 5, 7, 6}, {4, 5, 7, 6, 8, 9, 11, 10}};
+  s = v22 ? "$MeshFormat\n2.2 1 8\n" : "$MeshFormat\n4.1 1 8\n";
+  i32(1);
+  s += "\n$EndMeshFormat\n$Nodes\n";
+  if (v22) {
+    s += "12\n";
+    f.nodes_at = s.size();
+    for (int i = 0; i < 12; ++i) {
+      i32(101 + i);
+      for (double c : xyz[i]) f64(c);
+    }
+    s += "\n$EndNodes\n$Elements\n2\n";
+    i32(5), i32(2), i32(2);
+    f.elements_at = s.size();
+    for (int h = 0; h < 2; ++h) {
+      i32(h + 1), i32(7), i32(1);
+      for (int lv : hexes[h]) i32(101 + lv);
+    }
+  } else {
+    u64(2), u64(12), u64(101), u64(112);
+    i32(3), i32(1), i32(0), u64(8);
+    for (int i = 0; i < 8; ++i) u64(101 + i);
+    f.nodes_at = s.size();
+    for (int i = 0; i < 8; ++i)
+      for (double c : xyz[i]) f64(c);
+    i32(3), i32(1), i32(0), u64(4);
+    for (int i = 8; i < 12; ++i) u64(101 + i);
+    for (int i = 8; i < 12; ++i)
+      for (double c : xyz[i]) f64(c);
+    s += "\n$EndNodes\n$Elements\n";
+    u64(1), u64(2), u64(1), u64(2);
+    i32(3), i32(1), i32(5), u64(2);
+    f.elements_at = s.size();
+    for (int h = 0; h < 2; ++h) {
+      u64(h + 1);
+      for (int lv : hexes[h]) u64(101 + lv);
+    }
+  }
+  s += "\n$EndElements\n";
+  return f;
+}
+
+// The binary reader takes whole blocks of fixed-width records at once; its
+// errors must still name the byte of the offending value, and a file cut
+// anywhere must give an Error, never a crash or a mesh.
+TEST(ReadMsh, BinaryBlocksNameTheOffendingByte) {
+  for (bool v22 : {false, true})
+    for (bool big : {false, true}) {
+      SCOPED_TRACE(std::string(v22 ? "2.2" : "4.1") + (big ? " big-endian" : " little-endian"));
+      const BinaryTwoHexes f = binary_two_hexes(v22, big);
+      HexMesh m = read_msh(f.bytes, "two.msh");
+      ASSERT_EQ(m.nverts(), 12);
+      ASSERT_EQ(m.nhexes(), 2);
+      EXPECT_EQ(m.hexes[1], (std::array<int, 8>{4, 5, 7, 6, 8, 9, 11, 10}));
+      for (int v = 0; v < 12; ++v) {
+        const std::size_t at = v22 ? f.nodes_at + 28 * v + 4 : f.nodes_at + 24 * v + (v >= 8 ? 20 + 32 : 0);
+        EXPECT_EQ(m.source->coord_spans[v].offset, at) << v;
+        EXPECT_EQ(m.points[v], Eigen::Vector3d(v % 2, (v / 2) % 2, v / 4)) << v;
+      }
+      // a NaN in the third node's z: the error names that node's first byte
+      std::string nan = f.bytes;
+      const std::size_t node2 = m.source->coord_spans[2].offset;
+      nan[node2 + 16 + (big ? 0 : 7)] = 0x7f;
+      nan[node2 + 16 + (big ? 1 : 6)] = static_cast<char>(0xf8);
+      expect_error(nan, "byte " + std::to_string(node2), "non-finite node coordinate");
+      // the second hex's fourth node tag unknown: the error names the element
+      std::string missing = f.bytes;
+      const std::size_t rec = v22 ? 4 * (3 + 8) : 8 * 9;
+      const std::size_t tag_at = f.elements_at + rec + (v22 ? 4 * (3 + 3) : 8 * 4);
+      missing[tag_at + (big ? (v22 ? 3 : 7) : 0)] = 99;
+      expect_error(missing, "byte " + std::to_string(f.elements_at + rec), "refers to node tag 99");
+      if (v22) {
+        // a negative node tag in the fifth record
+        std::string neg = f.bytes;
+        const std::size_t tag4 = f.nodes_at + 28 * 4;
+        for (int k = 0; k < 4; ++k) neg[tag4 + k] = static_cast<char>(0xff);
+        expect_error(neg, "byte " + std::to_string(tag4), "node tag is negative: -1");
+      }
+      for (std::size_t cut = f.bytes.find("$Nodes"); cut < f.bytes.size() - 1; ++cut) {
+        SCOPED_TRACE(cut);
+        EXPECT_THROW(read_msh(f.bytes.substr(0, cut), "cut.msh"), Error);
+      }
+    }
+}
+
 TEST(ReadMsh, SharedDataFilesRead) {
   namespace fs = std::filesystem;
   if (!fs::exists(HEXFRAME_SHARED_DATA)) GTEST_SKIP() << "no " << HEXFRAME_SHARED_DATA;

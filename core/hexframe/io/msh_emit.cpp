@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "hexframe/io/file_io.h"
+#include "hexframe/util/assert.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
@@ -792,6 +793,7 @@ std::string msh_emit(const MshModel& model, const std::vector<Eigen::Vector3d>& 
     throw Error("write_msh: unsupported MSH version " + std::to_string(version) + " (22, 40 or 41)");
   if (version == 40 && binary)
     throw Error("write_msh: MSH 4.0 is written as ASCII only (Gmsh reads and writes 4.0 only in ASCII mode)");
+  HF_ASSERT(!msh_elements_in_source(model));  // write_msh loads them first
   if (version == 22) return emit_22(model, points, binary);
   if (model.version_major == 2) return emit_v4(v4_from_22(model, points), points, version, binary);
   return emit_v4(model, points, version, binary);

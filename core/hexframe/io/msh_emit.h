@@ -1,7 +1,9 @@
 // msh_emit: an MshModel written as an MSH file of a chosen version and mode.
 //
 // msh_emit(model, points, version, binary)
-//   model   : parsed by read_msh (any version) or built by msh_model_from_mesh.
+//   model   : parsed by read_msh (any version; element blocks left in the
+//             source loaded first with msh_load_elements) or built by
+//             msh_model_from_mesh.
 //   points  : current node positions, indexed like the model's node blocks.
 //   version : 22, 40 or 41. binary: binary mode (native byte order) or text.
 //   4.0 binary is refused (Error): Gmsh 4.8 neither writes nor reads it, so

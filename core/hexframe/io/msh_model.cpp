@@ -1,5 +1,8 @@
 #include "hexframe/io/msh_model.h"
 
+#include "hexframe/io/file_io.h"
+#include "hexframe/util/assert.h"
+
 namespace hexframe {
 
 namespace {
@@ -68,6 +71,33 @@ int msh_type_nodes(int type) {
 int msh_type_dim(int type) {
   if (type < 0 || type > kMaxType || kTypes.info[type].nodes == 0) return -1;
   return kTypes.info[type].dim;
+}
+
+void msh_load_elements(MshModel& model, const std::string& bytes) {
+  for (auto& sec : model.elements)
+    for (auto& b : sec) {
+      if (!b.in_source) continue;
+      const std::size_t nn = static_cast<std::size_t>(b.nnodes);
+      HF_ASSERT(b.count == 0 || b.source_at + b.count * (nn + 1) * static_cast<std::size_t>(b.source_width) <= bytes.size());
+      reserve_huge(b.tags, b.count);
+      reserve_huge(b.nodes, b.count * nn);
+      b.tags.resize(b.count);
+      b.nodes.resize(b.count * nn);
+      std::vector<std::uint64_t> rec(nn + 1);
+      for (std::size_t e = 0; e < b.count; ++e) {
+        msh_source_record(b, bytes.data(), e, rec.data());
+        b.tags[e] = rec[0];
+        std::memcpy(b.nodes.data() + e * nn, rec.data() + 1, 8 * nn);
+      }
+      b.in_source = false;
+    }
+}
+
+bool msh_elements_in_source(const MshModel& model) {
+  for (const auto& sec : model.elements)
+    for (const auto& b : sec)
+      if (b.in_source) return true;
+  return false;
 }
 
 }  // namespace hexframe

@@ -8,6 +8,9 @@
 // MshModel). Sections come in file order in `sections`; each entry points into
 // the vector holding its parsed content.
 //
+// msh_load_elements(model, bytes) decodes the element blocks read_msh left in
+// the source bytes (binary 4.x), see MshElementBlock.
+//
 // msh_type_nodes(type) gives the node count of a Gmsh element type (types 1-137
 // of Gmsh 4.8, fixed-size ones), -1 for an unknown or variable-size type;
 // msh_type_dim(type) its dimension (-1 unknown). Both O(1).
@@ -16,8 +19,11 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
+
+#include "hexframe/io/msh_cursor.h"
 
 namespace hexframe {
 
@@ -69,6 +75,14 @@ struct MshNodeBlock {
 // A run of elements of one type. 4.x: one block per (entity, type).
 // 2.2: consecutive elements of the same type and tag count; `etags` holds
 // ntags tags per element (physical, elementary, partitions...), entity_tag is 0.
+//
+// Binary 4.x files: read_msh leaves the block's records in the file
+// (in_source): `count` records from byte `source_at`, each the element tag
+// then nnodes node tags, `source_width` (8 or 4) bytes each, byte-swapped
+// when source_swap; `tags` and `nodes` stay empty (the reader has checked
+// every record) until msh_load_elements fills them from the same bytes. So
+// a binary read keeps no second copy of the file's largest section, and
+// only a version or mode change pays for decoding it.
 struct MshElementBlock {
   int dim = 0;
   int entity_tag = 0;
@@ -78,7 +92,33 @@ struct MshElementBlock {
   std::vector<std::uint64_t> tags;     // element tags
   std::vector<std::uint64_t> nodes;    // node tags, nnodes per element
   std::vector<int> etags;              // 2.2 only, ntags per element
+  bool in_source = false;
+  std::size_t count = 0;               // elements, when in_source
+  std::size_t source_at = 0;
+  int source_width = 8;
+  bool source_swap = false;
+
+  std::size_t size() const { return in_source ? count : tags.size(); }
 };
+
+// Element e of a block in_source, from the file's bytes: out[0] its tag,
+// out[1..nnodes] its node tags. O(nnodes).
+inline void msh_source_record(const MshElementBlock& b, const char* bytes, std::size_t e, std::uint64_t* out) {
+  const std::size_t w = static_cast<std::size_t>(b.source_width);
+  const char* p = bytes + b.source_at + e * w * static_cast<std::size_t>(b.nnodes + 1);
+  if (w == 8) {
+    std::memcpy(out, p, 8 * static_cast<std::size_t>(b.nnodes + 1));
+    if (b.source_swap)
+      for (int k = 0; k <= b.nnodes; ++k) out[k] = MshCursor::swap64(out[k]);
+    return;
+  }
+  for (int k = 0; k <= b.nnodes; ++k) {
+    std::uint32_t u;
+    std::memcpy(&u, p + 4 * k, 4);
+    if (b.source_swap) u = MshCursor::swap32(u);
+    out[k] = u;  // checked non-negative by read_msh
+  }
+}
 
 struct MshPeriodicLink {
   int dim = 0;
@@ -117,6 +157,13 @@ struct MshRaw {
 enum class MshSection {
   PhysicalNames, Entities, PartitionedEntities, Nodes, Elements, Periodic, GhostElements, Data, Raw
 };
+
+struct MshModel;
+
+// Fills tags and nodes of every element block left in_source, from `bytes`,
+// the file the model was read from (SourceFile::bytes). O(elements).
+void msh_load_elements(MshModel& model, const std::string& bytes);
+bool msh_elements_in_source(const MshModel& model);
 
 struct MshModel {
   int version_major = 4;

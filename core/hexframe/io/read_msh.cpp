@@ -546,13 +546,13 @@ class Reader {
       cur_.check_count(n, bin() ? static_cast<std::size_t>(tag_width()) * (nn + 1) : 2 * (nn + 1), "element");
       total += n;
       if (total > nelems) cur_.fail_at(at, line, "element blocks hold more elements than the declared " + std::to_string(nelems));
-      reserve_huge(blk.tags, static_cast<std::size_t>(n));
-      reserve_huge(blk.nodes, static_cast<std::size_t>(n) * nn);
-      blk.tags.resize(static_cast<std::size_t>(n));
-      blk.nodes.resize(static_cast<std::size_t>(n) * nn);
+      const bool in_source = bin_elements4(blk, static_cast<std::size_t>(n), line);
+      if (!in_source) {
+        blk.tags.resize(static_cast<std::size_t>(n));
+        blk.nodes.resize(static_cast<std::size_t>(n) * nn);
+      }
       std::uint64_t* nodes = blk.nodes.data();
-      const bool records = bin_elements4(blk, line);
-      for (std::uint64_t i = 0; i < (records ? 0 : n); ++i, nodes += nn) {
+      for (std::uint64_t i = 0; i < (in_source ? 0 : n); ++i, nodes += nn) {
         const auto [eat, eline] = mark();
         blk.tags[i] = tag("element tag");
         for (int k = 0; k < nn; ++k) nodes[k] = tag("element node tag");
@@ -566,40 +566,35 @@ class Reader {
     add(MshSection::Elements, model_->elements, std::move(blocks));
   }
 
-  // Binary 4.x: the block's records (tag, then nnodes node tags) when the
-  // file holds them all (else false and nothing read), with the checks of
-  // the value-by-value path in the same order: each tag non-negative (4-byte
-  // tags), then the element's nodes known.
-  bool bin_elements4(MshElementBlock& blk, long line) {
-    const std::size_t n = blk.tags.size();
+  // Binary 4.x: checks the block's n records (tag, then nnodes node tags)
+  // and leaves them in the file (blk.in_source, see MshElementBlock), when
+  // the file holds them all (else false and nothing read). The checks are
+  // those of the value-by-value path, in the same order: each 4-byte tag
+  // non-negative, then the element's nodes known.
+  bool bin_elements4(MshElementBlock& blk, std::size_t n, long line) {
     const int nn = blk.nnodes;
     const std::size_t w = static_cast<std::size_t>(tag_width());
     const std::size_t rec = w * static_cast<std::size_t>(nn + 1);
     if (!bin() || n > cur_.remaining() / rec) return false;
-    const std::size_t base = cur_.pos();
+    blk.in_source = true;
+    blk.count = n;
+    blk.source_at = cur_.pos();
+    blk.source_width = static_cast<int>(w);
+    blk.source_swap = swap_;
     const char* p = cur_.take(n * rec, "element tag");
-    std::uint64_t* nodes = blk.nodes.data();
-    for (std::size_t e = 0; e < n; ++e, p += rec, nodes += nn) {
-      const std::size_t at = base + e * rec;
-      if (w == 8 && !swap_) {
-        std::memcpy(&blk.tags[e], p, 8);
-        std::memcpy(nodes, p + 8, 8 * static_cast<std::size_t>(nn));
-      } else {
+    std::vector<std::uint64_t> r(static_cast<std::size_t>(nn) + 1);
+    for (std::size_t e = 0; e < n; ++e, p += rec) {
+      const std::size_t at = blk.source_at + e * rec;
+      if (w == 4)
         for (int k = 0; k <= nn; ++k) {
-          std::uint64_t v;
-          if (w == 8) {
-            v = cur_.load_u64(p + 8 * k);
-          } else {
-            const std::int32_t i = cur_.load_i32(p + 4 * k);
-            if (i < 0)
-              cur_.fail_at(at + 4 * k, line, std::string(k == 0 ? "element tag" : "element node tag") +
-                                                 " is negative: " + std::to_string(i));
-            v = static_cast<std::uint64_t>(i);
-          }
-          (k == 0 ? blk.tags[e] : nodes[k - 1]) = v;
+          const std::int32_t i = cur_.load_i32(p + 4 * k);
+          if (i < 0)
+            cur_.fail_at(at + 4 * k, line, std::string(k == 0 ? "element tag" : "element node tag") +
+                                               " is negative: " + std::to_string(i));
         }
-      }
-      check_nodes(nodes, nn, blk.tags[e], at, line);
+      if (lookup_.size() == 0) continue;
+      msh_source_record(blk, bytes_.data(), e, r.data());
+      check_nodes(r.data() + 1, nn, r[0], at, line);
     }
     return true;
   }
@@ -790,8 +785,8 @@ class Reader {
     std::size_t nhex = 0, nquad = 0;
     for (const auto& sec : model_->elements)
       for (const auto& blk : sec) {
-        if (blk.type == 5) nhex += blk.tags.size();
-        if (blk.type == 3) nquad += blk.tags.size();
+        if (blk.type == 5) nhex += blk.size();
+        if (blk.type == 3) nquad += blk.size();
       }
     reserve_huge(mesh.hexes, nhex);
     reserve_huge(mesh.hex_tags, nhex);
@@ -820,13 +815,22 @@ class Reader {
           if (quad && pit->second.first == 3) continue;
           if (pit->second.first == msh_type_dim(blk.type)) block_region = pit->second.second;
         }
-        for (std::size_t e = 0; e < blk.tags.size(); ++e) {
+        std::vector<std::uint64_t> rec(blk.in_source ? static_cast<std::size_t>(nn) + 1 : 0);
+        for (std::size_t e = 0; e < blk.size(); ++e) {
           int idx[8];
           const std::uint64_t* nodes = blk.nodes.data() + e * nn;
+          std::uint64_t etag = 0;
+          if (blk.in_source) {
+            msh_source_record(blk, bytes_.data(), e, rec.data());
+            etag = rec[0];
+            nodes = rec.data() + 1;
+          } else {
+            etag = blk.tags[e];
+          }
           for (int k = 0; k < nn; ++k) {
             const int v = lookup_.find(nodes[k]);
             if (v < 0)
-              cur_.fail_at(at, line, "element " + std::to_string(blk.tags[e]) + " refers to node tag " +
+              cur_.fail_at(at, line, "element " + std::to_string(etag) + " refers to node tag " +
                                          std::to_string(nodes[k]) + " that does not exist");
             if (other3d) {
               locked[v] = 1;
@@ -838,7 +842,7 @@ class Reader {
           if (other3d) continue;
           int region = block_region;
           if (!v4()) {
-            if (!seen.insert(blk.tags[e] * 2 + (hex ? 1 : 0)).second) continue;
+            if (!seen.insert(etag * 2 + (hex ? 1 : 0)).second) continue;
             region = blk.ntags > 0 ? blk.etags[e * blk.ntags] : 0;
           }
           if (hex) {

@@ -2,7 +2,8 @@
 // mode), re-emitting the source's parsed model (another version or mode), and
 // a clean 4.1 model built from the mesh (no MSH source, or a source whose node
 // count no longer matches the mesh). See msh_emit.h for what each version
-// change keeps and loses. A binary source is patched here: one copy of its
+// change keeps and loses; element blocks a binary source left in its bytes
+// are decoded first (msh_load_elements). A binary source is patched here: one copy of its
 // bytes into memory advised to use huge pages (file_io.h), then 24 bytes per
 // moved node, so the write costs about a memcpy of the file; text sources go
 // through patch_coordinates.
@@ -67,6 +68,12 @@ std::string write_msh(const HexMesh& mesh, int version, int binary) {
     if (out_version == src_version && out_binary == src->binary)
       return src->binary ? patch_binary(mesh, *src) : patch_coordinates(mesh);
     const auto& model = *static_cast<const MshModel*>(src->model.get());
+    if (msh_elements_in_source(model)) {
+      // a binary source's element records are decoded only now (msh_model.h)
+      MshModel full = model;
+      msh_load_elements(full, src->bytes);
+      return msh_emit(full, mesh.points, out_version, out_binary);
+    }
     return msh_emit(model, mesh.points, out_version, out_binary);
   }
   return msh_emit(msh_model_from_mesh(mesh), mesh.points, out_version, out_binary);

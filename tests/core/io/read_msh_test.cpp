@@ -13,6 +13,7 @@
 #include <set>
 #include <string>
 
+#include "hexframe/io/msh_emit.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/io/write_msh.h"
 #include "hexframe/util/error.h"
@@ -29,7 +30,13 @@ class ReadMshGmshFiles : public test::MshSampleFiles {
     const std::string p = path(kind, variant);
     return read_msh(test::read_text(p), p);
   }
-  static const MshModel& model(const HexMesh& m) { return *static_cast<const MshModel*>(m.source->model.get()); }
+  // The parsed model with every element block decoded (binary files leave
+  // them in the source bytes until a writer needs them).
+  static MshModel model(const HexMesh& m) {
+    MshModel md = *static_cast<const MshModel*>(m.source->model.get());
+    msh_load_elements(md, m.source->bytes);
+    return md;
+  }
 
 };
 
@@ -128,7 +135,8 @@ TEST_F(ReadMshGmshFiles, SecondOrderHexesAreNotOptimizedAndLockTheirNodes) {
     ASSERT_EQ(m.locked.size(), m.points.size());
     for (int v = 0; v < m.nverts(); ++v) EXPECT_TRUE(m.vert_is_locked(v));
     int hex27 = 0;
-    for (const auto& sec : model(m).elements)
+    const MshModel md = model(m);
+    for (const auto& sec : md.elements)
       for (const auto& b : sec)
         if (b.type == 12) hex27 += static_cast<int>(b.tags.size());
     EXPECT_EQ(hex27, 27);
@@ -142,11 +150,12 @@ TEST_F(ReadMshGmshFiles, HexDominantLocksExactlyThePrismNodes) {
     EXPECT_GT(m.nhexes(), 0);
     std::set<int> prism_nodes;
     std::map<std::uint64_t, int> index_of;
-    for (const auto& sec : model(m).nodes)
+    const MshModel md = model(m);
+    for (const auto& sec : md.nodes)
       for (const auto& b : sec)
         for (std::size_t i = 0; i < b.tags.size(); ++i) index_of[b.tags[i]] = static_cast<int>(b.first + i);
     int nprisms = 0;
-    for (const auto& sec : model(m).elements)
+    for (const auto& sec : md.elements)
       for (const auto& b : sec)
         if (b.type == 6) {
           nprisms += static_cast<int>(b.tags.size());
@@ -251,7 +260,8 @@ TEST_F(ReadMshGmshFiles, ModelKeepsEntitiesPeriodicPartitionsAndData) {
     HexMesh m = read("partitioned", var);
     ASSERT_EQ(model(m).ghosts.size(), 1u) << var;
     EXPECT_GT(model(m).ghosts[0].size(), 0u);
-    for (const auto& g : model(m).ghosts[0]) EXPECT_EQ(g.ghost_partitions.size(), 1u);
+    const MshModel md = model(m);
+    for (const auto& g : md.ghosts[0]) EXPECT_EQ(g.ghost_partitions.size(), 1u);
   }
 }
 
@@ -625,6 +635,41 @@ TEST(ReadMsh, BinaryBlocksNameTheOffendingByte) {
         EXPECT_THROW(read_msh(f.bytes.substr(0, cut), "cut.msh"), Error);
       }
     }
+}
+
+// Binary 4.x element records stay in the file's bytes; msh_load_elements
+// decodes them (either byte order) to what a text file of the same mesh
+// gives, and a conversion (which loads them) reads back to the same mesh.
+TEST(ReadMsh, BinaryElementRecordsStayInTheSourceUntilLoaded) {
+  for (bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big-endian" : "little-endian");
+    const BinaryTwoHexes f = binary_two_hexes(false, big);
+    HexMesh m = read_msh(f.bytes, "two.msh");
+    const MshModel& md = *static_cast<const MshModel*>(m.source->model.get());
+    ASSERT_TRUE(msh_elements_in_source(md));
+    const MshElementBlock& b = md.elements[0][0];
+    EXPECT_TRUE(b.tags.empty());
+    EXPECT_TRUE(b.nodes.empty());
+    EXPECT_EQ(b.size(), 2u);
+    EXPECT_EQ(b.source_at, f.elements_at);
+    MshModel full = md;
+    msh_load_elements(full, m.source->bytes);
+    EXPECT_FALSE(msh_elements_in_source(full));
+    const MshElementBlock& fb = full.elements[0][0];
+    EXPECT_EQ(fb.tags, (std::vector<std::uint64_t>{1, 2}));
+    ASSERT_EQ(fb.nodes.size(), 16u);
+    EXPECT_EQ(fb.nodes[8], 105u);
+    EXPECT_EQ(fb.nodes[15], 111u);
+    HexMesh text = read_msh(write_msh(m, 41, 0), "text.msh");
+    EXPECT_EQ(text.points, m.points);
+    EXPECT_EQ(text.hexes, m.hexes);
+    const MshModel& tm = *static_cast<const MshModel*>(text.source->model.get());
+    EXPECT_FALSE(msh_elements_in_source(tm));
+    EXPECT_EQ(tm.elements[0][0].tags, fb.tags);
+    EXPECT_EQ(tm.elements[0][0].nodes, fb.nodes);
+    // the loaded model emits the bytes the text file's model emits
+    EXPECT_TRUE(write_msh(text, 41, 1) == msh_emit(full, m.points, 41, true));
+  }
 }
 
 TEST(ReadMsh, SharedDataFilesRead) {

@@ -425,7 +425,9 @@ $EndElements
   HexMesh m = read_msh(text, "big_tags.msh");
   for (int binary : {0, 1}) {
     HexMesh back = read_msh(write_msh(m, 41, binary == 0 ? 1 : 0), "back.msh");
-    const auto& md = *static_cast<const MshModel*>(back.source->model.get());
+    MshModel md = *static_cast<const MshModel*>(back.source->model.get());
+    EXPECT_EQ(msh_elements_in_source(md), binary == 0);  // binary: records left in the file
+    msh_load_elements(md, back.source->bytes);
     EXPECT_EQ(md.nodes[0][0].tags[1], 18446744073709551615ull);
     EXPECT_EQ(md.elements[0][0].tags[0], 9223372036854775809ull);
     EXPECT_EQ(md.elements[0][0].nodes[1], 18446744073709551615ull);

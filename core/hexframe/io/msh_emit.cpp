@@ -7,6 +7,7 @@
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 #include "hexframe/io/file_io.h"
 #include "hexframe/util/assert.h"
@@ -748,7 +749,7 @@ std::string emit_v4(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
         break;
     }
   }
-  return o.s;
+  return std::move(o.s);  // a member: no implicit move, and a copy is a second file in fresh memory
 }
 
 std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, bool binary) {
@@ -783,7 +784,7 @@ std::string emit_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts, 
       default: break;  // entities, partitioned entities: no 2.2 form
     }
   }
-  return o.s;
+  return std::move(o.s);  // a member: no implicit move, and a copy is a second file in fresh memory
 }
 
 }  // namespace

@@ -71,8 +71,10 @@ double quantize(double q) { return std::round(q / kKeyQuantum); }
 // The nine frames in the order of analysis/quality.cpp's
 // hex_scaled_jacobian: 0 the centre frame, 1 + lv the corner frame of lv.
 // kVarFrames[lv]: the five frames that depend on corner lv.
+// uses[lv]: the same five as a bit set (bit f).
 struct VarFrames {
   std::array<std::array<int, 5>, 8> f{};
+  std::array<unsigned, 8> uses{};
   VarFrames() {
     for (int lv = 0; lv < 8; ++lv) {
       int n = 0;
@@ -82,6 +84,7 @@ struct VarFrames {
         if (k == lv || c[0] == lv || c[1] == lv || c[2] == lv) f[lv][n++] = 1 + k;
       }
       HF_ASSERT(n == 5);
+      for (int j : f[lv]) uses[lv] |= 1u << j;
     }
   }
 };
@@ -114,14 +117,16 @@ inline bool frame_grad(const std::array<Eigen::Vector3d, 8>& p, int f, int lv, d
   const double inv = 1.0 / std::sqrt(la * lb * lc);
   const Eigen::Vector3d x12 = c1.cross(c2);
   q = c0.dot(x12) * inv;
-  const Eigen::Vector3d d0 = x12 * inv - (q / la) * c0;
-  const Eigen::Vector3d d1 = c2.cross(c0) * inv - (q / lb) * c1;
-  const Eigen::Vector3d d2 = c0.cross(c1) * inv - (q / lc) * c2;
+  // Only the columns v is in: a corner frame of another corner has v in one
+  // column (the other two derivatives are not needed).
+  auto d0 = [&] { return Eigen::Vector3d(x12 * inv - (q / la) * c0); };
+  auto d1 = [&] { return Eigen::Vector3d(c2.cross(c0) * inv - (q / lb) * c1); };
+  auto d2 = [&] { return Eigen::Vector3d(c0.cross(c1) * inv - (q / lc) * c2); };
   if (k < 0) {
-    g = kRef[lv][0] * d0 + kRef[lv][1] * d1 + kRef[lv][2] * d2;
+    g = kRef[lv][0] * d0() + kRef[lv][1] * d1() + kRef[lv][2] * d2();
   } else {
     const auto& c = kHexCornerFrame[k];
-    g = lv == k ? Eigen::Vector3d(-(d0 + d1 + d2)) : lv == c[0] ? d0 : lv == c[1] ? d1 : d2;
+    g = lv == k ? Eigen::Vector3d(-(d0() + d1() + d2())) : lv == c[0] ? d0() : lv == c[1] ? d1() : d2();
   }
   return true;
 }
@@ -212,6 +217,7 @@ struct Polisher {
     std::vector<std::array<Eigen::Vector3d, 8>> pts;  // incident hexes' corners
     std::vector<HexFrames> frames;                   // their frames
     std::vector<double> nsj, old_sj, qs;
+    std::vector<int> order;  // incident hexes by their SJ, lowest first
     std::vector<int> requeue;        // hexes whose vertices go into the next round
     std::vector<int> requeue_verts;  // single vertices for the next round
     int nmoved = 0;
@@ -285,12 +291,12 @@ struct Polisher {
     const int ninc = in.topo.vert_hex_start[v + 1] - b;
     Eigen::Vector3d grad = Eigen::Vector3d::Zero();
     for (int i = 0; i < ninc; ++i) {
-      const auto& var = kVarFrames.f[in.topo.vert_hex_corner[b + i]];
+      const unsigned uses = kVarFrames.uses[in.topo.vert_hex_corner[b + i]];
       const Term* t = s.terms.data() + 5 * i;
       double qmin = 1e300;
       for (int j = 0; j < 5; ++j) qmin = std::min(qmin, t[j].q);
       for (int f = 0; f < 9; ++f)
-        if (std::find(var.begin(), var.end(), f) == var.end()) qmin = std::min(qmin, s.frames[i].q[f]);
+        if (!(uses >> f & 1u)) qmin = std::min(qmin, s.frames[i].q[f]);
       double z = 0;
       Eigen::Vector3d gh = Eigen::Vector3d::Zero();
       for (int j = 0; j < 5; ++j) {
@@ -299,7 +305,7 @@ struct Polisher {
         gh += w * t[j].g;
       }
       for (int f = 0; f < 9; ++f)
-        if (std::find(var.begin(), var.end(), f) == var.end()) z += std::exp(-beta * (s.frames[i].q[f] - qmin));
+        if (!(uses >> f & 1u)) z += std::exp(-beta * (s.frames[i].q[f] - qmin));
       grad += gh / z;
     }
     return grad;
@@ -313,6 +319,17 @@ struct Polisher {
     double wsum = 0;
     for (double q : qs) wsum += std::exp(-beta * (q - qmin));
     return qmin - std::log(wsum) / beta;
+  }
+
+  // s.order: the positions 0..ninc-1 of v's hexes by their SJ, lowest first
+  // (ties by position). Insertion sort: a vertex has a handful of hexes.
+  void sort_by_sj(int b, int ninc, Scratch& s) const {
+    for (int i = 0; i < ninc; ++i) {
+      const double q = sj[in.topo.vert_hexes[b + i]];
+      int j = i;
+      for (; j > 0 && sj[in.topo.vert_hexes[b + s.order[j - 1]]] > q; --j) s.order[j] = s.order[j - 1];
+      s.order[j] = i;
+    }
   }
 
   // Tries to move vertex v; returns whether it moved. Touches x[v] and the
@@ -329,15 +346,17 @@ struct Polisher {
     s.frames.resize(ninc);
     s.nsj.resize(ninc);
     s.old_sj.resize(ninc);
+    s.order.resize(ninc);
+    s.qs.resize(5 * static_cast<size_t>(ninc));
     for (int i = 0; i < ninc; ++i) {
       const int h = in.topo.vert_hexes[b + i];
       s.pts[i] = corners(h);
       s.old_sj[i] = sj[h];
       HexFrames& fr = s.frames[i];
       fr.deg = 0;
-      const auto& var = kVarFrames.f[in.topo.vert_hex_corner[b + i]];
+      const unsigned uses = kVarFrames.uses[in.topo.vert_hex_corner[b + i]];
       for (int f = 0; f < 9; ++f) {
-        if (std::find(var.begin(), var.end(), f) != var.end()) continue;
+        if (uses >> f & 1u) continue;
         bool d = false;
         fr.q[f] = hex_frame_sj(s.pts[i], f, d);
         if (d) fr.deg |= 1u << f;
@@ -353,6 +372,7 @@ struct Polisher {
       if (motion.dims == 0) break;
       double m0 = 1e300;
       for (int i = 0; i < ninc; ++i) m0 = std::min(m0, sj[in.topo.vert_hexes[b + i]]);
+      sort_by_sj(b, ninc, s);
       Eigen::Vector3d g;
       const double s0 = soft_min_grad(v, g, s);
       double sum0 = 0;
@@ -382,18 +402,22 @@ struct Polisher {
         if (!cand.allFinite() || cand == x0) continue;
         double m1 = 1e300;
         bool ok = true;
-        s.qs.clear();
-        for (int i = 0; i < ninc && ok; ++i) {
+        // Worst hexes first: a rejected trial usually fails on one of them,
+        // and the loop stops there. The frame values go to fixed slots, so
+        // the soft minimum sums them in incidence order whatever the order.
+        for (int oi = 0; oi < ninc && ok; ++oi) {
+          const int i = s.order[oi];
           const int h = in.topo.vert_hexes[b + i];
           const int lv = in.topo.vert_hex_corner[b + i];
           std::array<Eigen::Vector3d, 8>& p = s.pts[i];
           p[lv] = cand;
           HexFrames fr = s.frames[i];
+          double* qs = s.qs.data() + 5 * i;
           for (int f : kVarFrames.f[lv]) {
             bool dg = false;
             fr.q[f] = hex_frame_sj(p, f, dg);
             if (dg) fr.deg |= 1u << f;
-            s.qs.push_back(fr.q[f]);
+            *qs++ = fr.q[f];
           }
           s.nsj[i] = fr.sj();
           m1 = std::min(m1, s.nsj[i]);

@@ -8,7 +8,8 @@
 // are skipped when it is missing. Inputs are made here with the gmsh CLI.
 // Both builds use scalar Eigen (EIGEN_DONT_VECTORIZE on hexframe_core: Eigen's
 // SSE kernels sum in another order than wasm's scalar code) and the core's own
-// portable_cbrt (glibc's and musl's cbrt differ in the last bit), so every
+// portable_cbrt, portable_exp and portable_log (glibc's and musl's differ in
+// the last bit, and glibc's again between CPUs with and without FMA), so every
 // optimize here must give the native CLI's bytes. Before 34ca7f6 the native
 // build differed by up to 4.4e-16 on the small inputs, and untangle grew the
 // difference to 2e-2 of the diagonal on tangled meshes.
@@ -45,10 +46,10 @@ function gmsh(name, lines) {
   return out;
 }
 
-// glibc picks FMA variants of exp/log/pow on CPUs that have FMA, and those
-// differ from the plain ones in the last bit; musl (wasm) has the plain ones.
-// This makes the native CLI use them too, whatever the CPU.
-const cli_env = { ...process.env, GLIBC_TUNABLES: 'glibc.cpu.hwcaps=-AVX2,-FMA' };
+// No libm pin: glibc picks FMA variants of exp and log on CPUs that have
+// FMA, and the core calls its own portable_exp/portable_log instead, so the
+// bytes must agree with whatever variants this CPU would pick.
+const cli_env = process.env;
 
 function run_cli(args) {
   const r = spawnSync(cli, args, { encoding: 'utf8', env: cli_env });

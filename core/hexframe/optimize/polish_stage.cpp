@@ -15,6 +15,7 @@
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
+#include "hexframe/util/portable_exp.h"
 
 namespace hexframe {
 
@@ -274,12 +275,12 @@ struct Polisher {
     if (s.terms.empty()) return 1.0;
     double wsum = 0;
     for (const Term& t : s.terms) {
-      const double w = std::exp(-beta * (t.q - qmin));
+      const double w = portable_exp(-beta * (t.q - qmin));
       wsum += w;
       grad += w * t.g;
     }
     grad /= wsum;
-    return qmin - std::log(wsum) / beta;
+    return qmin - portable_log(wsum) / beta;
   }
 
   // Mean phase: the gradient of the sum over v's hexes of a soft minimum
@@ -300,12 +301,12 @@ struct Polisher {
       double z = 0;
       Eigen::Vector3d gh = Eigen::Vector3d::Zero();
       for (int j = 0; j < 5; ++j) {
-        const double w = std::exp(-beta * (t[j].q - qmin));
+        const double w = portable_exp(-beta * (t[j].q - qmin));
         z += w;
         gh += w * t[j].g;
       }
       for (int f = 0; f < 9; ++f)
-        if (!(uses >> f & 1u)) z += std::exp(-beta * (s.frames[i].q[f] - qmin));
+        if (!(uses >> f & 1u)) z += portable_exp(-beta * (s.frames[i].q[f] - qmin));
       grad += gh / z;
     }
     return grad;
@@ -317,8 +318,8 @@ struct Polisher {
     double qmin = 1e300;
     for (double q : qs) qmin = std::min(qmin, q);
     double wsum = 0;
-    for (double q : qs) wsum += std::exp(-beta * (q - qmin));
-    return qmin - std::log(wsum) / beta;
+    for (double q : qs) wsum += portable_exp(-beta * (q - qmin));
+    return qmin - portable_log(wsum) / beta;
   }
 
   // s.order: the positions 0..ninc-1 of v's hexes by their SJ, lowest first

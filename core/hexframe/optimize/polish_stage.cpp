@@ -598,9 +598,8 @@ struct Polisher {
   // One round: the queued vertices, worst first (lowest incident SJ, then
   // index), greedily coloured in that order so that no two vertices of a
   // colour share a hex; the colours are visited in turn, the vertices of
-  // one colour are independent and may be split over threads (interior
-  // vertices only; boundary ones use the reference surface, which need not
-  // be thread safe). The result does not depend on the thread count.
+  // one colour are independent and may be split over threads. The result
+  // does not depend on the thread count.
   // Returns how many vertices moved; fills `next` for the following round.
   int round() {
     std::vector<int> verts;
@@ -669,20 +668,13 @@ struct Polisher {
     return nmoved;
   }
 
-  // The vertices of one colour: boundary and released ones on this thread
-  // (in order), interior ones in contiguous ranges over the workers.
+  // The vertices of one colour, in contiguous ranges over the workers (they
+  // share no hex; the reference surface is thread-safe by its contract).
   void run_colour(const int* first, int n, std::vector<Scratch>& scratch) {
-    std::vector<int> interior, other;
-    for (int i = 0; i < n; ++i) {
-      const int v = first[i];
-      (vclass[v] == VertClass::Interior && (free_limit.empty() || !(free_limit[v] > 0)) ? interior : other)
-          .push_back(v);
-    }
-    const int ni = static_cast<int>(interior.size());
     auto range = [&](int w, Scratch& s) {
-      const int b = static_cast<int>(static_cast<long long>(ni) * w / workers);
-      const int e = static_cast<int>(static_cast<long long>(ni) * (w + 1) / workers);
-      for (int i = b; i < e; ++i) improve_vertex(interior[i], s);
+      const int b = static_cast<int>(static_cast<long long>(n) * w / workers);
+      const int e = static_cast<int>(static_cast<long long>(n) * (w + 1) / workers);
+      for (int i = b; i < e; ++i) improve_vertex(first[i], s);
     };
 #if !defined(__EMSCRIPTEN__)
     std::vector<std::thread> threads;
@@ -694,12 +686,10 @@ struct Polisher {
         inline_ranges.push_back(w);
       }
     }
-    for (int v : other) improve_vertex(v, scratch[0]);
     range(0, scratch[0]);
     for (int w : inline_ranges) range(w, scratch[w]);
     for (auto& th : threads) th.join();
 #else
-    for (int v : other) improve_vertex(v, scratch[0]);
     for (int w = 0; w < workers; ++w) range(w, scratch[w]);
 #endif
   }

@@ -13,8 +13,10 @@ Per size, every command under /usr/bin/time -v (wall, user+sys CPU, peak RSS):
             and "setup" = report seconds - sum of stages (topology,
             boundary classification, reference surface, quality and deviation
             checks inside the pipeline); "io" = end-to-end wall - report seconds.
+  frame probe  `hexframe optimize MESH --method frame --max-iter 2`: auto skips the
+            frame stage on these meshes, so this measures it alone: seconds per
+            iteration and the linear solver's CG iterations per solve.
 The output and Relocate3D's result are measured with the same `hexframe quality`.
-The report has no linear-solver iteration counts; the table says so.
 
 Results merge into bench/work/scale_bench.json (one entry per size, so sizes
 can be run separately). --update-docs writes the table between
@@ -22,7 +24,7 @@ can be run separately). --update-docs writes the table between
 docs/BENCHMARKS.md and the plot docs/img/scale.png (log-log time vs hexes).
 
     /usr/bin/python3 bench/scale_bench.py [--build build-scale] [--only 100k,300k]
-        [--time-limit S] [--table-only | --refresh-gmsh] [--update-docs]
+        [--time-limit S] [--no-frame-probe] [--table-only | --refresh-gmsh] [--update-docs]
 
 Cost: hexframe's run time per size (minutes at 1M); run the 1M case alone.
 """
@@ -43,6 +45,7 @@ DOC = os.path.join(ROOT, "docs", "BENCHMARKS.md")
 PLOT = os.path.join(ROOT, "docs", "img", "scale.png")
 RESULTS = os.path.join(WORK, "scale_bench.json")
 BEGIN, END = "<!-- scale:begin -->", "<!-- scale:end -->"
+FRAME_PROBE_ITERS = 2
 
 
 def timed(cmd):
@@ -82,7 +85,23 @@ def refresh_gmsh(cli, r, mesh_rec):
         r["relocate3d"] = json.loads(out)
 
 
-def run_size(cli, label, mesh_rec, time_limit):
+def run_frame_probe(cli, label, mesh):
+    """The frame stage alone for FRAME_PROBE_ITERS iterations (auto skips it on these meshes):
+    its seconds per iteration and the linear solver's iterations per solve."""
+    outp = os.path.join(WORK, "flange_%s_frame_probe.msh" % label)
+    rep = os.path.join(WORK, "flange_%s_frame_probe.json" % label)
+    _, w, c, m, _ = timed([cli, "optimize", mesh, "-o", outp, "--method", "frame", "--max-iter",
+                           str(FRAME_PROBE_ITERS), "--report", rep, "--quiet"])
+    with open(rep) as f:
+        st = [s for s in json.load(f)["stages"] if s["name"] == "frame"][0]
+    os.remove(outp)
+    print("%s: frame probe %d it. in %.2f s, solver iterations %s" % (
+        label, st["iterations"], st["seconds"], st["solver_iterations"]), flush=True)
+    return {"wall": w, "cpu": c, "rss_mb": m, "iterations": st["iterations"], "seconds": st["seconds"],
+            "solver_iterations": st["solver_iterations"], "solver_seconds": st["solver_seconds"]}
+
+
+def run_size(cli, label, mesh_rec, time_limit, frame_probe=True):
     mesh = os.path.join(HERE, mesh_rec["path"])
     r = {"label": label, "hexes": mesh_rec["hexes"], "started_at": time.strftime("%Y-%m-%d %H:%M:%S"),
          "loadavg_before": os.getloadavg()[0], "gmsh": gmsh_fields(mesh_rec)}
@@ -114,6 +133,8 @@ def run_size(cli, label, mesh_rec, time_limit):
     if mesh_rec.get("relocate_path"):
         out, _, _, _, _ = timed([cli, "quality", os.path.join(HERE, mesh_rec["relocate_path"]), "--json"])
         r["relocate3d"] = json.loads(out)
+    if frame_probe:
+        r["frame_probe"] = run_frame_probe(cli, label, mesh)
     r["loadavg_after"] = os.getloadavg()[0]
     r["git"] = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], capture_output=True,
                               text=True).stdout.strip()
@@ -204,8 +225,18 @@ def table(rs):
                  "`generate(3)` of the same mesh; Relocate3D = `optimize(\"Relocate3D\", False, 5)` on it; "
                  "quality by `hexframe quality` of each written mesh.")
     lines.append("")
-    lines.append("Solver iterations: not reported (the --report JSON has per-stage iterations, "
-                 "not the linear solver's).")
+    probes = [r for r in rs if r.get("frame_probe")]
+    if probes:
+        lines.append("Linear solver (the frame stage alone, `--method frame --max-iter %d`, since auto "
+                     "skips it on these meshes): CG iterations per solve, frame seconds per iteration, "
+                     "peak RSS:" % FRAME_PROBE_ITERS)
+        for r in probes:
+            fp = r["frame_probe"]
+            lines.append("- %d hexes: CG %s; %.1f s per iteration (solver %.1f s in all); %.0f MB" % (
+                r["hexes"], "/".join(str(i) for i in fp["solver_iterations"]) or "none",
+                fp["seconds"] / max(1, fp["iterations"]), fp["solver_seconds"], fp["rss_mb"]))
+    else:
+        lines.append("Linear solver: no frame-stage probe in these runs (run without --no-frame-probe).")
     lines.append("")
     lines.append("Targets:")
     big = [r for r in rs if r["hexes"] >= 900000]
@@ -310,6 +341,8 @@ def main(argv):
     ap.add_argument("--refresh-gmsh", action="store_true",
                     help="no hexframe runs: take Gmsh's figures (and Relocate3D's quality) of the stored "
                          "sizes from scale_meshes.json again")
+    ap.add_argument("--no-frame-probe", action="store_true",
+                    help="skip the frame-stage probe (solver iterations; ~35 s CPU at 1M)")
     ap.add_argument("--update-docs", action="store_true")
     args = ap.parse_args(argv)
     cli = os.path.join(os.path.abspath(args.build), "bin", "hexframe")
@@ -331,7 +364,7 @@ def main(argv):
         for label, rec in sorted(meshes.items(), key=lambda kv: kv[1]["hexes"]):
             if only and label not in only:
                 continue
-            r = run_size(cli, label, rec, args.time_limit)
+            r = run_size(cli, label, rec, args.time_limit, frame_probe=not args.no_frame_probe)
             # Merge with what other runs stored meanwhile (sizes run in parallel).
             if os.path.exists(RESULTS):
                 with open(RESULTS) as f:

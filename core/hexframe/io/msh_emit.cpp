@@ -527,13 +527,21 @@ void elements22_from_22(const std::vector<MshElementBlock>& blocks, Elements22& 
 
 // ---- 2.2 model -> 4.x model -------------------------------------------------
 
+// Room for n more items, doubling as push_back would, in memory advised to
+// use huge pages (the element arrays of a million-hex mesh are 60 MB).
+template <class V>
+void grow(V& v, std::size_t n) {
+  if (v.size() + n > v.capacity()) reserve_huge(v, std::max(v.size() + n, 2 * v.capacity()));
+}
+
 MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) {
   MshModel r;
   r.version_major = 4;
   r.version_minor = 1;
   r.binary = m.binary;
   // node tag -> dense index
-  std::unordered_map<std::uint64_t, int> node_of;
+  MshNodeIndex node_of;
+  node_of.build(m.nodes);
   std::vector<std::uint64_t> tag_of(pts.size(), 0);
   std::vector<std::pair<int, int>> given(pts.size(), {-1, -1});  // from $ParametricNodes
   std::vector<std::vector<double>> given_uv;
@@ -542,14 +550,13 @@ MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) 
     for (const auto& b : sec)
       for (std::size_t i = 0; i < b.tags.size(); ++i) {
         const int v = node_index(b, i);
-        node_of.emplace(b.tags[i], v);
         tag_of[v] = b.tags[i];
         if (b.dim >= 0) {
           given[v] = {b.dim, b.tag};
           have_given = true;
         }
       }
-  std::vector<std::vector<double>> uv(pts.size());
+  std::vector<std::vector<double>> uv(have_given ? pts.size() : 0);
   if (have_given)
     for (const auto& sec : m.nodes)
       for (const auto& b : sec)
@@ -566,9 +573,33 @@ MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) 
   std::map<std::pair<int, int>, Ent> ents;
   std::map<std::tuple<int, int, int>, MshElementBlock> blocks;  // (dim, entity, type)
   std::vector<std::tuple<int, int, int>> block_order;
-  std::unordered_map<std::uint64_t, std::pair<int, int>> element_entity;
+  // element tags already taken (a repeated line adds only its physical
+  // group): a byte per tag when they are compact, else a hash set
+  std::uint64_t tlo = UINT64_MAX, thi = 0;
+  std::size_t nelem = 0;
+  for (const auto& sec : m.elements)
+    for (const auto& b : sec) {
+      nelem += b.tags.size();
+      for (std::uint64_t t : b.tags) tlo = std::min(tlo, t), thi = std::max(thi, t);
+    }
+  const bool dense_taken = nelem > 0 && thi - tlo < 4 * static_cast<std::uint64_t>(nelem) + 1024;
+  std::vector<std::uint8_t> taken_mark(dense_taken ? static_cast<std::size_t>(thi - tlo + 1) : 0, 0);
+  std::unordered_set<std::uint64_t> taken_set;
+  if (!dense_taken) taken_set.reserve(nelem);
+  auto take = [&](std::uint64_t t) {
+    if (!dense_taken) return taken_set.insert(t).second;
+    std::uint8_t& mk = taken_mark[static_cast<std::size_t>(t - tlo)];
+    if (mk) return false;
+    mk = 1;
+    return true;
+  };
   std::vector<std::pair<int, int>> node_ent(pts.size(), {99, 0});
   int fresh[4] = {0, 0, 0, 0};
+  // consecutive elements mostly share entity and type: the last ones found
+  std::pair<int, int> last_ent_key{-1, 0};
+  Ent* last_ent = nullptr;
+  std::tuple<int, int, int> last_block_key{-1, 0, 0};
+  MshElementBlock* last_block = nullptr;
   for (const auto& sec : m.elements)
     for (const auto& b : sec)
       for (std::size_t e = 0; e < b.tags.size(); ++e) {
@@ -587,27 +618,36 @@ MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) 
           }
           elem = fresh[dim];
         }
-        Ent& ent = ents[{dim, elem}];
-        if (phys != 0) ent.phys.insert(phys);
-        if (!element_entity.emplace(b.tags[e], std::make_pair(dim, elem)).second) continue;  // repeated line
-        auto key = std::make_tuple(dim, elem, b.type);
-        auto it = blocks.find(key);
-        if (it == blocks.end()) {
-          MshElementBlock nb;
-          nb.dim = dim;
-          nb.entity_tag = elem;
-          nb.type = b.type;
-          nb.nnodes = b.nnodes;
-          it = blocks.emplace(key, std::move(nb)).first;
-          block_order.push_back(key);
+        if (last_ent == nullptr || last_ent_key != std::make_pair(dim, elem)) {
+          last_ent_key = {dim, elem};
+          last_ent = &ents[last_ent_key];  // std::map: the address stays valid
         }
-        it->second.tags.push_back(b.tags[e]);
+        Ent& ent = *last_ent;
+        if (phys != 0) ent.phys.insert(phys);
+        if (!take(b.tags[e])) continue;  // repeated line
+        auto key = std::make_tuple(dim, elem, b.type);
+        if (last_block == nullptr || last_block_key != key) {
+          auto it = blocks.find(key);
+          if (it == blocks.end()) {
+            MshElementBlock nb;
+            nb.dim = dim;
+            nb.entity_tag = elem;
+            nb.type = b.type;
+            nb.nnodes = b.nnodes;
+            it = blocks.emplace(key, std::move(nb)).first;
+            block_order.push_back(key);
+          }
+          last_block_key = key;
+          last_block = &it->second;
+        }
         const std::uint64_t* nodes = b.nodes.data() + e * b.nnodes;
-        it->second.nodes.insert(it->second.nodes.end(), nodes, nodes + b.nnodes);
+        grow(last_block->tags, 1);
+        grow(last_block->nodes, static_cast<std::size_t>(b.nnodes));
+        last_block->tags.push_back(b.tags[e]);
+        last_block->nodes.insert(last_block->nodes.end(), nodes, nodes + b.nnodes);
         for (int k = 0; k < b.nnodes; ++k) {
-          auto f = node_of.find(nodes[k]);
-          if (f == node_of.end()) continue;
-          const int v = f->second;
+          const int v = node_of.find(nodes[k]);
+          if (v < 0) continue;
           for (int c = 0; c < 3; ++c) {
             ent.box[c] = std::min(ent.box[c], pts[v][c]);
             ent.box[c + 3] = std::max(ent.box[c + 3], pts[v][c]);
@@ -625,21 +665,29 @@ MshModel v4_from_22(const MshModel& m, const std::vector<Eigen::Vector3d>& pts) 
   // nodes by entity, in order of first appearance
   std::map<std::pair<int, int>, std::size_t> block_of;
   std::vector<MshNodeBlock> nblocks;
+  std::pair<int, int> last_key{-1, 0};
+  std::size_t last_nb = 0;
   for (std::size_t v = 0; v < pts.size(); ++v) {
     std::pair<int, int> key = given[v].first >= 0 ? given[v] : node_ent[v];
     if (key.first == 99) key = fallback;
-    if (!ents.count(key)) ents[key];
-    auto f = block_of.find(key);
-    if (f == block_of.end()) {
-      MshNodeBlock nb;
-      nb.dim = key.first;
-      nb.tag = key.second;
-      nb.parametric = have_given && (key.first == 1 || key.first == 2);
-      nb.nparam = nb.parametric ? key.first : 0;
-      f = block_of.emplace(key, nblocks.size()).first;
-      nblocks.push_back(std::move(nb));
+    if (key != last_key) {
+      if (!ents.count(key)) ents[key];
+      auto f = block_of.find(key);
+      if (f == block_of.end()) {
+        MshNodeBlock nb;
+        nb.dim = key.first;
+        nb.tag = key.second;
+        nb.parametric = have_given && (key.first == 1 || key.first == 2);
+        nb.nparam = nb.parametric ? key.first : 0;
+        f = block_of.emplace(key, nblocks.size()).first;
+        nblocks.push_back(std::move(nb));
+      }
+      last_key = key;
+      last_nb = f->second;
     }
-    MshNodeBlock& nb = nblocks[f->second];
+    MshNodeBlock& nb = nblocks[last_nb];
+    grow(nb.index, 1);
+    grow(nb.tags, 1);
     nb.index.push_back(static_cast<int>(v));
     nb.tags.push_back(tag_of[v]);
     for (int k = 0; k < nb.nparam; ++k) nb.params.push_back(k < static_cast<int>(uv[v].size()) ? uv[v][k] : 0.0);

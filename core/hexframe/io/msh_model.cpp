@@ -1,5 +1,7 @@
 #include "hexframe/io/msh_model.h"
 
+#include <algorithm>
+
 #include "hexframe/io/file_io.h"
 #include "hexframe/util/assert.h"
 
@@ -71,6 +73,41 @@ int msh_type_nodes(int type) {
 int msh_type_dim(int type) {
   if (type < 0 || type > kMaxType || kTypes.info[type].nodes == 0) return -1;
   return kTypes.info[type].dim;
+}
+
+std::uint64_t MshNodeIndex::build(const std::vector<std::vector<MshNodeBlock>>& sections) {
+  std::size_t n = 0;
+  std::uint64_t lo = UINT64_MAX, hi = 0;
+  for (const auto& sec : sections)
+    for (const auto& blk : sec) {
+      n += blk.tags.size();
+      for (std::uint64_t t : blk.tags) {
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+    }
+  built_for_ = n;
+  dense_.clear();
+  sparse_.clear();
+  if (n == 0) return 0;
+  min_ = lo;
+  use_dense_ = hi - lo < 2 * static_cast<std::uint64_t>(n) + 1024;
+  if (use_dense_) dense_.assign(static_cast<std::size_t>(hi - lo + 1), -1);
+  else sparse_.reserve(n * 2);
+  for (const auto& sec : sections)
+    for (const auto& blk : sec)
+      for (std::size_t i = 0; i < blk.tags.size(); ++i) {
+        const std::uint64_t t = blk.tags[i];
+        const int v = blk.index.empty() ? static_cast<int>(blk.first + i) : blk.index[i];
+        if (use_dense_) {
+          int& slot = dense_[static_cast<std::size_t>(t - lo)];
+          if (slot >= 0) return t;
+          slot = v;
+        } else if (!sparse_.emplace(t, v).second) {
+          return t;
+        }
+      }
+  return 0;
 }
 
 void msh_load_elements(MshModel& model, const std::string& bytes) {

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "hexframe/io/msh_cursor.h"
@@ -159,6 +160,32 @@ enum class MshSection {
 };
 
 struct MshModel;
+
+// Node tag -> dense index (the node's point) over every node block of a
+// model's $Nodes sections: a vector when the tags are compact (largest minus
+// smallest below twice their count + 1024), a hash map otherwise. build()
+// returns the tag of a duplicate (0 when all are distinct); find() gives -1
+// for an unknown tag. build O(nodes), find O(1).
+class MshNodeIndex {
+ public:
+  std::size_t size() const { return built_for_; }
+  std::uint64_t build(const std::vector<std::vector<MshNodeBlock>>& sections);
+  int find(std::uint64_t tag) const {
+    if (use_dense_) {
+      if (tag < min_ || tag - min_ >= dense_.size()) return -1;
+      return dense_[static_cast<std::size_t>(tag - min_)];
+    }
+    auto it = sparse_.find(tag);
+    return it == sparse_.end() ? -1 : it->second;
+  }
+
+ private:
+  std::size_t built_for_ = 0;
+  bool use_dense_ = true;
+  std::uint64_t min_ = 0;
+  std::vector<int> dense_;
+  std::unordered_map<std::uint64_t, int> sparse_;
+};
 
 // Fills tags and nodes of every element block left in_source, from `bytes`,
 // the file the model was read from (SourceFile::bytes). O(elements).

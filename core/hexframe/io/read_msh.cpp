@@ -35,66 +35,42 @@ bool host_big_endian() {
   return first == 0;
 }
 
-// Node tag -> dense index: a vector when the tags are compact, a hash map otherwise.
-class NodeLookup {
+// 2.2 files list an element once per physical group it belongs to: which
+// (element tag, hex or quad) pairs were already taken. A byte per tag when
+// the tags are compact, a hash set otherwise (no allocation per element in
+// the usual case).
+class FirstLine {
  public:
-  std::size_t size() const { return built_for_; }
-
-  // The tags of every node block of every $Nodes section, in file order: the
-  // i-th tag is that of node (point) i. Returns the tag of a duplicate, or 0
-  // when all tags are distinct.
-  std::uint64_t build(const std::vector<std::vector<MshNodeBlock>>& sections) {
+  explicit FirstLine(const MshModel& m) {
+    if (m.version_major != 2) return;
     std::size_t n = 0;
-    std::uint64_t lo = UINT64_MAX, hi = 0;
-    for (const auto& sec : sections)
-      for (const auto& blk : sec) {
-        n += blk.tags.size();
-        for (std::uint64_t t : blk.tags) {
-          lo = std::min(lo, t);
-          hi = std::max(hi, t);
-        }
-      }
-    built_for_ = n;
-    dense_.clear();
-    sparse_.clear();
-    if (n == 0) return 0;
-    min_ = lo;
-    use_dense_ = hi - lo < 2 * static_cast<std::uint64_t>(n) + 1024;
-    int i = 0;
-    if (use_dense_) {
-      dense_.assign(static_cast<std::size_t>(hi - lo + 1), -1);
-      for (const auto& sec : sections)
-        for (const auto& blk : sec)
-          for (std::uint64_t t : blk.tags) {
-            int& slot = dense_[static_cast<std::size_t>(t - lo)];
-            if (slot >= 0) return t;
-            slot = i++;
+    for (const auto& sec : m.elements)
+      for (const auto& b : sec)
+        if (b.type == 5 || b.type == 3)
+          for (std::uint64_t t : b.tags) {
+            lo_ = std::min(lo_, t);
+            hi_ = std::max(hi_, t);
+            ++n;
           }
-    } else {
-      sparse_.reserve(n * 2);
-      for (const auto& sec : sections)
-        for (const auto& blk : sec)
-          for (std::uint64_t t : blk.tags)
-            if (!sparse_.emplace(t, i++).second) return t;
-    }
-    return 0;
+    dense_ = n > 0 && hi_ - lo_ < 4 * static_cast<std::uint64_t>(n) + 1024;
+    if (dense_) marks_.assign(static_cast<std::size_t>(hi_ - lo_ + 1), 0);
+    else sparse_.reserve(n);
   }
-
-  int find(std::uint64_t tag) const {
-    if (use_dense_) {
-      if (tag < min_ || tag - min_ >= dense_.size()) return -1;
-      return dense_[static_cast<std::size_t>(tag - min_)];
-    }
-    auto it = sparse_.find(tag);
-    return it == sparse_.end() ? -1 : it->second;
+  // True the first time (tag, hex) is seen.
+  bool take(std::uint64_t tag, bool hex) {
+    if (!dense_) return sparse_.insert(tag * 2 + (hex ? 1 : 0)).second;
+    std::uint8_t& m = marks_[static_cast<std::size_t>(tag - lo_)];
+    const std::uint8_t bit = hex ? 2 : 1;
+    if (m & bit) return false;
+    m |= bit;
+    return true;
   }
 
  private:
-  std::size_t built_for_ = 0;
-  bool use_dense_ = true;
-  std::uint64_t min_ = 0;
-  std::vector<int> dense_;
-  std::unordered_map<std::uint64_t, int> sparse_;
+  bool dense_ = false;
+  std::uint64_t lo_ = UINT64_MAX, hi_ = 0;
+  std::vector<std::uint8_t> marks_;
+  std::unordered_set<std::uint64_t> sparse_;
 };
 
 class Reader {
@@ -634,6 +610,11 @@ class Reader {
         blocks.push_back(std::move(blk));
       }
       MshElementBlock& blk = blocks.back();
+      if (bin() && follow <= cur_.remaining() / (4 * (1 + static_cast<std::size_t>(ntags) + nn))) {
+        bin_group22(blk, static_cast<std::size_t>(follow), line);
+        done += follow;
+        continue;
+      }
       for (std::uint64_t i = 0; i < follow; ++i) {
         const auto [eat, eline] = mark();
         if (bin()) etag = cur_.bin_size(4, "element tag");
@@ -648,6 +629,42 @@ class Reader {
     }
     end_section("Elements");
     add(MshSection::Elements, model_->elements, std::move(blocks));
+  }
+
+  // Binary 2.2: a group of n element records (tag, ntags tags, nnodes node
+  // tags, 4-byte ints), all in the file, appended to blk with the checks of
+  // the value-by-value path in its order (tag and node tags non-negative,
+  // then the nodes known).
+  void bin_group22(MshElementBlock& blk, std::size_t n, long line) {
+    const std::size_t nt = static_cast<std::size_t>(blk.ntags), nn = static_cast<std::size_t>(blk.nnodes);
+    const std::size_t rec = 4 * (1 + nt + nn);
+    const std::size_t base = cur_.pos();
+    const char* p = cur_.take(n * rec, "element tag");
+    const std::size_t t0 = blk.tags.size();
+    grow(blk.tags, t0 + n);
+    grow(blk.etags, blk.etags.size() + n * nt);
+    grow(blk.nodes, blk.nodes.size() + n * nn);
+    for (std::size_t e = 0; e < n; ++e, p += rec) {
+      const std::size_t at = base + e * rec;
+      auto u = [&](std::size_t k, const char* what) {
+        const std::int32_t v = cur_.load_i32(p + 4 * k);
+        if (v < 0) cur_.fail_at(at + 4 * k, line, std::string(what) + " is negative: " + std::to_string(v));
+        return static_cast<std::uint64_t>(v);
+      };
+      const std::uint64_t etag = u(0, "element tag");
+      blk.tags.push_back(etag);
+      for (std::size_t k = 0; k < nt; ++k) blk.etags.push_back(cur_.load_i32(p + 4 * (1 + k)));
+      const std::size_t off = blk.nodes.size();
+      for (std::size_t k = 0; k < nn; ++k) blk.nodes.push_back(u(1 + nt + k, "element node tag"));
+      check_nodes(blk.nodes.data() + off, static_cast<int>(nn), etag, at, line);
+    }
+  }
+
+  // Capacity for n items, growing geometrically (many small groups stay
+  // amortized O(1) each), in memory advised to use huge pages.
+  template <class V>
+  static void grow(V& v, std::size_t n) {
+    if (n > v.capacity()) reserve_huge(v, std::max(n, 2 * v.capacity()));
   }
 
   void read_periodic() {
@@ -794,7 +811,7 @@ class Reader {
     reserve_huge(mesh.quad_tags, nquad);
     std::vector<std::uint8_t> locked(points_.size(), 0);
     bool any_locked = false;
-    std::unordered_set<std::uint64_t> seen;  // 2.2 repeats an element once per physical group
+    FirstLine first_line(*model_);  // 2.2 repeats an element once per physical group
     // Partitioned 4.x meshes: a hex's region is the model volume its
     // partitioned entity came from, so partitions add no region interfaces;
     // quads on partition interfaces (parent a volume) are not boundary quads.
@@ -842,7 +859,7 @@ class Reader {
           if (other3d) continue;
           int region = block_region;
           if (!v4()) {
-            if (!seen.insert(etag * 2 + (hex ? 1 : 0)).second) continue;
+            if (!first_line.take(etag, hex)) continue;
             region = blk.ntags > 0 ? blk.etags[e * blk.ntags] : 0;
           }
           if (hex) {
@@ -884,7 +901,7 @@ class Reader {
   long section_line_ = 1;
   std::vector<Eigen::Vector3d> points_;
   std::vector<CoordSpan> spans_;
-  NodeLookup lookup_;
+  MshNodeIndex lookup_;
   std::vector<std::pair<std::size_t, long>> block_pos_;
 };
 

@@ -434,6 +434,21 @@ TEST(ReadMsh, RepeatedElementLinesOf22GiveOneHex) {
   const auto& md = *static_cast<const MshModel*>(m.source->model.get());
   EXPECT_EQ(md.elements[0][0].tags.size(), 2u);
   EXPECT_NO_THROW(validate_mesh(m, "twice.msh"));
+  // the same with element tags far apart (the reader's and the 2.2 -> 4.1
+  // converter's sparse path), and a quad sharing a hex's tag (kept: another type)
+  const std::string sparse =
+      replace(kHex22, "$Elements\n1\n1 5 2 4 1 1 2 3 4 5 6 7 8\n",
+              "$Elements\n4\n7 5 2 4 1 1 2 3 4 5 6 7 8\n1000000000000 3 2 4 1 1 2 3 4\n"
+              "7 5 2 9 1 1 2 3 4 5 6 7 8\n1000000000000 3 2 5 1 1 2 3 4\n");
+  HexMesh sp = read_msh(sparse, "sparse.msh");
+  EXPECT_EQ(sp.nhexes(), 1);
+  EXPECT_EQ(sp.quads.size(), 1u);
+  HexMesh back = read_msh(write_msh(sp, 41, 0), "back.msh");
+  EXPECT_EQ(back.nhexes(), 1);
+  EXPECT_EQ(back.quads.size(), 1u);
+  std::size_t nelems = 0;
+  for (const auto& b : static_cast<const MshModel*>(back.source->model.get())->elements[0]) nelems += b.size();
+  EXPECT_EQ(nelems, 2u);  // each repeated line once
 }
 
 // Expects read_msh to throw an Error naming the file, the place kind
@@ -624,6 +639,11 @@ TEST(ReadMsh, BinaryBlocksNameTheOffendingByte) {
       missing[tag_at + (big ? (v22 ? 3 : 7) : 0)] = 99;
       expect_error(missing, "byte " + std::to_string(f.elements_at + rec), "refers to node tag 99");
       if (v22) {
+        // a negative node tag in the second element's record
+        std::string eneg = f.bytes;
+        const std::size_t etag_at = f.elements_at + rec + 4 * (3 + 5);
+        for (int k = 0; k < 4; ++k) eneg[etag_at + k] = static_cast<char>(0xff);
+        expect_error(eneg, "byte " + std::to_string(etag_at), "element node tag is negative: -1");
         // a negative node tag in the fifth record
         std::string neg = f.bytes;
         const std::size_t tag4 = f.nodes_at + 28 * 4;

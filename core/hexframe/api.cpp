@@ -1,5 +1,7 @@
 #include "hexframe/api.h"
 
+#include <utility>
+
 #include "hexframe/analysis/topology.h"
 #include "hexframe/io/by_extension.h"
 #include "hexframe/io/file_io.h"
@@ -7,20 +9,30 @@
 
 namespace hexframe {
 
-HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
-                        HexTopology* topology) {
+namespace {
+
+// read_mesh_bytes on a copy of the bytes or on bytes the reader may keep.
+template <class Bytes>
+HexMesh read_checked(Bytes&& bytes, const std::string& name, HexTopology* topology) {
   const Format format = format_of_name(name);
-  HexMesh mesh = read_by_format(format, bytes, name);
+  HexMesh mesh = read_by_format(format, std::forward<Bytes>(bytes), name);
   validate_mesh(mesh, name);
   HexTopology topo = build_topology(mesh, name);  // refuses non-manifold meshes
   if (topology) *topology = std::move(topo);
   return mesh;
 }
 
+}  // namespace
+
+HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
+                        HexTopology* topology) {
+  return read_checked(bytes, name, topology);
+}
+
 HexMesh read_mesh(const std::string& path, HexTopology* topology) {
   if (format_of_name(path) == Format::Unknown)
     throw Error(path + ": unknown mesh format (expected .msh, .mesh or .vtk)");
-  return read_mesh_bytes(read_file(path), path, topology);
+  return read_checked(read_file(path), path, topology);  // the file's bytes move into the mesh
 }
 
 std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,

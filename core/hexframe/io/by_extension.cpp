@@ -38,6 +38,11 @@ HexMesh read_by_format(Format format, const std::string& bytes, const std::strin
   }
 }
 
+HexMesh read_by_format(Format format, std::string&& bytes, const std::string& name) {
+  if (format == Format::Msh) return read_msh(std::move(bytes), name);
+  return read_by_format(format, static_cast<const std::string&>(bytes), name);
+}
+
 std::string write_by_format(Format format, const HexMesh& mesh, int msh_version, int binary) {
   switch (format) {
     case Format::Msh: return write_msh(mesh, msh_version, binary);

@@ -14,6 +14,8 @@ namespace hexframe {
 Format format_of_name(const std::string& name);
 const char* format_name(Format format);
 HexMesh read_by_format(Format format, const std::string& bytes, const std::string& name);
+// The same, letting a reader that keeps the bytes (MSH) take them over.
+HexMesh read_by_format(Format format, std::string&& bytes, const std::string& name);
 std::string write_by_format(Format format, const HexMesh& mesh, int msh_version, int binary);
 
 }  // namespace hexframe

@@ -75,7 +75,10 @@ class FirstLine {
 
 class Reader {
  public:
-  Reader(const std::string& bytes, const std::string& name) : bytes_(bytes), name_(name), cur_(bytes, name) {}
+  // `owned`: when not null, the same string as `bytes`, which the reader may
+  // take over as SourceFile::bytes once parsing is done.
+  Reader(const std::string& bytes, const std::string& name, std::string* owned = nullptr)
+      : bytes_(bytes), owned_(owned), name_(name), cur_(bytes, name) {}
 
   HexMesh run() {
     model_ = std::make_shared<MshModel>();
@@ -876,8 +879,12 @@ class Reader {
     auto src = std::make_shared<SourceFile>();
     src->path = name_;
     src->format = Format::Msh;
-    reserve_huge(src->bytes, bytes_.size());
-    src->bytes.assign(bytes_);
+    if (owned_) {
+      src->bytes = std::move(*owned_);  // the last use of bytes_
+    } else {
+      reserve_huge(src->bytes, bytes_.size());
+      src->bytes.assign(bytes_);
+    }
     src->binary = model_->binary;
     src->big_endian = big_endian_;
     src->msh_version_major = model_->version_major;
@@ -892,6 +899,7 @@ class Reader {
   }
 
   const std::string& bytes_;
+  std::string* owned_;
   std::string name_;
   MshCursor cur_;
   std::shared_ptr<MshModel> model_;
@@ -909,6 +917,11 @@ class Reader {
 
 HexMesh read_msh(const std::string& bytes, const std::string& name) {
   Reader reader(bytes, name);
+  return reader.run();
+}
+
+HexMesh read_msh(std::string&& bytes, const std::string& name) {
+  Reader reader(bytes, name, &bytes);
   return reader.run();
 }
 

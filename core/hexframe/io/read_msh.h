@@ -19,5 +19,8 @@
 namespace hexframe {
 
 HexMesh read_msh(const std::string& bytes, const std::string& name);
+// The same, taking the bytes over as SourceFile::bytes instead of copying
+// them (a whole file less of fresh memory; `bytes` is left empty on success).
+HexMesh read_msh(std::string&& bytes, const std::string& name);
 
 }  // namespace hexframe

@@ -692,6 +692,23 @@ TEST(ReadMsh, BinaryElementRecordsStayInTheSourceUntilLoaded) {
   }
 }
 
+// read_msh(std::string&&) keeps the very buffer it was given as the
+// source bytes (no copy of the file) and reads the same mesh.
+TEST(ReadMsh, TakesOverMovedBytes) {
+  for (bool v22 : {false, true}) {
+    const std::string copy = binary_two_hexes(v22, false).bytes;
+    std::string bytes = copy;
+    const char* buffer = bytes.data();
+    HexMesh a = read_msh(copy, "a.msh");
+    HexMesh b = read_msh(std::move(bytes), "b.msh");
+    EXPECT_EQ(b.source->bytes.data(), buffer);
+    EXPECT_TRUE(b.source->bytes == copy);
+    EXPECT_EQ(a.points, b.points);
+    EXPECT_EQ(a.hexes, b.hexes);
+    EXPECT_TRUE(write_msh(b, 41, 0) == write_msh(a, 41, 0));
+  }
+}
+
 TEST(ReadMsh, SharedDataFilesRead) {
   namespace fs = std::filesystem;
   if (!fs::exists(HEXFRAME_SHARED_DATA)) GTEST_SKIP() << "no " << HEXFRAME_SHARED_DATA;

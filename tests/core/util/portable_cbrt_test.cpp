@@ -12,14 +12,11 @@
 #include <limits>
 #include <random>
 
+#include "support/ulps.h"
+
 namespace {
 
-std::int64_t ulps_apart(double a, double b) {
-  std::int64_t ia = 0, ib = 0;
-  std::memcpy(&ia, &a, 8);
-  std::memcpy(&ib, &b, 8);
-  return ia > ib ? ia - ib : ib - ia;
-}
+using hexframe::test::ulps_apart;
 
 TEST(PortableCbrt, WithinOneUlpOfTheCorrectlyRoundedRoot) {
   std::mt19937_64 rng(5);

@@ -13,14 +13,11 @@
 #include <limits>
 #include <random>
 
+#include "support/ulps.h"
+
 namespace {
 
-std::int64_t ulps_apart(double a, double b) {
-  std::int64_t ia = 0, ib = 0;
-  std::memcpy(&ia, &a, 8);
-  std::memcpy(&ib, &b, 8);
-  return ia > ib ? ia - ib : ib - ia;
-}
+using hexframe::test::ulps_apart;
 
 double reference_exp(double x) { return static_cast<double>(std::exp(static_cast<long double>(x))); }
 double reference_log(double x) { return static_cast<double>(std::log(static_cast<long double>(x))); }

@@ -264,8 +264,8 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   if (cancelled) report.message += " (stopped early: cancelled or time limit)";
   if (report.output.inverted > 0 && report.folded_hexes > 0)
     report.message += "; " + std::to_string(report.folded_hexes) +
-                      " hexes are folded on the surface (two faces on one patch) and cannot be "
-                      "valid while their nodes stay on it";
+                      " hexes are folded on the surface (two faces on one patch): while their "
+                      "nodes stay on it their SJ is about 0 at best (0 on a flat patch)";
   report.seconds = seconds_since(t0);
   return report;
 }

@@ -380,6 +380,7 @@ class Reader {
     if (!bin() || n > cur_.remaining() / w) return false;
     const std::size_t base = cur_.pos();
     const char* p = cur_.take(n * w, what);
+    if (n == 0) return true;  // out may be null
     if (w == 8) {
       std::memcpy(out, p, n * 8);
       if (swap_)
@@ -838,14 +839,15 @@ class Reader {
         std::vector<std::uint64_t> rec(blk.in_source ? static_cast<std::size_t>(nn) + 1 : 0);
         for (std::size_t e = 0; e < blk.size(); ++e) {
           int idx[8];
-          const std::uint64_t* nodes = blk.nodes.data() + e * nn;
-          std::uint64_t etag = 0;
+          const std::uint64_t* nodes;
+          std::uint64_t etag;
           if (blk.in_source) {
             msh_source_record(blk, bytes_.data(), e, rec.data());
             etag = rec[0];
             nodes = rec.data() + 1;
           } else {
             etag = blk.tags[e];
+            nodes = blk.nodes.data() + e * nn;
           }
           for (int k = 0; k < nn; ++k) {
             const int v = lookup_.find(nodes[k]);

@@ -5,6 +5,7 @@
 #include "hexframe/analysis/topology.h"
 #include "hexframe/io/by_extension.h"
 #include "hexframe/io/file_io.h"
+#include "hexframe/io/write_msh.h"
 #include "hexframe/optimize/pipeline.h"
 
 namespace hexframe {
@@ -44,6 +45,12 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
 }
 
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options) {
+  if (format_of_name(path) == Format::Msh) {  // streamed: a binary source is not copied in memory first
+    write_file_atomic_from(path, [&](const ByteSink& sink) {
+      write_msh_to(mesh, options.msh_version, options.binary, sink);
+    });
+    return;
+  }
   write_file_atomic(path, write_mesh_bytes(mesh, path, options));
 }
 

@@ -48,6 +48,10 @@ std::string read_file(const std::string& path) {
 }
 
 void write_file_atomic(const std::string& path, const std::string& bytes) {
+  write_file_atomic_from(path, [&](const ByteSink& sink) { sink(bytes.data(), bytes.size()); });
+}
+
+void write_file_atomic_from(const std::string& path, const std::function<void(const ByteSink&)>& produce) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   std::error_code ec;
@@ -57,7 +61,14 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
                        ("." + target.filename().string() + ".hexframe-" + std::to_string(rd()) + ".tmp");
   FILE* f = std::fopen(tmp.string().c_str(), "wb");
   if (!f) throw Error(path + ": cannot write: " + std::strerror(errno));
-  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  bool ok = true;
+  try {
+    produce([&](const char* data, std::size_t n) { ok = ok && std::fwrite(data, 1, n, f) == n; });
+  } catch (...) {
+    std::fclose(f);
+    fs::remove(tmp, ec);
+    throw;
+  }
   ok = (std::fflush(f) == 0) && ok;
 #ifndef _WIN32
   ok = (fsync(fileno(f)) == 0 || errno == EINVAL) && ok;

@@ -11,12 +11,22 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <string>
 
 namespace hexframe {
 
 std::string read_file(const std::string& path);
 void write_file_atomic(const std::string& path, const std::string& bytes);
+
+// A consumer of output bytes, called with consecutive pieces of a file.
+using ByteSink = std::function<void(const char* data, std::size_t n)>;
+
+// write_file_atomic_from(path, produce): the same, for content that produce
+// hands to its sink piece by piece (so a big file need not be built in
+// memory first). An exception from produce removes the temporary and is
+// rethrown; `path` is then untouched.
+void write_file_atomic_from(const std::string& path, const std::function<void(const ByteSink&)>& produce);
 
 // Lower-case extension without the dot ("msh", "mesh", "vtk"), "" if none.
 std::string file_extension(const std::string& path);

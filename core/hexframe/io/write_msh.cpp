@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include "hexframe/io/file_io.h"
 #include "hexframe/io/msh_emit.h"
@@ -31,32 +32,75 @@ bool host_big_endian() {
 }
 
 // The binary source's bytes with each moved vertex's three doubles rewritten
-// in the source's byte order (the bytes patch_coordinates gives, without its
-// copy into 4 kB pages).
-std::string patch_binary(const HexMesh& mesh, const SourceFile& src) {
+// in the source's byte order (the bytes patch_coordinates gives), handed to
+// sink in pieces of about 1 MB from one reused buffer: no copy of the file.
+void patch_binary(const HexMesh& mesh, const SourceFile& src, const ByteSink& sink) {
   HF_ASSERT(src.coord_spans.size() == mesh.points.size() && src.points.size() == mesh.points.size());
-  std::string out;
-  reserve_huge(out, src.bytes.size());
-  out.assign(src.bytes);
+  std::vector<int> moved;
+  for (int v = 0; v < mesh.nverts(); ++v)
+    if (mesh.points[v] != src.points[v]) moved.push_back(v);
+  auto at = [&](int v) { return src.coord_spans[v].offset; };
+  if (!std::is_sorted(moved.begin(), moved.end(), [&](int a, int b) { return at(a) < at(b); }))
+    std::sort(moved.begin(), moved.end(), [&](int a, int b) { return at(a) < at(b); });
   const bool swap = src.big_endian != host_big_endian();
-  for (int v = 0; v < mesh.nverts(); ++v) {
-    if (mesh.points[v] == src.points[v]) continue;
-    const double xyz[3] = {mesh.points[v].x(), mesh.points[v].y(), mesh.points[v].z()};
-    char raw[24];
-    std::memcpy(raw, xyz, 24);
-    if (swap)
-      for (int k = 0; k < 3; ++k) std::reverse(raw + 8 * k, raw + 8 * k + 8);
-    HF_ASSERT(src.coord_spans[v].offset + 24 <= out.size());
-    std::memcpy(&out[src.coord_spans[v].offset], raw, 24);
+  const std::size_t size = src.bytes.size(), chunk = std::size_t{1} << 20;
+  std::vector<char> buf;
+  std::size_t pos = 0, next = 0;
+  while (pos < size) {
+    std::size_t end = std::min(size, pos + chunk);
+    // a moved node's 24 bytes are never split between two pieces
+    if (next < moved.size() && at(moved[next]) < end) {
+      std::size_t k = next;
+      while (k < moved.size() && at(moved[k]) < end) ++k;
+      end = std::max(end, std::min(size, at(moved[k - 1]) + 24));
+    }
+    buf.assign(src.bytes.data() + pos, src.bytes.data() + end);
+    for (; next < moved.size() && at(moved[next]) < end; ++next) {
+      const int v = moved[next];
+      HF_ASSERT(at(v) >= pos && at(v) + 24 <= end);
+      const double xyz[3] = {mesh.points[v].x(), mesh.points[v].y(), mesh.points[v].z()};
+      char* raw = buf.data() + (at(v) - pos);
+      std::memcpy(raw, xyz, 24);
+      if (swap)
+        for (int k = 0; k < 3; ++k) std::reverse(raw + 8 * k, raw + 8 * k + 8);
+    }
+    sink(buf.data(), end - pos);
+    pos = end;
   }
-  return out;
+}
+
+// What write_msh does, decided once: patch a binary source, or build bytes.
+bool patches_binary_source(const HexMesh& mesh, int version, int binary, const SourceFile** out) {
+  if (version != 0 && version != 22 && version != 40 && version != 41)
+    throw Error("write_msh: unsupported MSH version " + std::to_string(version) + " (22, 40 or 41)");
+  const SourceFile* src = mesh.source.get();
+  const bool from_source = src != nullptr && src->format == Format::Msh && src->model != nullptr &&
+                           src->points.size() == mesh.points.size() &&
+                           src->coord_spans.size() == mesh.points.size();
+  if (!from_source || !src->binary) return false;
+  const int src_version = src->msh_version_major * 10 + src->msh_version_minor;
+  if ((version == 0 ? src_version : version) != src_version || binary == 0) return false;
+  *out = src;
+  return true;
 }
 
 }  // namespace
 
+void write_msh_to(const HexMesh& mesh, int version, int binary, const ByteSink& sink) {
+  const SourceFile* src = nullptr;
+  if (patches_binary_source(mesh, version, binary, &src)) return patch_binary(mesh, *src, sink);
+  const std::string bytes = write_msh(mesh, version, binary);
+  sink(bytes.data(), bytes.size());
+}
+
 std::string write_msh(const HexMesh& mesh, int version, int binary) {
-  if (version != 0 && version != 22 && version != 40 && version != 41)
-    throw Error("write_msh: unsupported MSH version " + std::to_string(version) + " (22, 40 or 41)");
+  const SourceFile* psrc = nullptr;
+  if (patches_binary_source(mesh, version, binary, &psrc)) {
+    std::string out;
+    reserve_huge(out, psrc->bytes.size());
+    patch_binary(mesh, *psrc, [&](const char* data, std::size_t n) { out.append(data, n); });
+    return out;
+  }
   const SourceFile* src = mesh.source.get();
   const bool from_source = src != nullptr && src->format == Format::Msh && src->model != nullptr &&
                            src->points.size() == mesh.points.size() &&
@@ -66,7 +110,7 @@ std::string write_msh(const HexMesh& mesh, int version, int binary) {
   const bool out_binary = binary < 0 ? (from_source && src->binary) : binary != 0;
   if (from_source) {
     if (out_version == src_version && out_binary == src->binary)
-      return src->binary ? patch_binary(mesh, *src) : patch_coordinates(mesh);
+      return patch_coordinates(mesh);  // text (binary sources are patched above)
     const auto& model = *static_cast<const MshModel*>(src->model.get());
     if (msh_elements_in_source(model)) {
       // a binary source's element records are decoded only now (msh_model.h)

@@ -11,10 +11,16 @@
 
 #include <string>
 
+#include "hexframe/io/file_io.h"
 #include "hexframe/mesh/hex_mesh.h"
 
 namespace hexframe {
 
 std::string write_msh(const HexMesh& mesh, int version = 0, int binary = -1);
+
+// The same bytes, handed to `sink` in pieces: a binary source written in its
+// own version and mode goes out in pieces of about 1 MB from one reused
+// buffer (no copy of the file in memory); anything else as one piece.
+void write_msh_to(const HexMesh& mesh, int version, int binary, const ByteSink& sink);
 
 }  // namespace hexframe

@@ -709,6 +709,26 @@ TEST(ReadMsh, TakesOverMovedBytes) {
   }
 }
 
+// A moved node of a binary file is written back in the file's byte order,
+// in its own 24 bytes only (write_msh patches binary sources itself).
+TEST(ReadMsh, MovedNodeIsPatchedInTheSourceByteOrder) {
+  for (bool v22 : {false, true})
+    for (bool big : {false, true}) {
+      SCOPED_TRACE(std::string(v22 ? "2.2" : "4.1") + (big ? " big-endian" : " little-endian"));
+      const std::string bytes = binary_two_hexes(v22, big).bytes;
+      HexMesh m = read_msh(bytes, "two.msh");
+      m.points[9] = Eigen::Vector3d(0.25, -1.5, 1e300);
+      const std::string out = write_msh(m);
+      ASSERT_EQ(out.size(), bytes.size());
+      const std::size_t at = m.source->coord_spans[9].offset;
+      EXPECT_EQ(out.compare(0, at, bytes, 0, at), 0);
+      EXPECT_EQ(out.compare(at + 24, std::string::npos, bytes, at + 24, std::string::npos), 0);
+      HexMesh back = read_msh(out, "back.msh");
+      EXPECT_EQ(back.source->big_endian, big);
+      EXPECT_EQ(back.points, m.points);
+    }
+}
+
 TEST(ReadMsh, SharedDataFilesRead) {
   namespace fs = std::filesystem;
   if (!fs::exists(HEXFRAME_SHARED_DATA)) GTEST_SKIP() << "no " << HEXFRAME_SHARED_DATA;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "hexframe/api.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/io/read_msh.h"
 #include "hexframe/util/error.h"
@@ -435,6 +436,41 @@ $EndElements
   EXPECT_THROW(write_msh(m, 22, 0), Error);
   EXPECT_THROW(write_msh(m, 22, 1), Error);
   EXPECT_THROW(write_msh(m, 40, 0), Error);
+}
+
+// write_msh_to hands out the bytes write_msh builds: in pieces of about
+// 1 MB for a patched binary source (a moved node never split between two
+// pieces), as one piece otherwise; and write_mesh writes them to the file.
+TEST(WriteMsh, StreamedWriteGivesTheSameBytes) {
+  HexMesh grid = test::make_grid(34, 34, 34);  // 42875 nodes: a 4 MB binary file
+  const std::string bin = write_msh(grid, 41, 1);
+  HexMesh m = read_msh(bin, "grid.msh");
+  ASSERT_GT(bin.size(), 3u << 20);
+  for (int step : {0, 1, 7}) {  // no node moved, every node, every 7th
+    SCOPED_TRACE(step);
+    HexMesh moved = m;
+    if (step > 0)
+      for (int v = 0; v < moved.nverts(); v += step) moved.points[v] += Eigen::Vector3d(1e-3, -2e-3, 0.5);
+    for (const auto& [version, binary] : std::vector<std::pair<int, int>>{{0, -1}, {41, 1}, {41, 0}, {22, 1}}) {
+      std::string streamed;
+      std::size_t pieces = 0, largest = 0;
+      write_msh_to(moved, version, binary, [&](const char* data, std::size_t n) {
+        streamed.append(data, n);
+        ++pieces;
+        largest = std::max(largest, n);
+      });
+      EXPECT_TRUE(streamed == write_msh(moved, version, binary)) << version << " " << binary;
+      if (binary != 0 && version != 22) {
+        EXPECT_GT(pieces, 3u);
+        EXPECT_LE(largest, (1u << 20) + 24);
+      } else {
+        EXPECT_EQ(pieces, 1u);
+      }
+    }
+    test::TempDir dir;
+    write_mesh(moved, dir.file("out.msh"));
+    EXPECT_TRUE(test::read_text(dir.file("out.msh")) == write_msh(moved));
+  }
 }
 
 TEST(WriteMsh, RejectsUnsupportedVersionsAndModes) {

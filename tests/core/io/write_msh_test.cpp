@@ -436,6 +436,12 @@ $EndElements
   EXPECT_THROW(write_msh(m, 22, 0), Error);
   EXPECT_THROW(write_msh(m, 22, 1), Error);
   EXPECT_THROW(write_msh(m, 40, 0), Error);
+  // write_mesh (streamed) refuses it too, leaving neither the file nor a temporary
+  test::TempDir dir;
+  WriteOptions w;
+  w.msh_version = 22;
+  EXPECT_THROW(write_mesh(m, dir.file("big.msh"), w), Error);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 // write_msh_to hands out the bytes write_msh builds: in pieces of about

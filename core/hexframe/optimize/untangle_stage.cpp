@@ -24,7 +24,11 @@ constexpr double kEpsFloor = 1e-9;
 // The starting eps makes the worst frame weigh as a frame of this determinant.
 constexpr double kChiStart = 0.1;
 // Outer iterations without a better (inverted count, smallest determinant)
-// before a pass gives up.
+// before a pass gives up. The boundary rescue's last level (the boundary may
+// leave the surface) gets its whole budget instead: its pass restarts the
+// barrier at a large eps, which first inverts many more hexes before it
+// untangles (dragon_in: 62 inverted -> about 300 -> 1 in 80 iterations),
+// and 20 iterations without a new best gave up while it was converging.
 constexpr int kPatience = 20;
 // A vertex that moves less than this (times its edge length) does not wake
 // its neighbours.
@@ -324,7 +328,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
                           std::vector<Eigen::Vector3d>& points, int iter_offset,
                           int report_max_iter, int max_iter_override = -1,
                           const std::vector<double>* free_limit = nullptr,
-                          const std::vector<int>* free_patch = nullptr) {
+                          const std::vector<int>* free_patch = nullptr, int patience = kPatience) {
   PassOutcome out;
   out.inverted = count_inverted(in.mesh, points, out.min_sj);
   Untangler u(in, classes, points);
@@ -402,7 +406,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       stall_inverted = out.inverted;
       stall_dmin = dmin;
       since_best = 0;
-    } else if (++since_best >= kPatience) {
+    } else if (++since_best >= patience) {
       out.note = "no progress";
       break;
     } else if (since_best % kGrowEvery == 0) {
@@ -517,7 +521,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
     const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
     PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
                                   budget, limit.empty() ? nullptr : &limit,
-                                  limit.empty() ? nullptr : &patch);
+                                  limit.empty() ? nullptr : &patch, level == 2 ? budget : kPatience);
     res.iterations += b.iterations;
     const bool better = b.inverted < res.pass.inverted ||
                         (b.inverted == res.pass.inverted && b.min_sj > res.pass.min_sj);

@@ -263,13 +263,19 @@ TEST(UntangleStage, FixedVerticesDoNotMove) {
       pinned.push_back(v);
     }
   ASSERT_FALSE(pinned.empty());
+  // With the boundary rescue (default), which releases Corner vertices near
+  // the inverted hexes and here keeps its last level: Fixed ones stay.
   auto points = g.mesh.points;
-  auto stage = make_untangle_stage();
-  g.run(*stage, points);
+  g.run(*make_untangle_stage(), points);
+  for (int v : pinned) EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
+  // Without the rescue, Corner vertices stay as well.
+  g.options.untangle_rescue = false;
+  points = g.mesh.points;
+  g.run(*make_untangle_stage(), points);
   for (int v : pinned) EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
   for (int v = 0; v < g.mesh.nverts(); ++v)
     if (g.classes.vert_class[v] == VertClass::Corner) {
-      EXPECT_EQ(points[v], g.mesh.points[v]);
+      EXPECT_EQ(points[v], g.mesh.points[v]) << "corner " << v;
     }
 }
 

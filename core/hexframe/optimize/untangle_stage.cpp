@@ -321,6 +321,7 @@ struct PassOutcome {
   int inverted = 0;
   double min_sj = 0;
   bool cancelled = false;
+  long long solves = 0;  // vertex Newton solves (sweep visits)
   std::string note;
 };
 
@@ -367,6 +368,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
     for (int s = 0; s < sweeps; ++s) {
       int nvisited = 0;
       const double de = u.sweep(nvisited);
+      out.solves += nvisited;
       energy += de;
       if (s == 0) de_first = de;
       // Later sweeps only revisit the neighbours of vertices that moved;
@@ -461,6 +463,7 @@ std::vector<std::uint8_t> inverted_neighbourhood(const StageInput& in,
 struct RescueOutcome {
   PassOutcome pass;
   int iterations = 0;
+  long long solves = 0;
   std::string note;
 };
 
@@ -523,6 +526,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
                                   budget, limit.empty() ? nullptr : &limit,
                                   limit.empty() ? nullptr : &patch, level == 2 ? budget : kPatience);
     res.iterations += b.iterations;
+    res.solves += b.solves;
     const bool better = b.inverted < res.pass.inverted ||
                         (b.inverted == res.pass.inverted && b.min_sj > res.pass.min_sj);
     res.note += std::string(res.note.empty() ? "" : "; ") + level_name[level] + " (" +
@@ -573,12 +577,14 @@ class UntangleStage : public Stage {
         if (c == VertClass::Surface || c == VertClass::Feature) c = VertClass::Corner;
     }
     PassOutcome a = untangle_pass(in, slides ? pinned : in.classes, points, 0, max_iter);
+    long long solves = a.solves;
     result.iterations = a.iterations;
     result.cancelled = a.cancelled;
     result.note = a.note + (slides ? " (boundary pinned)" : "");
     if (a.inverted > 0 && !a.cancelled && slides) {
       std::vector<Eigen::Vector3d> retry = points;
       PassOutcome b = untangle_pass(in, in.classes, retry, a.iterations, a.iterations + max_iter);
+      solves += b.solves;
       result.iterations += b.iterations;
       result.cancelled = b.cancelled;
       result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
@@ -592,11 +598,13 @@ class UntangleStage : public Stage {
       RescueOutcome r = boundary_rescue(in, points, a, result.iterations,
                                         result.iterations + 3 * max_iter);
       result.iterations += r.iterations;
+      solves += r.solves;
       result.cancelled = result.cancelled || r.pass.cancelled;
       if (!r.note.empty()) result.note += "; rescue: " + r.note;
       a = r.pass;
     }
     if (a.inverted > 0) result.note += ": " + std::to_string(a.inverted) + " inverted remain";
+    result.note += "; " + std::to_string(solves) + " vertex solves";
     return result;
   }
 };

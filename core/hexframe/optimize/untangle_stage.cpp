@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -51,11 +52,41 @@ Chi chi_of(double d, double eps) {
   return {c, c / r, c * r_minus_d / (r * r * r)};
 }
 
+// chi(D, eps) alone, the same bits as chi_of(d, eps).c.
+double chi_value(double d, double eps) {
+  const double r = std::sqrt(eps * eps + d * d);
+  return d >= 0 ? 0.5 * (d + r) : eps * eps / (2.0 * (r - d));
+}
+
+// Per local corner lv, the frames that depend on it (ascending) and the
+// corner's coefficients in them: hex_frame_uses / hex_frame_coeff looked up
+// once instead of per frame and call.
+struct CornerFrames {
+  int count = 0;
+  std::array<int, kHexNumFrames> frame{};
+  std::array<Eigen::Vector3d, kHexNumFrames> coeff;
+  std::array<double, kHexNumFrames> coeff_sq{};  // coeff.squaredNorm()
+};
+
+std::array<CornerFrames, 8> make_corner_frames() {
+  std::array<CornerFrames, 8> cf;
+  for (int lv = 0; lv < 8; ++lv)
+    for (int k = 0; k < kHexNumFrames; ++k) {
+      if (!hex_frame_uses(k, lv)) continue;
+      CornerFrames& c = cf[lv];
+      c.frame[c.count] = k;
+      c.coeff[c.count] = hex_frame_coeff(k, lv);
+      c.coeff_sq[c.count] = c.coeff[c.count].squaredNorm();
+      ++c.count;
+    }
+  return cf;
+}
+
 // One frame's barrier f(J).
 double frame_barrier(const Eigen::Matrix3d& j, double eps, double lambda) {
   const double t = j.squaredNorm();
   const double d = j.determinant();
-  const double c = chi_of(d, eps).c;
+  const double c = chi_value(d, eps);
   return t / portable_cbrt(c * c) + lambda * (d * d + 1.0) / c;
 }
 
@@ -71,6 +102,8 @@ struct Untangler {
   // scale (the (hex, lv) incidences are in.topo.vert_hexes /
   // vert_hex_corner), the vertices that may move.
   std::vector<double> hex_size;
+  std::vector<double> inv_hex_size;  // 1 / hex_size
+  std::array<CornerFrames, 8> corner_frames = make_corner_frames();
   std::vector<double> vert_size;
   std::vector<int> movable;
   // Vertices to visit in the next sweep (a neighbour moved, or eps changed
@@ -95,7 +128,7 @@ struct Untangler {
   // Energy of hex h, and its smallest normalized frame determinant.
   double hex_energy(int h, double& dmin) const {
     const auto p = corners(h);
-    const double inv_s = 1.0 / hex_size[h];
+    const double inv_s = inv_hex_size[h];
     double e = 0;
     for (int k = 0; k < kHexNumFrames; ++k) {
       const Eigen::Matrix3d j = hex_frame_matrix(p, k) * inv_s;
@@ -117,48 +150,69 @@ struct Untangler {
     return e;
   }
 
-  // Energy of the frames that depend on vertex v, with v at `pos`; with
-  // gradient and Hessian in pos when asked.
-  double vertex_energy(int v, const Eigen::Vector3d& pos, Eigen::Vector3d* grad,
-                       Eigen::Matrix3d* hess) const {
+  // Energy of the frames that depend on vertex v, with v at `pos`.
+  double vertex_energy(int v, const Eigen::Vector3d& pos) const {
     double e = 0;
-    if (grad) grad->setZero();
-    if (hess) hess->setZero();
     for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
       const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
       auto p = corners(h);
       p[lv] = pos;
-      const double inv_s = 1.0 / hex_size[h];
-      for (int k = 0; k < kHexNumFrames; ++k) {
-        if (!hex_frame_uses(k, lv)) continue;
-        const Eigen::Matrix3d j = hex_frame_matrix(p, k) * inv_s;
+      const double inv_s = inv_hex_size[h];
+      const CornerFrames& cf = corner_frames[lv];
+      for (int f = 0; f < cf.count; ++f) {
+        const Eigen::Matrix3d j = hex_frame_matrix(p, cf.frame[f]) * inv_s;
+        const double t = j.squaredNorm();
+        const double d = j.determinant();
+        const double c = chi_value(d, eps);
+        const double phi = 1.0 / portable_cbrt(c * c);  // chi^(-2/3), same bits in wasm
+        const double psi = (d * d + 1.0) / c;
+        e += t * phi + lambda * psi;
+      }
+    }
+    return e;
+  }
+
+  // The same energy with its gradient and Hessian in pos (the same bits of
+  // the energy as above).
+  double vertex_energy(int v, const Eigen::Vector3d& pos, Eigen::Vector3d& grad,
+                       Eigen::Matrix3d& hess) const {
+    double e = 0;
+    grad.setZero();
+    hess.setZero();
+    for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
+      const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
+      auto p = corners(h);
+      p[lv] = pos;
+      const double inv_s = inv_hex_size[h];
+      const CornerFrames& cf = corner_frames[lv];
+      for (int f = 0; f < cf.count; ++f) {
+        const Eigen::Matrix3d j = hex_frame_matrix(p, cf.frame[f]) * inv_s;
         const double t = j.squaredNorm();
         const double d = j.determinant();
         const Chi ch = chi_of(d, eps);
         const double phi = 1.0 / portable_cbrt(ch.c * ch.c);  // chi^(-2/3), same bits in wasm
         const double psi = (d * d + 1.0) / ch.c;
         e += t * phi + lambda * psi;
-        if (!grad) continue;
         // J = J0 + u g^T with u = pos / s: det J is affine in u with slope
         // a = cof(J) g, tr(J^T J) has gradient b = 2 J g and Hessian 2|g|^2 I.
-        const Eigen::Vector3d& g = hex_frame_coeff(k, lv);
+        const Eigen::Vector3d& g = cf.coeff[f];
         const Eigen::Vector3d a = cofactor(j) * g;
         const Eigen::Vector3d b = 2.0 * j * g;
-        const double phi1 = -(2.0 / 3.0) * phi / ch.c * ch.c1;
-        const double phi2 = (10.0 / 9.0) * phi / (ch.c * ch.c) * ch.c1 * ch.c1 -
-                            (2.0 / 3.0) * phi / ch.c * ch.c2;
+        // phi' = -(2/3) phi chi'/chi, phi'' = (10/9) phi chi'^2/chi^2 - (2/3) phi chi''/chi
+        // ((2/3) phi / chi computed once: negating it is exact).
+        const double q = (2.0 / 3.0) * phi / ch.c;
+        const double phi1 = -q * ch.c1;
+        const double phi2 = (10.0 / 9.0) * phi / (ch.c * ch.c) * ch.c1 * ch.c1 - q * ch.c2;
         const double psi1 = 2.0 * d / ch.c - (d * d + 1.0) * ch.c1 / (ch.c * ch.c);
         const double psi2 = 2.0 / ch.c - 4.0 * d * ch.c1 / (ch.c * ch.c) +
                             (d * d + 1.0) * (2.0 * ch.c1 * ch.c1 / (ch.c * ch.c * ch.c) -
                                              ch.c2 / (ch.c * ch.c));
         const double s1 = t * phi1 + lambda * psi1;
-        *grad += (phi * b + s1 * a) * inv_s;
-        if (hess) {
-          Eigen::Matrix3d hu = (t * phi2 + lambda * psi2) * (a * a.transpose()) +
-                               phi1 * (a * b.transpose() + b * a.transpose());
-          hu.diagonal().array() += 2.0 * g.squaredNorm() * phi;
-          *hess += hu * (inv_s * inv_s);
-        }
+        grad += (phi * b + s1 * a) * inv_s;
+        Eigen::Matrix3d hu = (t * phi2 + lambda * psi2) * (a * a.transpose()) +
+                             phi1 * (a * b.transpose() + b * a.transpose());
+        hu.diagonal().array() += 2.0 * cf.coeff_sq[f] * phi;
+        hess += hu * (inv_s * inv_s);
       }
     }
     return e;
@@ -174,7 +228,7 @@ struct Untangler {
     if (motion.dims == 0) return 0;
     Eigen::Vector3d g;
     Eigen::Matrix3d hm;
-    const double e0 = vertex_energy(v, x0, &g, &hm);
+    const double e0 = vertex_energy(v, x0, g, hm);
     if (!std::isfinite(e0) || !g.allFinite() || !hm.allFinite()) return 0;
     const int nd = motion.dims;
     const SmallMat basis = motion.basis.leftCols(nd);
@@ -215,7 +269,7 @@ struct Untangler {
         // hexes around it, so shorten the step instead.
         if ((cand - raw).norm() > 0.25 * alpha * len) continue;
       }
-      const double e1 = vertex_energy(v, cand, nullptr, nullptr);
+      const double e1 = vertex_energy(v, cand);
       const bool ok = cls == VertClass::Interior && !clamped ? e1 <= e0 + 1e-4 * alpha * slope : e1 < e0;
       if (ok && std::isfinite(e1)) {
         x[v] = cand;
@@ -289,6 +343,8 @@ struct Untangler {
       for (int v : mesh.hexes[h]) s += vert_size[v];
       if (s > 0) hex_size[h] = s / 8.0;
     }
+    inv_hex_size.resize(nh);
+    for (int h = 0; h < nh; ++h) inv_hex_size[h] = 1.0 / hex_size[h];
     for (int v = 0; v < nv; ++v)
       if (!(vert_size[v] > 0)) vert_size[v] = mean_size;
     movable.clear();

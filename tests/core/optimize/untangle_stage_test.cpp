@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "hexframe/analysis/boundary.h"
 #include "hexframe/analysis/quality.h"
@@ -121,6 +123,37 @@ TEST(UntangleStage, FixesOneFoldAndLeavesTheRestOfTheMeshAlone) {
       EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
     }
   }
+}
+
+// The note ends with the number of vertex Newton solves (sweep visits): at
+// least every vertex of an inverted hex once (the first sweep), at most every
+// interior vertex (the boundary is pinned in the first pass) in every outer
+// iteration.
+TEST(UntangleStage, NoteCountsVertexSolves) {
+  GridCase g(8, true);
+  auto id = [](int i, int j, int k) { return i + 9 * (j + 9 * k); };
+  g.mesh.points[id(4, 4, 4)] += Eigen::Vector3d(1.3, 0.9, 0.0);
+  std::vector<std::uint8_t> in_inverted(g.mesh.nverts(), 0);
+  for (int h = 0; h < g.mesh.nhexes(); ++h)
+    if (hex_scaled_jacobian(g.mesh, g.mesh.points, h) <= 0)
+      for (int v : g.mesh.hexes[h]) in_inverted[v] = 1;
+  const long long lower = std::count(in_inverted.begin(), in_inverted.end(), 1);
+  ASSERT_GT(lower, 0);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  ASSERT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  const std::string tail = " vertex solves";
+  ASSERT_GE(r.note.size(), tail.size());
+  ASSERT_EQ(r.note.substr(r.note.size() - tail.size()), tail) << r.note;
+  const std::size_t start = r.note.rfind("; ");
+  ASSERT_NE(start, std::string::npos) << r.note;
+  const long long solves = std::stoll(r.note.substr(start + 2));
+  EXPECT_GE(solves, lower) << r.note;
+  EXPECT_LE(solves, static_cast<long long>(r.iterations) * 7 * 7 * 7) << r.note;
+  // Nothing inverted: no work, no count.
+  GridCase valid(3);
+  auto same = valid.mesh.points;
+  EXPECT_EQ(valid.run(*make_untangle_stage(), same).note, "not needed: no inverted hex");
 }
 
 TEST(UntangleStage, UntanglesHeavilyPerturbedGrid) {

@@ -44,7 +44,8 @@
 // inverted, then highest min SJ), so it never ends with more inverted hexes
 // than it started with. A mesh with nothing inverted is returned unchanged.
 // Options: untangle_max_iter, untangle_sweeps (sweeps per outer iteration),
-// untangle_lambda, untangle_rings. Cost per sweep O(hexes in the region).
+// untangle_lambda, untangle_rings. Cost per sweep O(hexes in the region);
+// when it works, the note ends with its vertex solves (sweep visits, all passes).
 #pragma once
 
 #include <memory>

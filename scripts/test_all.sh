@@ -3,7 +3,8 @@
 # and CI's (.ci/run). Steps, each fatal on failure:
 #   1. native build (build/) and the GoogleTest + Python suites through ctest
 #   2. the same suites under AddressSanitizer + UBSan (build-asan/)
-#   3. checks on the published meshes in ../shared/data/hex, when present
+#   3. checks on the published meshes in ../shared/data/hex, when present: SJ
+#      against VTK's Verdict, and hexframe against the edge-cone outputs
 #   4. the wasm build (build/wasm) and its node tests
 #   5. the browser page (build/web) and its end-to-end test in Chromium
 set -euo pipefail
@@ -32,6 +33,8 @@ shared=../shared/data/hex
 if [ -d "$shared" ]; then
   step "published meshes: quality against VTK's Verdict"
   /usr/bin/python3 scripts/verdict_crosscheck.py --cli build/bin/hexframe "$shared"
+  step "published meshes: hexframe against the edge-cone outputs"
+  /usr/bin/python3 scripts/edge_cone_check.py --cli build/bin/hexframe "$shared"
 fi
 
 if [ -f scripts/build_wasm.sh ]; then

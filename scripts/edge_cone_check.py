@@ -1,0 +1,99 @@
+#!/usr/bin/python3
+"""Checks hexframe against the published edge-cone outputs (Livesu et al. 2015).
+
+For each of the six *_in.mesh / *_out.mesh pairs in a directory (default:
+../shared/data/hex next to the repository), this script runs
+`hexframe optimize IN -o OUT --report R.json` with default options and
+`hexframe quality --json` on the published *_out.mesh, prints one row per
+mesh and exits 1 when
+
+  - an output has an inverted hex (SJ <= 0) or kept its tangled input, or
+  - its min SJ is not above the published output's, unless the mesh is in
+    KNOWN_SHORTFALLS (then the row says "not met (known)" and only validity
+    is required; a known shortfall that is met again is reported, so the
+    entry can be removed).
+
+So a change that loses one of the targets BENCHMARKS.md reports as met, or
+makes any of the six invalid again, fails CI instead of waiting for the
+next benchmark run (dragon_in went back to its 84 inverted hexes in the
+second session that way, unnoticed until the third). Exit 2 on bad usage
+or a missing mesh. Cost: about a minute (dragon_in is most of it).
+
+  scripts/edge_cone_check.py [DIR] [--cli build/bin/hexframe]
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+NAMES = ["block", "block_stresstest", "bunny", "cap", "dragon", "hanger_stresstest"]
+# name -> why hexframe's min SJ is below edge-cone's there (validity is still required).
+KNOWN_SHORTFALLS = {
+    "dragon": "min SJ 0.088 against 0.102 since the untangle rescue change of the third "
+              "session (docs/BENCHMARKS.md, dataset table)",
+}
+
+
+def run_json(cmd):
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode not in (0, 3):
+        raise RuntimeError("%s: exit %d: %s" % (" ".join(cmd), p.returncode, p.stderr.strip()))
+    return p
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dir", nargs="?", default=os.path.join(ROOT, "..", "shared", "data", "hex"))
+    ap.add_argument("--cli", default=os.path.join(ROOT, "build", "bin", "hexframe"))
+    args = ap.parse_args(argv)
+    if not os.access(args.cli, os.X_OK):
+        print("edge_cone_check: %s: not an executable (build it first)" % args.cli, file=sys.stderr)
+        return 2
+    failures = []
+    print("| mesh | input min SJ / inv. | hexframe min SJ / inv. | edge-cone min SJ | target |")
+    print("|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in NAMES:
+            src = os.path.join(args.dir, name + "_in.mesh")
+            ref = os.path.join(args.dir, name + "_out.mesh")
+            for path in (src, ref):
+                if not os.path.isfile(path):
+                    print("edge_cone_check: %s: missing" % path, file=sys.stderr)
+                    return 2
+            out = os.path.join(tmp, name + ".mesh")
+            rep = os.path.join(tmp, name + ".json")
+            run_json([args.cli, "optimize", src, "-o", out, "--report", rep, "--quiet"])
+            with open(rep) as f:
+                report = json.load(f)
+            published = json.loads(run_json([args.cli, "quality", "--json", ref]).stdout)
+            got, inp = report["output"], report["input"]
+            valid = got["inverted"] == 0
+            beats = got["min_sj"] > published["min_sj"]
+            known = KNOWN_SHORTFALLS.get(name)
+            if not valid:
+                verdict = "FAILED: %d inverted remain%s" % (got["inverted"],
+                                                            " (kept the input)" if report["kept_input"] else "")
+                failures.append(name)
+            elif beats:
+                verdict = "met" + (" (listed as a known shortfall: remove it)" if known else "")
+            elif known:
+                verdict = "not met (known: %s)" % known
+            else:
+                verdict = "FAILED: not above edge-cone"
+                failures.append(name)
+            print("| %s | %.3f / %d | %.3f / %d | %.3f | %s |" % (
+                name, inp["min_sj"], inp["inverted"], got["min_sj"], got["inverted"],
+                published["min_sj"], verdict), flush=True)
+    if failures:
+        print("edge_cone_check: failed on %s" % ", ".join(failures), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -13,21 +13,22 @@
 // plain variants with GLIBC_TUNABLES). These functions make the agreement
 // hold by construction, on any C library and CPU.
 //
-// Method: exp: x = k ln2 + r with |r| <= ln2/2 (Cody-Waite split of ln2),
-// e^r by its Taylor series to degree 13 (truncation below 1e-17 relative;
-// Estrin's scheme), times 2^k built from bits. log: x = m 2^e with m in
-// [sqrt(1/2), sqrt(2)), log m = 2 atanh(s), s = (m - 1)/(m + 1), by its odd
-// series to s^21 (|s| < 0.172, truncation below 1e-17), plus e ln2 in two
-// parts.
+// Method: exp: x = (64 m + j) ln2/64 + r with |r| <= ln2/128 (Cody-Waite
+// split of ln2/64), e^x = 2^m 2^(j/64) (1 + (e^r - 1)), 2^(j/64) from a table
+// of correctly rounded values, e^r - 1 by its Taylor series to degree 6
+// (truncation below 1e-18 relative), 2^m built from bits. log: x = m 2^e
+// with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(s), s = (m - 1)/(m + 1),
+// by its odd series to s^21 (|s| < 0.172, truncation below 1e-17), plus
+// e ln2 in two parts.
 // Accuracy: within 2 ulp of the correctly rounded value over the ranges
 // tested (tests/core/util/portable_exp_test.cpp); on 1M random arguments in
-// polish's ranges, exp on [-80, 0] 89% and log on [1, 50] 95% exact.
+// polish's ranges, exp on [-80, 0] 76% and log on [1, 50] 95% exact.
 // Special values as the C library: exp(-inf) = 0, exp(+inf) = +inf,
 // overflow +inf, underflow 0 or a subnormal; log(0) = -inf, log(x < 0) =
-// NaN, log(+inf) = +inf; NaN gives NaN. Never throws. Cost: about 15
-// multiply-adds (exp), one division and about 12 multiply-adds (log); polish
-// ran about 5% more instructions than with glibc's (callgrind, a 19k-hex
-// Gmsh mesh).
+// NaN, log(+inf) = +inf; NaN gives NaN. Never throws. Cost: a table lookup
+// and about 8 multiply-adds (exp), one division and about 12 multiply-adds
+// (log); polish on flange_100k, one thread, took 5-8% longer than with
+// glibc's exp and log (three runs each, load 1).
 #pragma once
 
 #include <cmath>
@@ -54,30 +55,61 @@ inline double pow2(int k) {
 
 }  // namespace portable_detail
 
+namespace portable_detail {
+
+// 2^(j/64) for j = 0..63, each correctly rounded (computed to 60 digits).
+constexpr double kExp2Table[64] = {
+    0x1.0000000000000p+0, 0x1.02c9a3e778061p+0, 0x1.059b0d3158574p+0,
+    0x1.0874518759bc8p+0, 0x1.0b5586cf9890fp+0, 0x1.0e3ec32d3d1a2p+0,
+    0x1.11301d0125b51p+0, 0x1.1429aaea92de0p+0, 0x1.172b83c7d517bp+0,
+    0x1.1a35beb6fcb75p+0, 0x1.1d4873168b9aap+0, 0x1.2063b88628cd6p+0,
+    0x1.2387a6e756238p+0, 0x1.26b4565e27cddp+0, 0x1.29e9df51fdee1p+0,
+    0x1.2d285a6e4030bp+0, 0x1.306fe0a31b715p+0, 0x1.33c08b26416ffp+0,
+    0x1.371a7373aa9cbp+0, 0x1.3a7db34e59ff7p+0, 0x1.3dea64c123422p+0,
+    0x1.4160a21f72e2ap+0, 0x1.44e086061892dp+0, 0x1.486a2b5c13cd0p+0,
+    0x1.4bfdad5362a27p+0, 0x1.4f9b2769d2ca7p+0, 0x1.5342b569d4f82p+0,
+    0x1.56f4736b527dap+0, 0x1.5ab07dd485429p+0, 0x1.5e76f15ad2148p+0,
+    0x1.6247eb03a5585p+0, 0x1.6623882552225p+0, 0x1.6a09e667f3bcdp+0,
+    0x1.6dfb23c651a2fp+0, 0x1.71f75e8ec5f74p+0, 0x1.75feb564267c9p+0,
+    0x1.7a11473eb0187p+0, 0x1.7e2f336cf4e62p+0, 0x1.82589994cce13p+0,
+    0x1.868d99b4492edp+0, 0x1.8ace5422aa0dbp+0, 0x1.8f1ae99157736p+0,
+    0x1.93737b0cdc5e5p+0, 0x1.97d829fde4e50p+0, 0x1.9c49182a3f090p+0,
+    0x1.a0c667b5de565p+0, 0x1.a5503b23e255dp+0, 0x1.a9e6b5579fdbfp+0,
+    0x1.ae89f995ad3adp+0, 0x1.b33a2b84f15fbp+0, 0x1.b7f76f2fb5e47p+0,
+    0x1.bcc1e904bc1d2p+0, 0x1.c199bdd85529cp+0, 0x1.c67f12e57d14bp+0,
+    0x1.cb720dcef9069p+0, 0x1.d072d4a07897cp+0, 0x1.d5818dcfba487p+0,
+    0x1.da9e603db3285p+0, 0x1.dfc97337b9b5fp+0, 0x1.e502ee78b3ff6p+0,
+    0x1.ea4afa2a490dap+0, 0x1.efa1bee615a27p+0, 0x1.f50765b6e4540p+0,
+    0x1.fa7c1819e90d8p+0,
+};
+// ln2/64 = kLn2By64Hi + kLn2By64Lo; the high part has its low 20 mantissa
+// bits zero, so n * kLn2By64Hi is exact for every |n| < 2^20.
+constexpr double kLn2By64Hi = 0x1.62e42fef00000p-7;
+constexpr double kLn2By64Lo = 0x1.473de6af278edp-40;
+
+}  // namespace portable_detail
+
 inline double portable_exp(double x) {
   using namespace portable_detail;
   if (std::isnan(x)) return x;
   if (x > 709.782712893384) return std::numeric_limits<double>::infinity();
   if (x < -745.1332191019412) return 0.0;
-  // k = round(x / ln2), by truncation (x / ln2 + 0.5 lies in [-1075, 1025)).
-  const double t = x * 1.4426950408889634 + 0.5;
-  int ki = static_cast<int>(t);
-  if (static_cast<double>(ki) > t) --ki;
-  const double k = static_cast<double>(ki);
-  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
-  // Taylor series of e^r to degree 13, by Estrin's scheme (short dependency
-  // chains: the calls of a soft minimum overlap).
-  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
-  const double a1 = 0.5 + r * (1.0 / 6.0);
-  const double a2 = 1.0 / 24.0 + r * (1.0 / 120.0), a3 = 1.0 / 720.0 + r * (1.0 / 5040.0);
-  const double a4 = 1.0 / 40320.0 + r * (1.0 / 362880.0), a5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0);
-  const double a6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
-  const double b0 = r + r2 * a1, b1 = a2 + r2 * a3, b2 = a4 + r2 * a5;
-  // The leading 1 last: e^r - 1 keeps its low bits until then.
-  const double p = 1.0 + ((b0 + r4 * b1) + r8 * (b2 + r4 * a6));
-  if (ki > 1023) return p * pow2(ki - 1) * 2.0;
-  if (ki < -1022) return p * pow2(ki + 54) * (1.0 / 18014398509481984.0);  // 2^-54
-  return p * pow2(ki);
+  // n = round(64 x / ln2), by truncation (64 x / ln2 + 0.5 lies in
+  // [-68800, 65537)); x = (64 m + j) ln2/64 + r with |r| <= ln2/128.
+  const double t = x * 92.33248261689366 + 0.5;
+  int n = static_cast<int>(t);
+  if (static_cast<double>(n) > t) --n;
+  const double dn = static_cast<double>(n);
+  const double r = (x - dn * kLn2By64Hi) - dn * kLn2By64Lo;
+  const int j = n & 63;
+  const int m = (n - j) / 64;  // exact: n - j is a multiple of 64
+  // e^r - 1 to degree 6 (truncation below 1e-18 relative for |r| <= 0.0055).
+  const double p =
+      r + (r * r) * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0)))));
+  const double y = kExp2Table[j] + kExp2Table[j] * p;
+  if (m > 1023) return y * pow2(m - 1) * 2.0;
+  if (m < -1022) return y * pow2(m + 54) * (1.0 / 18014398509481984.0);  // 2^-54
+  return y * pow2(m);
 }
 
 inline double portable_log(double x) {

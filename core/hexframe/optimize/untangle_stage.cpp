@@ -150,35 +150,18 @@ struct Untangler {
     return e;
   }
 
-  // Energy of the frames that depend on vertex v, with v at `pos`.
-  double vertex_energy(int v, const Eigen::Vector3d& pos) const {
+  // Energy of the frames that depend on vertex v, with v at `pos`; with
+  // kDerivatives also its gradient and Hessian in pos (grad, hess). The
+  // energy has the same bits either way; the line search asks for it alone,
+  // which skips chi's derivatives and the cofactors.
+  template <bool kDerivatives>
+  double vertex_energy(int v, const Eigen::Vector3d& pos, Eigen::Vector3d* grad = nullptr,
+                       Eigen::Matrix3d* hess = nullptr) const {
     double e = 0;
-    for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
-      const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
-      auto p = corners(h);
-      p[lv] = pos;
-      const double inv_s = inv_hex_size[h];
-      const CornerFrames& cf = corner_frames[lv];
-      for (int f = 0; f < cf.count; ++f) {
-        const Eigen::Matrix3d j = hex_frame_matrix(p, cf.frame[f]) * inv_s;
-        const double t = j.squaredNorm();
-        const double d = j.determinant();
-        const double c = chi_value(d, eps);
-        const double phi = 1.0 / portable_cbrt(c * c);  // chi^(-2/3), same bits in wasm
-        const double psi = (d * d + 1.0) / c;
-        e += t * phi + lambda * psi;
-      }
+    if constexpr (kDerivatives) {
+      grad->setZero();
+      hess->setZero();
     }
-    return e;
-  }
-
-  // The same energy with its gradient and Hessian in pos (the same bits of
-  // the energy as above).
-  double vertex_energy(int v, const Eigen::Vector3d& pos, Eigen::Vector3d& grad,
-                       Eigen::Matrix3d& hess) const {
-    double e = 0;
-    grad.setZero();
-    hess.setZero();
     for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i) {
       const int h = in.topo.vert_hexes[i], lv = in.topo.vert_hex_corner[i];
       auto p = corners(h);
@@ -189,30 +172,32 @@ struct Untangler {
         const Eigen::Matrix3d j = hex_frame_matrix(p, cf.frame[f]) * inv_s;
         const double t = j.squaredNorm();
         const double d = j.determinant();
-        const Chi ch = chi_of(d, eps);
+        const Chi ch = kDerivatives ? chi_of(d, eps) : Chi{chi_value(d, eps), 0.0, 0.0};
         const double phi = 1.0 / portable_cbrt(ch.c * ch.c);  // chi^(-2/3), same bits in wasm
         const double psi = (d * d + 1.0) / ch.c;
         e += t * phi + lambda * psi;
-        // J = J0 + u g^T with u = pos / s: det J is affine in u with slope
-        // a = cof(J) g, tr(J^T J) has gradient b = 2 J g and Hessian 2|g|^2 I.
-        const Eigen::Vector3d& g = cf.coeff[f];
-        const Eigen::Vector3d a = cofactor(j) * g;
-        const Eigen::Vector3d b = 2.0 * j * g;
-        // phi' = -(2/3) phi chi'/chi, phi'' = (10/9) phi chi'^2/chi^2 - (2/3) phi chi''/chi
-        // ((2/3) phi / chi computed once: negating it is exact).
-        const double q = (2.0 / 3.0) * phi / ch.c;
-        const double phi1 = -q * ch.c1;
-        const double phi2 = (10.0 / 9.0) * phi / (ch.c * ch.c) * ch.c1 * ch.c1 - q * ch.c2;
-        const double psi1 = 2.0 * d / ch.c - (d * d + 1.0) * ch.c1 / (ch.c * ch.c);
-        const double psi2 = 2.0 / ch.c - 4.0 * d * ch.c1 / (ch.c * ch.c) +
-                            (d * d + 1.0) * (2.0 * ch.c1 * ch.c1 / (ch.c * ch.c * ch.c) -
-                                             ch.c2 / (ch.c * ch.c));
-        const double s1 = t * phi1 + lambda * psi1;
-        grad += (phi * b + s1 * a) * inv_s;
-        Eigen::Matrix3d hu = (t * phi2 + lambda * psi2) * (a * a.transpose()) +
-                             phi1 * (a * b.transpose() + b * a.transpose());
-        hu.diagonal().array() += 2.0 * cf.coeff_sq[f] * phi;
-        hess += hu * (inv_s * inv_s);
+        if constexpr (kDerivatives) {
+          // J = J0 + u g^T with u = pos / s: det J is affine in u with slope
+          // a = cof(J) g, tr(J^T J) has gradient b = 2 J g and Hessian 2|g|^2 I.
+          const Eigen::Vector3d& g = cf.coeff[f];
+          const Eigen::Vector3d a = cofactor(j) * g;
+          const Eigen::Vector3d b = 2.0 * j * g;
+          // phi' = -(2/3) phi chi'/chi, phi'' = (10/9) phi chi'^2/chi^2 - (2/3) phi chi''/chi
+          // ((2/3) phi / chi computed once: negating it is exact).
+          const double q = (2.0 / 3.0) * phi / ch.c;
+          const double phi1 = -q * ch.c1;
+          const double phi2 = (10.0 / 9.0) * phi / (ch.c * ch.c) * ch.c1 * ch.c1 - q * ch.c2;
+          const double psi1 = 2.0 * d / ch.c - (d * d + 1.0) * ch.c1 / (ch.c * ch.c);
+          const double psi2 = 2.0 / ch.c - 4.0 * d * ch.c1 / (ch.c * ch.c) +
+                              (d * d + 1.0) * (2.0 * ch.c1 * ch.c1 / (ch.c * ch.c * ch.c) -
+                                               ch.c2 / (ch.c * ch.c));
+          const double s1 = t * phi1 + lambda * psi1;
+          *grad += (phi * b + s1 * a) * inv_s;
+          Eigen::Matrix3d hu = (t * phi2 + lambda * psi2) * (a * a.transpose()) +
+                               phi1 * (a * b.transpose() + b * a.transpose());
+          hu.diagonal().array() += 2.0 * cf.coeff_sq[f] * phi;
+          *hess += hu * (inv_s * inv_s);
+        }
       }
     }
     return e;
@@ -228,7 +213,7 @@ struct Untangler {
     if (motion.dims == 0) return 0;
     Eigen::Vector3d g;
     Eigen::Matrix3d hm;
-    const double e0 = vertex_energy(v, x0, g, hm);
+    const double e0 = vertex_energy<true>(v, x0, &g, &hm);
     if (!std::isfinite(e0) || !g.allFinite() || !hm.allFinite()) return 0;
     const int nd = motion.dims;
     const SmallMat basis = motion.basis.leftCols(nd);
@@ -269,7 +254,7 @@ struct Untangler {
         // hexes around it, so shorten the step instead.
         if ((cand - raw).norm() > 0.25 * alpha * len) continue;
       }
-      const double e1 = vertex_energy(v, cand);
+      const double e1 = vertex_energy<false>(v, cand);
       const bool ok = cls == VertClass::Interior && !clamped ? e1 <= e0 + 1e-4 * alpha * slope : e1 < e0;
       if (ok && std::isfinite(e1)) {
         x[v] = cand;

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "hexframe/util/assert.h"
+#include "hexframe/util/byte_order.h"
 
 namespace hexframe {
 
@@ -22,16 +23,12 @@ void append_int(std::string& out, long long value) {
   out.append(buf, r.ptr);
 }
 
-namespace {
-
-bool host_is_big_endian() {
-  const unsigned one = 1;
-  unsigned char first;
-  std::memcpy(&first, &one, 1);
-  return first == 0;
+void point_bytes(const Eigen::Vector3d& p, bool big_endian, char out[24]) {
+  const double xyz[3] = {p.x(), p.y(), p.z()};
+  std::memcpy(out, xyz, 24);
+  if (big_endian != host_big_endian())
+    for (int k = 0; k < 3; ++k) std::reverse(out + 8 * k, out + 8 * k + 8);
 }
-
-}  // namespace
 
 std::string patch_coordinates(const HexMesh& mesh) {
   HF_ASSERT(mesh.source != nullptr);
@@ -46,15 +43,9 @@ std::string patch_coordinates(const HexMesh& mesh) {
 
   if (src.binary) {
     std::string out = src.bytes;
-    const bool swap = src.big_endian != host_is_big_endian();
     for (int v : moved) {
-      double xyz[3] = {mesh.points[v].x(), mesh.points[v].y(), mesh.points[v].z()};
-      char raw[24];
-      std::memcpy(raw, xyz, 24);
-      if (swap)
-        for (int k = 0; k < 3; ++k) std::reverse(raw + 8 * k, raw + 8 * k + 8);
       HF_ASSERT(src.coord_spans[v].offset + 24 <= out.size());
-      std::memcpy(&out[src.coord_spans[v].offset], raw, 24);
+      point_bytes(mesh.points[v], src.big_endian, &out[src.coord_spans[v].offset]);
     }
     return out;
   }

@@ -20,6 +20,10 @@ std::string patch_coordinates(const HexMesh& mesh);
 // "x y z" with %.17g each, the text every writer uses for a coordinate triple.
 std::string format_point(const Eigen::Vector3d& p);
 
+// The three doubles of p in the given byte order, into out[0..24): what a
+// binary MSH or VTK coordinate triple holds.
+void point_bytes(const Eigen::Vector3d& p, bool big_endian, char out[24]);
+
 // Appends the decimal text of `value` to `out` (the writers' integers).
 void append_int(std::string& out, long long value);
 

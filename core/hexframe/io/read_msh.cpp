@@ -22,18 +22,12 @@
 #include "hexframe/io/file_io.h"
 #include "hexframe/io/msh_cursor.h"
 #include "hexframe/io/msh_model.h"
+#include "hexframe/util/byte_order.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
 
 namespace {
-
-bool host_big_endian() {
-  const std::uint32_t one = 1;
-  unsigned char first;
-  std::memcpy(&first, &one, 1);
-  return first == 0;
-}
 
 // 2.2 files list an element once per physical group it belongs to: which
 // (element tag, hex or quad) pairs were already taken. A byte per tag when

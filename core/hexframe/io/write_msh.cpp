@@ -24,13 +24,6 @@ namespace hexframe {
 
 namespace {
 
-bool host_big_endian() {
-  const unsigned one = 1;
-  unsigned char first;
-  std::memcpy(&first, &one, 1);
-  return first == 0;
-}
-
 // The binary source's bytes with each moved vertex's three doubles rewritten
 // in the source's byte order (the bytes patch_coordinates gives), handed to
 // sink in pieces of about 1 MB from one reused buffer: no copy of the file.
@@ -42,7 +35,6 @@ void patch_binary(const HexMesh& mesh, const SourceFile& src, const ByteSink& si
   auto at = [&](int v) { return src.coord_spans[v].offset; };
   if (!std::is_sorted(moved.begin(), moved.end(), [&](int a, int b) { return at(a) < at(b); }))
     std::sort(moved.begin(), moved.end(), [&](int a, int b) { return at(a) < at(b); });
-  const bool swap = src.big_endian != host_big_endian();
   const std::size_t size = src.bytes.size(), chunk = std::size_t{1} << 20;
   std::vector<char> buf;
   std::size_t pos = 0, next = 0;
@@ -58,26 +50,29 @@ void patch_binary(const HexMesh& mesh, const SourceFile& src, const ByteSink& si
     for (; next < moved.size() && at(moved[next]) < end; ++next) {
       const int v = moved[next];
       HF_ASSERT(at(v) >= pos && at(v) + 24 <= end);
-      const double xyz[3] = {mesh.points[v].x(), mesh.points[v].y(), mesh.points[v].z()};
-      char* raw = buf.data() + (at(v) - pos);
-      std::memcpy(raw, xyz, 24);
-      if (swap)
-        for (int k = 0; k < 3; ++k) std::reverse(raw + 8 * k, raw + 8 * k + 8);
+      point_bytes(mesh.points[v], src.big_endian, buf.data() + (at(v) - pos));
     }
     sink(buf.data(), end - pos);
     pos = end;
   }
 }
 
+// The mesh's MSH source when the output can be made from it (an MSH file
+// read with its model and one coordinate span per vertex), else null.
+const SourceFile* msh_source(const HexMesh& mesh) {
+  const SourceFile* src = mesh.source.get();
+  const bool usable = src != nullptr && src->format == Format::Msh && src->model != nullptr &&
+                      src->points.size() == mesh.points.size() &&
+                      src->coord_spans.size() == mesh.points.size();
+  return usable ? src : nullptr;
+}
+
 // What write_msh does, decided once: patch a binary source, or build bytes.
 bool patches_binary_source(const HexMesh& mesh, int version, int binary, const SourceFile** out) {
   if (version != 0 && version != 22 && version != 40 && version != 41)
     throw Error("write_msh: unsupported MSH version " + std::to_string(version) + " (22, 40 or 41)");
-  const SourceFile* src = mesh.source.get();
-  const bool from_source = src != nullptr && src->format == Format::Msh && src->model != nullptr &&
-                           src->points.size() == mesh.points.size() &&
-                           src->coord_spans.size() == mesh.points.size();
-  if (!from_source || !src->binary) return false;
+  const SourceFile* src = msh_source(mesh);
+  if (src == nullptr || !src->binary) return false;
   const int src_version = src->msh_version_major * 10 + src->msh_version_minor;
   if ((version == 0 ? src_version : version) != src_version || binary == 0) return false;
   *out = src;
@@ -101,10 +96,8 @@ std::string write_msh(const HexMesh& mesh, int version, int binary) {
     patch_binary(mesh, *psrc, [&](const char* data, std::size_t n) { out.append(data, n); });
     return out;
   }
-  const SourceFile* src = mesh.source.get();
-  const bool from_source = src != nullptr && src->format == Format::Msh && src->model != nullptr &&
-                           src->points.size() == mesh.points.size() &&
-                           src->coord_spans.size() == mesh.points.size();
+  const SourceFile* src = msh_source(mesh);
+  const bool from_source = src != nullptr;
   const int src_version = from_source ? src->msh_version_major * 10 + src->msh_version_minor : 41;
   const int out_version = version == 0 ? src_version : version;
   const bool out_binary = binary < 0 ? (from_source && src->binary) : binary != 0;

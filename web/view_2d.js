@@ -11,9 +11,8 @@
 // worst), update(positions, sj, worst), set_transparent(bool), dispose(). The
 // arrays are transferred to the worker: the caller must not use them
 // afterwards. Cost on the page: constant per call and per pointer event.
+import { open_render_channel, transfer_buffers } from './render_channel.js';
 import { bounds } from './surface_arrays.js';
-
-const buffers = (...arrays) => arrays.filter((a) => a && a.buffer instanceof ArrayBuffer).map((a) => a.buffer);
 
 export class View2D {
   constructor(container) {
@@ -23,36 +22,12 @@ export class View2D {
     this.canvas.className = 'view-2d';
     container.appendChild(this.canvas);
     this.camera = { yaw: -0.5, pitch: 0.45, zoom: 1 };
-    this.drawn = 0;
-    let on_ready, on_fail;
-    this.ready = new Promise((ok, no) => { on_ready = ok; on_fail = no; });
-    const on_reply = (msg) => {
-      if (msg.type === 'ready') on_ready();
-      else if (msg.type === 'drawn') this.canvas.dataset.drawn = String(++this.drawn);
-      else if (msg.type === 'error') {
-        on_fail(new Error(msg.message));
-        console.warn(msg.message);
-      }
-    };
-    this.queued = [];
-    this.send = null;
-    if (typeof this.canvas.transferControlToOffscreen === 'function' && typeof OffscreenCanvas === 'function') {
-      const offscreen = this.canvas.transferControlToOffscreen();
-      this.worker = new Worker(new URL('./render_worker.js', import.meta.url), { type: 'module' });
-      this.worker.onmessage = (e) => on_reply(e.data);
-      this.worker.onerror = (e) => {
-        e.preventDefault();
-        on_reply({ type: 'error', message: `the 2D view's worker stopped: ${e.message || 'unknown error'}` });
-      };
-      this.worker.postMessage({ type: 'init', canvas: offscreen, kind: '2d' }, [offscreen]);
-      this.send = (msg, transfer = []) => this.worker.postMessage(msg, transfer);
-    } else {
-      import('./scene_2d.js').then(({ scene2d_handler }) => {
-        const handle = scene2d_handler(this.canvas, on_reply);
-        this.send = (msg) => handle(msg);
-        for (const [m] of this.queued.splice(0)) handle(m);
-      }, (e) => on_reply({ type: 'error', message: String(e && e.message ? e.message : e) }));
-    }
+    this.channel = open_render_channel(this.canvas, {
+      label: '2D',
+      init: { kind: '2d' },
+      local: () => import('./scene_2d.js').then(({ scene2d_handler }) => scene2d_handler),
+    });
+    this.ready = this.channel.ready;
     let drag = null;
     this.canvas.addEventListener('pointerdown', (e) => {
       drag = { x: e.clientX, y: e.clientY };
@@ -78,8 +53,7 @@ export class View2D {
   }
 
   post(msg, transfer) {
-    if (this.send) this.send(msg, transfer);
-    else this.queued.push([msg, transfer]);
+    this.channel.post(msg, transfer);
   }
 
   send_camera() {
@@ -101,15 +75,15 @@ export class View2D {
     const { center, radius } = geometry.bounds || bounds(geometry.positions, geometry.boundary);
     const { positions, hexes, boundary, boundary_hex } = geometry;
     this.post({ type: 'mesh', geometry: { positions, hexes, boundary, boundary_hex }, sj, worst, center, radius },
-      buffers(positions, hexes, boundary, boundary_hex, sj, worst));
+      transfer_buffers(positions, hexes, boundary, boundary_hex, sj, worst));
   }
 
   update(positions, sj, worst) {
-    this.post({ type: 'update', positions, sj, worst }, buffers(positions, sj, worst));
+    this.post({ type: 'update', positions, sj, worst }, transfer_buffers(positions, sj, worst));
   }
 
   dispose() {
     this.resize_observer.disconnect();
-    if (this.worker) this.worker.terminate();
+    this.channel.dispose();
   }
 }

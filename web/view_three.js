@@ -19,9 +19,8 @@
 // missing).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { open_render_channel, transfer_buffers } from './render_channel.js';
 import { bounds } from './surface_arrays.js';
-
-const buffers = (...arrays) => arrays.filter((a) => a && a.buffer instanceof ArrayBuffer).map((a) => a.buffer);
 
 export class ThreeView {
   constructor(container, options = {}) {
@@ -30,39 +29,14 @@ export class ThreeView {
     const canvas = document.createElement('canvas');
     container.appendChild(canvas);
     this.canvas = canvas;
-    let on_ready, on_fail;
-    this.ready = new Promise((ok, no) => { on_ready = ok; on_fail = no; });
-    this.drawn = 0;
-    const on_reply = (msg) => {
-      if (msg.type === 'ready') on_ready();
-      else if (msg.type === 'drawn') this.canvas.dataset.drawn = String(++this.drawn);
-      else if (msg.type === 'error') {
-        on_fail(new Error(msg.message));
-        console.warn(msg.message);
-      }
-    };
-    if (typeof canvas.transferControlToOffscreen === 'function' && typeof OffscreenCanvas === 'function') {
-      const offscreen = canvas.transferControlToOffscreen();
-      this.worker = new Worker(new URL('./render_worker.js', import.meta.url), { type: 'module' });
-      this.worker.onmessage = (e) => on_reply(e.data);
-      this.worker.onerror = (e) => {
-        e.preventDefault();
-        on_reply({ type: 'error', message: `the 3D view's worker stopped: ${e.message || 'unknown error'}` });
-      };
-      this.worker.postMessage({ type: 'init', canvas: offscreen, options }, [offscreen]);
-      this.send = (msg, transfer = []) => this.worker.postMessage(msg, transfer);
-      this.where = 'worker';
-    } else {
-      // No OffscreenCanvas: the same scene on the page.
-      this.send = null;
-      this.where = 'page';
-      this.local = import('./scene_three.js').then(({ scene_handler }) => {
-        const handle = scene_handler(canvas, on_reply, options);
-        this.send = (msg) => handle(msg);
-        for (const [m] of this.queued.splice(0)) handle(m);
-      }, (e) => on_reply({ type: 'error', message: String(e && e.message ? e.message : e) }));
-      this.queued = [];
-    }
+    this.channel = open_render_channel(canvas, {
+      label: '3D',
+      init: { options },
+      local: () => import('./scene_three.js').then(({ scene_handler }) =>
+        (c, reply) => scene_handler(c, reply, options)),
+    });
+    this.ready = this.channel.ready;
+    this.where = this.channel.where;
     this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
     // z up (Gmsh's and most CAD's habit); OrbitControls reads it when made.
     this.camera.up.set(0, 0, 1);
@@ -74,8 +48,7 @@ export class ThreeView {
   }
 
   post(msg, transfer) {
-    if (this.send) this.send(msg, transfer);
-    else this.queued.push([msg, transfer]);
+    this.channel.post(msg, transfer);
   }
 
   send_camera() {
@@ -109,16 +82,16 @@ export class ThreeView {
     this.send_camera();
     const { positions, hexes, boundary, boundary_hex } = geometry;
     this.post({ type: 'mesh', geometry: { positions, hexes, boundary, boundary_hex }, sj, worst, center },
-      buffers(positions, hexes, boundary, boundary_hex, sj, worst));
+      transfer_buffers(positions, hexes, boundary, boundary_hex, sj, worst));
   }
 
   dispose() {
     this.resize_observer.disconnect();
     this.controls.dispose();
-    if (this.worker) this.worker.terminate();
+    this.channel.dispose();
   }
 
   update(positions, sj, worst) {
-    this.post({ type: 'update', positions, sj, worst }, buffers(positions, sj, worst));
+    this.post({ type: 'update', positions, sj, worst }, transfer_buffers(positions, sj, worst));
   }
 }

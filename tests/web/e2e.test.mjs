@@ -305,6 +305,35 @@ test('without WebGL the page draws the 2D fallback view', async () => {
   }
 });
 
+test('without OffscreenCanvas both views draw on the page (render_channel.js)', async () => {
+  for (const [args, kind] of [[[], /WebGL/], [['--disable-webgl', '--disable-webgl2'], /2D/]]) {
+    const context = await launch(args);
+    try {
+      await context.addInitScript(() => { delete HTMLCanvasElement.prototype.transferControlToOffscreen; });
+      const { page, problems } = await open_page(context);
+      assert.equal(await page.evaluate(() => typeof HTMLCanvasElement.prototype.transferControlToOffscreen),
+        'undefined');
+      await page.setInputFiles('#file', part_msh);
+      await wait_state(page, ['loaded'], 60000);
+      await page.waitForFunction(() => document.getElementById('view-kind').textContent.length > 0);
+      assert.match(await page.textContent('#view-kind'), kind);
+      await page.waitForFunction(() => Number(document.querySelector('#view canvas').dataset.drawn || 0) >= 1,
+        null, { timeout: 30000 });
+      // A drag draws a new frame there too.
+      const frames = await page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn));
+      const box = await page.locator('#view canvas').boundingBox();
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.width / 2 + 100, box.y + box.height / 2, { steps: 4 });
+      await page.mouse.up();
+      await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
+      assert.deepEqual(problems, []);
+    } finally {
+      await context.close();
+    }
+  }
+});
+
 async function cancel_test(base) {
   const context = await launch();
   try {

@@ -30,8 +30,10 @@ double hex_scaled_jacobian(const std::array<Eigen::Vector3d, 8>& corners);
 // `degenerate` set for a zero-length column. Inline and the one definition,
 // so that the polish stage's per-frame trials are bit-identical to
 // hex_scaled_jacobian.
-inline double hex_frame_sj(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
-  Eigen::Vector3d a, b, c;
+// hex_frame_columns: the three columns a, b, c of that frame (the centre
+// frame's are sums of opposite edges), shared with polish's gradients.
+inline void hex_frame_columns(const std::array<Eigen::Vector3d, 8>& p, int f, Eigen::Vector3d& a,
+                              Eigen::Vector3d& b, Eigen::Vector3d& c) {
   if (f == 0) {
     a = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
     b = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
@@ -43,6 +45,11 @@ inline double hex_frame_sj(const std::array<Eigen::Vector3d, 8>& p, int f, bool&
     b = p[k[1]] - p[lv];
     c = p[k[2]] - p[lv];
   }
+}
+
+inline double hex_frame_sj(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
+  Eigen::Vector3d a, b, c;
+  hex_frame_columns(p, f, a, b, c);
   const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
   // Verdict's threshold for a zero-length edge.
   const double tiny = std::numeric_limits<double>::min();

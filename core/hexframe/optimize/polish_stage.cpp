@@ -100,18 +100,8 @@ inline bool frame_grad(const std::array<Eigen::Vector3d, 8>& p, int f, int lv, d
   static constexpr int kRef[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
                                      {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
   Eigen::Vector3d c0, c1, c2;
-  int k = -1;
-  if (f == 0) {
-    c0 = (p[1] - p[0]) + (p[2] - p[3]) + (p[5] - p[4]) + (p[6] - p[7]);
-    c1 = (p[3] - p[0]) + (p[2] - p[1]) + (p[7] - p[4]) + (p[6] - p[5]);
-    c2 = (p[4] - p[0]) + (p[5] - p[1]) + (p[6] - p[2]) + (p[7] - p[3]);
-  } else {
-    k = f - 1;
-    const auto& c = kHexCornerFrame[k];
-    c0 = p[c[0]] - p[k];
-    c1 = p[c[1]] - p[k];
-    c2 = p[c[2]] - p[k];
-  }
+  hex_frame_columns(p, f, c0, c1, c2);
+  const int k = f - 1;  // the corner frame's corner; -1 for the centre frame
   const double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
   const double tiny = std::numeric_limits<double>::min();
   if (la <= tiny || lb <= tiny || lc <= tiny) return false;

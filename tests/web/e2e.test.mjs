@@ -103,6 +103,19 @@ async function launch(extra_args = []) {
   });
 }
 
+// Drags from the middle of the view's canvas by (dx, dy) and waits until its
+// renderer has drawn a frame after the ones counted before the drag
+// (canvas.dataset.drawn).
+async function drag_redraws(page, dx = 100, dy = 0, steps = 4) {
+  const frames = await page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn));
+  const box = await page.locator('#view canvas').boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + dx, box.y + box.height / 2 + dy, { steps });
+  await page.mouse.up();
+  await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
+}
+
 const state = (page) => page.evaluate(() => document.body.dataset.state);
 const wait_state = (page, wanted, timeout = 120000) =>
   page.waitForFunction((w) => w.includes(document.body.dataset.state), wanted, { timeout });
@@ -195,13 +208,7 @@ test('upload a Gmsh mesh, optimize, download: the file checks out independently'
     const drawn = () => page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn || 0));
     assert.ok(await drawn() >= 1, 'the 3D view drew a frame with the mesh');
     const picture = await canvas.screenshot();
-    const frames = await drawn();
-    const box = await canvas.boundingBox();
-    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-    await page.mouse.down();
-    await page.mouse.move(box.x + box.width / 2 + 150, box.y + box.height / 2 + 40, { steps: 6 });
-    await page.mouse.up();
-    await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
+    await drag_redraws(page, 150, 40, 6);
     let changed = false;
     for (let i = 0; i < 20 && !changed; i++) {
       changed = !picture.equals(await canvas.screenshot());
@@ -292,13 +299,7 @@ test('without WebGL the page draws the 2D fallback view', async () => {
     assert.ok(distinct > 10, `2D view colors: ${distinct}`);
     await page.screenshot({ path: join(artifacts, 'e2e_2d_fallback.png'), fullPage: true });
     // A drag rotates it: the worker draws a new frame.
-    const frames = await page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn));
-    const box = await page.locator('#view canvas').boundingBox();
-    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-    await page.mouse.down();
-    await page.mouse.move(box.x + box.width / 2 + 100, box.y + box.height / 2, { steps: 4 });
-    await page.mouse.up();
-    await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
+    await drag_redraws(page);
     assert.deepEqual(problems, []);
   } finally {
     await context.close();
@@ -320,13 +321,7 @@ test('without OffscreenCanvas both views draw on the page (render_channel.js)', 
       await page.waitForFunction(() => Number(document.querySelector('#view canvas').dataset.drawn || 0) >= 1,
         null, { timeout: 30000 });
       // A drag draws a new frame there too.
-      const frames = await page.evaluate(() => Number(document.querySelector('#view canvas').dataset.drawn));
-      const box = await page.locator('#view canvas').boundingBox();
-      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-      await page.mouse.down();
-      await page.mouse.move(box.x + box.width / 2 + 100, box.y + box.height / 2, { steps: 4 });
-      await page.mouse.up();
-      await page.waitForFunction((n) => Number(document.querySelector('#view canvas').dataset.drawn) > n, frames);
+      await drag_redraws(page);
       assert.deepEqual(problems, []);
     } finally {
       await context.close();

@@ -7,8 +7,6 @@
 #include <limits>
 #include <numeric>
 #include <string>
-#include <system_error>
-#include <thread>
 
 #include "hexframe/analysis/quality.h"
 #include "hexframe/mesh/numbering.h"
@@ -16,6 +14,7 @@
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/portable_exp.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -63,9 +62,11 @@ constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
 // When the rounds stall, the bad level rises to this much above the minimum.
 constexpr double kBand = 0.05;
-// A colour class is split over threads only from this many vertices on
-// (below, starting threads costs more than it saves).
-constexpr int kMinParallel = 256;
+// A colour class goes to the worker pool only from this many vertices on
+// (below, waking the threads costs more than it saves), in ranges of
+// kChunk vertices (some microseconds each).
+constexpr int kMinParallel = 64;
+constexpr int kChunk = 8;
 
 double quantize(double q) { return std::round(q / kKeyQuantum); }
 
@@ -154,6 +155,7 @@ struct Polisher {
   double beta = 40.0;
   double step = 0.25;
   int workers = 1;
+  std::unique_ptr<WorkerPool> pool;
   // Working state: SJ per hex and per vertex its length scale (the (hex, lv)
   // incidences are in.topo.vert_hexes / vert_hex_corner).
   std::vector<double> sj;
@@ -480,7 +482,8 @@ struct Polisher {
     if (static_cast<int>(ventity.size()) != nv) ventity.assign(nv, -1);
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
-    workers = worker_count(in.options.threads);
+    pool = std::make_unique<WorkerPool>(worker_count(in.options.threads));
+    workers = pool->size();
     vert_size = vertex_mean_edge_length(mesh, x);
     // The lattice: 2^-30 of the diagonal (1e-9), far below any step (at
     // least polish_step / 2^12 of an edge) and any deviation bound.
@@ -658,30 +661,12 @@ struct Polisher {
     return nmoved;
   }
 
-  // The vertices of one colour, in contiguous ranges over the workers (they
-  // share no hex; the reference surface is thread-safe by its contract).
+  // The vertices of one colour over the pool's threads (they share no hex;
+  // the reference surface is thread-safe by its contract).
   void run_colour(const int* first, int n, std::vector<Scratch>& scratch) {
-    auto range = [&](int w, Scratch& s) {
-      const int b = static_cast<int>(static_cast<long long>(n) * w / workers);
-      const int e = static_cast<int>(static_cast<long long>(n) * (w + 1) / workers);
-      for (int i = b; i < e; ++i) improve_vertex(first[i], s);
-    };
-#if !defined(__EMSCRIPTEN__)
-    std::vector<std::thread> threads;
-    std::vector<int> inline_ranges;
-    for (int w = 1; w < workers; ++w) {
-      try {
-        threads.emplace_back([&range, &scratch, w] { range(w, scratch[w]); });
-      } catch (const std::system_error&) {  // no thread available: do it here
-        inline_ranges.push_back(w);
-      }
-    }
-    range(0, scratch[0]);
-    for (int w : inline_ranges) range(w, scratch[w]);
-    for (auto& th : threads) th.join();
-#else
-    for (int w = 0; w < workers; ++w) range(w, scratch[w]);
-#endif
+    pool->run(n, kChunk, [&](int w, int b, int e) {
+      for (int i = b; i < e; ++i) improve_vertex(first[i], scratch[w]);
+    });
   }
 
   // Lets the Corner and Feature vertices of the worst hexes (SJ within

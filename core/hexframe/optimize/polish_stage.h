@@ -41,9 +41,10 @@
 // (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
 // diagonal, so results do not depend on the mesh's scale.
 // Threads (Options::threads, 0 = all cores; the wasm build is serial): the
-// vertices of one colour are split over threads (they share no hex; the
-// reference surface is thread-safe, as its contract says). The result does
-// not depend on the thread count.
+// vertices of one colour go to a worker pool (util/worker_pool.h) in small
+// ranges (they share no hex; the reference surface is thread-safe, as its
+// contract says). The result does not depend on the thread count or on
+// which thread visits which vertex.
 // Stops when the queue is empty or nothing moved in a round (and nothing is
 // left to release); when three rounds in a row raise the global minimum by
 // less than polish_tol and lower the bad hexes' deficit below the level by

@@ -60,8 +60,14 @@ constexpr int kPatience = 3;
 constexpr int kReleaseRounds = 4;
 constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
-// When the rounds stall, the bad level rises to this much above the minimum.
-constexpr double kBand = 0.05;
+// The bad level follows the minimum this far above it. Every round revisits
+// the vertices of every hex in the band, so its cost follows the number of
+// hexes there, which is large on Gmsh subdivision meshes (SJ crowds at
+// 0.4-0.5). Measured (docs/SCALING.md): 0.02 instead of 0.05 made polish
+// 2.4x cheaper on flange_100k (min 0.3994 -> 0.3937), 1.7x on 300k and 1M
+// (min +0.003 and -0.003), and moved the 44 dataset meshes' min SJ by
+// -0.025..+0.17 (sum +0.08; 7 down by more than 0.003, 1 up).
+constexpr double kBand = 0.02;
 // A colour class goes to the worker pool only from this many vertices on
 // (below, waking the threads costs more than it saves), in ranges of
 // kChunk vertices (some microseconds each).

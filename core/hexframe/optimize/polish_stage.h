@@ -2,7 +2,7 @@
 // only where hexes are bad.
 //
 // Work queue, not sweeps: a hex is "bad" when its Verdict scaled Jacobian
-// is below the bad level, max(polish_sj_threshold, global min + 0.05); the
+// is below the bad level, max(polish_sj_threshold, global min + 0.02); the
 // level follows the minimum up (never down, at most 1). The queue starts
 // with the vertices that may move (Interior, Surface, Feature, not locked)
 // of the bad hexes. Each round visits the queued vertices worst first (by

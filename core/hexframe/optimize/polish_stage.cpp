@@ -142,17 +142,6 @@ struct HexFrames {
   }
 };
 
-// Threads polish may use: Options::threads, 0 = the cores this process may
-// run on. The wasm build is single-threaded.
-int worker_count(int requested) {
-#if defined(__EMSCRIPTEN__)
-  (void)requested;
-  return 1;
-#else
-  return std::max(1, std::min(requested > 0 ? requested : usable_cores(), 16));
-#endif
-}
-
 struct Polisher {
   // Inputs.
   const StageInput& in;
@@ -488,7 +477,7 @@ struct Polisher {
     if (static_cast<int>(ventity.size()) != nv) ventity.assign(nv, -1);
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
-    pool = std::make_unique<WorkerPool>(worker_count(in.options.threads));
+    pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
     workers = pool->size();
     vert_size = vertex_mean_edge_length(mesh, x);
     // The lattice: 2^-30 of the diagonal (1e-9), far below any step (at

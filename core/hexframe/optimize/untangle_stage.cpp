@@ -6,12 +6,15 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "hexframe/analysis/quality.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
+#include "hexframe/util/cores.h"
 #include "hexframe/util/portable_cbrt.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -34,6 +37,13 @@ constexpr int kPatience = 20;
 // A vertex that moves less than this (times its edge length) does not wake
 // its neighbours.
 constexpr double kMoveTol = 1e-4;
+// A colour class of a sweep goes to the worker pool from this many vertices
+// on, in ranges of kChunk (a vertex solve is some microseconds); the total
+// energy is summed in blocks of kEnergyBlock hexes, block sums in order, so
+// its bits do not depend on the thread count.
+constexpr int kMinParallel = 64;
+constexpr int kChunk = 8;
+constexpr int kEnergyBlock = 2048;
 // The region worked on grows by one layer after every kGrowEvery outer
 // iterations without progress.
 constexpr int kGrowEvery = 4;
@@ -110,6 +120,14 @@ struct Untangler {
   // near them), and per hex its smallest frame determinant (total_energy).
   std::vector<std::uint8_t> dirty;
   std::vector<double> hex_dmin;
+  // Threads, and the sweep's scratch: per hex the colours of the sweep's
+  // vertices in it, the sweep's vertices by colour, per vertex its energy
+  // change and whether it moved.
+  std::unique_ptr<WorkerPool> pool;
+  std::vector<std::uint64_t> hex_colours;
+  std::vector<int> sweep_verts, colour_start;
+  std::vector<double> sweep_de;
+  std::vector<std::uint8_t> sweep_moved;
   // Rescue (off-surface level): per vertex, when > 0, the vertex moves in
   // 3D like an interior one but stays within this distance of its patch
   // free_patch[v]; null when no vertex is released off the surface.
@@ -138,15 +156,27 @@ struct Untangler {
     return e;
   }
 
+  // Sum of every hex's energy (in blocks of kEnergyBlock hexes, whatever the
+  // thread count), and the smallest frame determinant; fills hex_dmin.
   double total_energy(double& dmin) {
-    dmin = std::numeric_limits<double>::infinity();
+    const int nh = in.mesh.nhexes();
+    const int nblocks = (nh + kEnergyBlock - 1) / kEnergyBlock;
+    hex_dmin.resize(nh);
+    std::vector<double> block_e(nblocks, 0.0);
+    pool->run(nblocks, 1, [&](int, int b, int e) {
+      for (int k = b; k < e; ++k) {
+        double sum = 0;
+        for (int h = k * kEnergyBlock; h < std::min(nh, (k + 1) * kEnergyBlock); ++h) {
+          hex_dmin[h] = std::numeric_limits<double>::infinity();
+          sum += hex_energy(h, hex_dmin[h]);
+        }
+        block_e[k] = sum;
+      }
+    });
     double e = 0;
-    hex_dmin.resize(in.mesh.nhexes());
-    for (int h = 0; h < in.mesh.nhexes(); ++h) {
-      hex_dmin[h] = std::numeric_limits<double>::infinity();
-      e += hex_energy(h, hex_dmin[h]);
-      dmin = std::min(dmin, hex_dmin[h]);
-    }
+    for (double b : block_e) e += b;
+    dmin = std::numeric_limits<double>::infinity();
+    for (double d : hex_dmin) dmin = std::min(dmin, d);
     return e;
   }
 
@@ -204,8 +234,12 @@ struct Untangler {
   }
 
   // One damped Newton step for vertex v within its allowed directions.
-  // Returns the change of the total energy (<= 0).
-  double relax_vertex(int v) {
+  // Returns the change of the total energy (<= 0); `moved` says whether v
+  // moved by more than kMoveTol of its edge length (its star is then
+  // revisited). Writes x[v] only, so vertices sharing no hex may run
+  // concurrently.
+  double relax_vertex(int v, bool& moved) {
+    moved = false;
     const VertClass cls = classes.vert_class[v];
     const int entity = classes.vert_entity.empty() ? -1 : classes.vert_entity[v];
     const Eigen::Vector3d x0 = x[v];
@@ -258,7 +292,7 @@ struct Untangler {
       const bool ok = cls == VertClass::Interior && !clamped ? e1 <= e0 + 1e-4 * alpha * slope : e1 < e0;
       if (ok && std::isfinite(e1)) {
         x[v] = cand;
-        if ((cand - x0).norm() > kMoveTol * vert_size[v]) mark_star(v);
+        moved = (cand - x0).norm() > kMoveTol * vert_size[v];
         return e1 - e0;
       }
     }
@@ -292,16 +326,66 @@ struct Untangler {
       if (vert_in[v]) dirty[v] = 1;
   }
 
-  // One sweep over the dirty movable vertices, in index order. Returns the
-  // energy change and the number of vertices visited.
+  // One sweep over the dirty movable vertices: greedily coloured in index
+  // order so that no two vertices of a colour share a hex (colour 64 takes
+  // what found no free colour), the colours in turn, the vertices of one
+  // colour over the worker pool; after each colour, the stars of the
+  // vertices that moved are marked for the next sweep (a vertex of a later
+  // colour of this one is still visited once, here). Neither the colouring
+  // nor the sums depend on the thread count. Returns the energy change and
+  // the number of vertices visited.
   double sweep(int& nvisited) {
+    std::vector<int> verts;
+    for (int v : movable)
+      if (dirty[v]) verts.push_back(v);
+    nvisited = static_cast<int>(verts.size());
+    std::vector<int> colour(verts.size());
+    int ncolours = 0;
+    for (size_t i = 0; i < verts.size(); ++i) {
+      const int v = verts[i];
+      std::uint64_t used = 0;
+      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+        used |= hex_colours[in.topo.vert_hexes[j]];
+      int c = 64;
+      if (~used) {
+        c = 0;
+        while (used >> c & 1u) ++c;
+        for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+          hex_colours[in.topo.vert_hexes[j]] |= std::uint64_t{1} << c;
+      }
+      colour[i] = c;
+      ncolours = std::max(ncolours, c + 1);
+    }
+    for (int v : verts)
+      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+        hex_colours[in.topo.vert_hexes[j]] = 0;
+    colour_start.assign(ncolours + 1, 0);
+    for (int c : colour) ++colour_start[c + 1];
+    for (int c = 0; c < ncolours; ++c) colour_start[c + 1] += colour_start[c];
+    sweep_verts.resize(verts.size());
+    {
+      std::vector<int> fill(colour_start.begin(), colour_start.end() - 1);
+      for (size_t i = 0; i < verts.size(); ++i) sweep_verts[fill[colour[i]]++] = verts[i];
+    }
+    sweep_de.assign(verts.size(), 0.0);
+    sweep_moved.assign(verts.size(), 0);
     double de = 0;
-    nvisited = 0;
-    for (int v : movable) {
-      if (!dirty[v]) continue;
-      dirty[v] = 0;
-      ++nvisited;
-      de += relax_vertex(v);
+    for (int c = 0; c < ncolours; ++c) {
+      const int b = colour_start[c], n = colour_start[c + 1] - b;
+      for (int i = b; i < b + n; ++i) dirty[sweep_verts[i]] = 0;
+      auto relax_range = [&](int, int lo, int hi) {
+        for (int i = b + lo; i < b + hi; ++i) {
+          bool moved = false;
+          sweep_de[i] = relax_vertex(sweep_verts[i], moved);
+          sweep_moved[i] = moved;
+        }
+      };
+      if (c == 64 || n < kMinParallel) relax_range(0, 0, n);
+      else pool->run(n, kChunk, relax_range);
+      for (int i = b; i < b + n; ++i) {
+        de += sweep_de[i];
+        if (sweep_moved[i]) mark_star(sweep_verts[i]);
+      }
     }
     return de;
   }
@@ -339,6 +423,8 @@ struct Untangler {
       if (moves && !mesh.vert_is_locked(v) && in.topo.vert_nhexes(v) > 0) movable.push_back(v);
     }
     dirty.assign(nv, 0);
+    hex_colours.assign(nh, 0);
+    pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
   }
 };
 

@@ -11,10 +11,13 @@
 // positive determinants on all nine frames are exactly "SJ > 0".
 // s_h is the mean, over the hex's vertices, of their mean incident edge
 // length when the stage starts (so graded meshes keep their grading).
-// Minimization: block Gauss-Seidel, one vertex at a time in index order
-// (deterministic, no threads), a 3x3 Newton step (eigenvalues of the
-// Hessian made positive) restricted to the vertex's allowed directions, with
-// a backtracking line search on the vertex's energy. Only a region moves:
+// Minimization: block Gauss-Seidel, a 3x3 Newton step per vertex
+// (eigenvalues of the Hessian made positive) restricted to the vertex's
+// allowed directions, with a backtracking line search on the vertex's
+// energy. A sweep colours its vertices greedily in index order so that no
+// two of a colour share a hex, and visits the colours in turn, the vertices
+// of one colour over a worker pool (Options::threads; the wasm build is
+// serial); the result does not depend on the thread count. Only a region moves:
 // the hexes with an inverted frame grown by Options::untangle_rings layers
 // (one more layer after every 4 outer iterations without progress); later
 // sweeps of an outer iteration revisit only neighbours of vertices that

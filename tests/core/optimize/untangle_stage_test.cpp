@@ -322,6 +322,26 @@ TEST(UntangleStage, IsDeterministic) {
   EXPECT_EQ(a, b);
 }
 
+TEST(UntangleStage, ResultDoesNotDependOnTheThreadCount) {
+  // 12^3 hexes, badly tangled: the first sweeps' colour classes hold
+  // hundreds of vertices each, so they go to the worker pool.
+  GridCase g(12, true);
+  perturb(g.mesh, 1.5, 4);
+  ASSERT_GE(inverted_count(g.mesh, g.mesh.points), 200);
+  std::vector<std::vector<Eigen::Vector3d>> results;
+  std::vector<std::string> notes;
+  for (int threads : {1, 2, 3}) {
+    g.options.threads = threads;
+    auto points = g.mesh.points;
+    notes.push_back(g.run(*make_untangle_stage(), points).note);
+    results.push_back(points);
+  }
+  EXPECT_EQ(inverted_count(g.mesh, results[0]), 0) << notes[0];
+  EXPECT_EQ(results[0], results[1]);
+  EXPECT_EQ(results[0], results[2]);
+  EXPECT_EQ(notes[0], notes[1]);
+}
+
 TEST(UntangleStage, ReportsProgressAndStopsWhenToldTo) {
   GridCase g(5, true);
   perturb(g.mesh, 1.5, 4);

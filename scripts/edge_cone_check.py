@@ -34,8 +34,8 @@ ROOT = os.path.dirname(HERE)
 NAMES = ["block", "block_stresstest", "bunny", "cap", "dragon", "hanger_stresstest"]
 # name -> why hexframe's min SJ is below edge-cone's there (validity is still required).
 KNOWN_SHORTFALLS = {
-    "dragon": "min SJ 0.088 against 0.102 since the untangle rescue change of the third "
-              "session (docs/BENCHMARKS.md, dataset table)",
+    # dragon was here from the third session (min SJ 0.088 against 0.102) until polish's
+    # release rounds went from 4 to 32 in the fourth (0.312).
 }
 
 

@@ -56,8 +56,11 @@ constexpr double kTieTol = 1e-13;
 // Rounds in a row gaining less than polish_tol before the stage stops.
 constexpr int kPatience = 3;
 // Release rounds (see PolishStage::run) and which hexes count as the worst:
-// SJ within this margin of the global minimum.
-constexpr int kReleaseRounds = 4;
+// SJ within this margin of the global minimum. The worst hexes change as
+// they rise and each release reaches the new ones; on the meshes measured
+// the sequence ended by itself (nothing left to release) within 16 rounds,
+// and 4 (the earlier limit) left dragon_in at 0.094 instead of 0.313.
+constexpr int kReleaseRounds = 32;
 constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
 // The bad level follows the minimum this far above it. Every round revisits
@@ -798,7 +801,11 @@ class PolishStage : public Stage {
     int levels = 0, prev_levels = 0;
     long long visits = 0;
     if (max_iter > 0) p.seed();
-    for (int iter = 1; iter <= max_iter; ++iter) {
+    // The mean sweeps keep their share of polish_max_iter: a min phase that
+    // runs into the limit (long release sequences) still gets its mean phase.
+    const int mean_budget = std::max(0, in.options.polish_mean_sweeps);
+    const int min_rounds = max_iter > mean_budget ? max_iter - mean_budget : max_iter;
+    for (int iter = 1; iter <= min_rounds; ++iter) {
       visits += static_cast<long long>(p.next.size());
       const int nmoved = p.round();
       result.iterations = iter;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/mesh/numbering.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
@@ -609,42 +610,16 @@ struct Polisher {
     std::sort(order.begin(), order.end(), [&](int a, int b) {
       return key[a] < key[b] || (key[a] == key[b] && verts[a] < verts[b]);
     });
-    // Greedy colouring; colour 64 collects what found no free colour and is
-    // visited serially.
-    std::vector<int> colour(order.size());
-    int ncolours = 0;
-    for (size_t i = 0; i < order.size(); ++i) {
-      const int v = verts[order[i]];
-      std::uint64_t used = 0;
-      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-        used |= hex_colours[in.topo.vert_hexes[j]];
-      int c = 64;
-      if (~used) {
-        c = 0;
-        while (used >> c & 1u) ++c;
-        for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-          hex_colours[in.topo.vert_hexes[j]] |= std::uint64_t{1} << c;
-      }
-      colour[i] = c;
-      ncolours = std::max(ncolours, c + 1);
-    }
-    for (int v : verts)
-      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-        hex_colours[in.topo.vert_hexes[j]] = 0;
-    // Vertices by colour, worst first within each (a stable counting sort).
-    std::vector<int> cstart(ncolours + 1, 0);
-    for (int c : colour) ++cstart[c + 1];
-    for (int c = 0; c < ncolours; ++c) cstart[c + 1] += cstart[c];
-    std::vector<int> by_colour(order.size());
-    {
-      std::vector<int> fill(cstart.begin(), cstart.end() - 1);
-      for (size_t i = 0; i < order.size(); ++i) by_colour[fill[colour[i]]++] = verts[order[i]];
-    }
+    // Colour 64 (kCrowdedColour) is visited serially.
+    std::vector<int> ordered(order.size());
+    for (size_t i = 0; i < order.size(); ++i) ordered[i] = verts[order[i]];
+    ColourClasses classes;
+    colour_by_hexes(ordered, in.topo, hex_colours, classes);
     std::vector<Scratch> scratch(static_cast<size_t>(workers));
-    for (int c = 0; c < ncolours; ++c) {
-      const int* first = by_colour.data() + cstart[c];
-      const int n = cstart[c + 1] - cstart[c];
-      if (c == 64 || workers <= 1 || n < kMinParallel) {
+    for (int c = 0; c < classes.count(); ++c) {
+      const int* first = classes.verts.data() + classes.start[c];
+      const int n = classes.start[c + 1] - classes.start[c];
+      if (c == kCrowdedColour || workers <= 1 || n < kMinParallel) {
         for (int i = 0; i < n; ++i) improve_vertex(first[i], scratch[0]);
         continue;
       }

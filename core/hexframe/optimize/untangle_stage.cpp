@@ -10,6 +10,7 @@
 #include <string>
 
 #include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
@@ -125,7 +126,7 @@ struct Untangler {
   // change and whether it moved.
   std::unique_ptr<WorkerPool> pool;
   std::vector<std::uint64_t> hex_colours;
-  std::vector<int> sweep_verts, colour_start;
+  ColourClasses sweep_classes;
   std::vector<double> sweep_de;
   std::vector<std::uint8_t> sweep_moved;
   // Rescue (off-surface level): per vertex, when > 0, the vertex moves in
@@ -327,8 +328,8 @@ struct Untangler {
   }
 
   // One sweep over the dirty movable vertices: greedily coloured in index
-  // order so that no two vertices of a colour share a hex (colour 64 takes
-  // what found no free colour), the colours in turn, the vertices of one
+  // order so that no two vertices of a colour share a hex
+  // (analysis/vertex_colouring.h), the colours in turn, the vertices of one
   // colour over the worker pool; after each colour, the stars of the
   // vertices that moved are marked for the next sweep (a vertex of a later
   // colour of this one is still visited once, here). Neither the colouring
@@ -339,39 +340,13 @@ struct Untangler {
     for (int v : movable)
       if (dirty[v]) verts.push_back(v);
     nvisited = static_cast<int>(verts.size());
-    std::vector<int> colour(verts.size());
-    int ncolours = 0;
-    for (size_t i = 0; i < verts.size(); ++i) {
-      const int v = verts[i];
-      std::uint64_t used = 0;
-      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-        used |= hex_colours[in.topo.vert_hexes[j]];
-      int c = 64;
-      if (~used) {
-        c = 0;
-        while (used >> c & 1u) ++c;
-        for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-          hex_colours[in.topo.vert_hexes[j]] |= std::uint64_t{1} << c;
-      }
-      colour[i] = c;
-      ncolours = std::max(ncolours, c + 1);
-    }
-    for (int v : verts)
-      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-        hex_colours[in.topo.vert_hexes[j]] = 0;
-    colour_start.assign(ncolours + 1, 0);
-    for (int c : colour) ++colour_start[c + 1];
-    for (int c = 0; c < ncolours; ++c) colour_start[c + 1] += colour_start[c];
-    sweep_verts.resize(verts.size());
-    {
-      std::vector<int> fill(colour_start.begin(), colour_start.end() - 1);
-      for (size_t i = 0; i < verts.size(); ++i) sweep_verts[fill[colour[i]]++] = verts[i];
-    }
+    colour_by_hexes(verts, in.topo, hex_colours, sweep_classes);
     sweep_de.assign(verts.size(), 0.0);
     sweep_moved.assign(verts.size(), 0);
     double de = 0;
-    for (int c = 0; c < ncolours; ++c) {
-      const int b = colour_start[c], n = colour_start[c + 1] - b;
+    const std::vector<int>& sweep_verts = sweep_classes.verts;
+    for (int c = 0; c < sweep_classes.count(); ++c) {
+      const int b = sweep_classes.start[c], n = sweep_classes.start[c + 1] - b;
       for (int i = b; i < b + n; ++i) dirty[sweep_verts[i]] = 0;
       auto relax_range = [&](int, int lo, int hi) {
         for (int i = b + lo; i < b + hi; ++i) {
@@ -380,7 +355,7 @@ struct Untangler {
           sweep_moved[i] = moved;
         }
       };
-      if (c == 64 || n < kMinParallel) relax_range(0, 0, n);
+      if (c == kCrowdedColour || n < kMinParallel) relax_range(0, 0, n);
       else pool->run(n, kChunk, relax_range);
       for (int i = b; i < b + n; ++i) {
         de += sweep_de[i];

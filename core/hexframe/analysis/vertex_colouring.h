@@ -1,0 +1,37 @@
+// colour_by_hexes: groups vertices so that no two of a group share a hex.
+//
+// Input : verts, the vertices to colour, in the order that decides (each
+//         takes the lowest colour that none of its hexes holds yet); topo,
+//         the mesh's vertex-to-hex incidence; hex_masks, scratch of one word
+//         per hex, all zero on entry and again on return.
+// Output: classes.verts holds the vertices grouped by colour, each group in
+//         input order; group c is [classes.start[c], classes.start[c + 1]).
+//         Colours 0..63 are independent sets; colour kCrowdedColour (64)
+//         collects the vertices whose hexes already held all 64, which
+//         share hexes and must be visited one after the other.
+// Why   : polish and the untangler relax the vertices of one colour in
+//         parallel (a vertex writes only itself, reads only its hexes'
+//         corners), and the colouring depends on the vertex order alone,
+//         so their results do not depend on the thread count.
+// Cost  : O(sum of the vertices' hex counts).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "hexframe/analysis/topology.h"
+
+namespace hexframe {
+
+constexpr int kCrowdedColour = 64;
+
+struct ColourClasses {
+  std::vector<int> verts;
+  std::vector<int> start;  // size colours + 1
+  int count() const { return static_cast<int>(start.size()) - 1; }
+};
+
+void colour_by_hexes(const std::vector<int>& verts, const HexTopology& topo,
+                     std::vector<std::uint64_t>& hex_masks, ColourClasses& classes);
+
+}  // namespace hexframe

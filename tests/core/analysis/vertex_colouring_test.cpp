@@ -1,0 +1,95 @@
+// colour_by_hexes: on grids, no two vertices of one colour (below the crowded
+// colour) share a hex, every input vertex appears exactly once, each group
+// keeps the input order, the result depends on the order given (and only on
+// it), and the scratch masks come back zeroed. A vertex whose hexes hold all
+// 64 colours goes to kCrowdedColour.
+#include "hexframe/analysis/vertex_colouring.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "hexframe/analysis/topology.h"
+#include "support/mesh_builders.h"
+
+namespace {
+
+using namespace hexframe;
+
+void expect_valid(const std::vector<int>& verts, const HexTopology& topo, const ColourClasses& cc) {
+  ASSERT_EQ(cc.verts.size(), verts.size());
+  ASSERT_GE(cc.count(), verts.empty() ? 0 : 1);
+  std::vector<int> sorted_in = verts, sorted_out = cc.verts;
+  std::sort(sorted_in.begin(), sorted_in.end());
+  std::sort(sorted_out.begin(), sorted_out.end());
+  EXPECT_EQ(sorted_in, sorted_out);
+  std::vector<int> position(topo.vert_hex_start.size(), -1);
+  for (size_t i = 0; i < verts.size(); ++i) position[verts[i]] = static_cast<int>(i);
+  for (int c = 0; c < cc.count(); ++c) {
+    std::set<int> hexes;
+    for (int i = cc.start[c]; i < cc.start[c + 1]; ++i) {
+      const int v = cc.verts[i];
+      if (i > cc.start[c]) EXPECT_LT(position[cc.verts[i - 1]], position[v]) << "colour " << c;
+      if (c == kCrowdedColour) continue;
+      for (int j = topo.vert_hex_start[v]; j < topo.vert_hex_start[v + 1]; ++j)
+        EXPECT_TRUE(hexes.insert(topo.vert_hexes[j]).second) << "colour " << c << " shares a hex";
+    }
+  }
+}
+
+TEST(VertexColouring, ColoursAreIndependentSetsInInputOrder) {
+  const HexMesh mesh = test::make_grid(6, 5, 4);
+  const HexTopology topo = build_topology(mesh, "grid");
+  std::vector<std::uint64_t> masks(mesh.nhexes(), 0);
+  std::vector<int> verts(mesh.nverts());
+  std::iota(verts.begin(), verts.end(), 0);
+  std::mt19937 rng(3);
+  std::shuffle(verts.begin(), verts.end(), rng);
+  ColourClasses cc;
+  colour_by_hexes(verts, topo, masks, cc);
+  expect_valid(verts, topo, cc);
+  EXPECT_LE(cc.count(), 27);  // a vertex's star touches at most 26 others
+  EXPECT_TRUE(std::all_of(masks.begin(), masks.end(), [](std::uint64_t m) { return m == 0; }));
+  ColourClasses again;
+  colour_by_hexes(verts, topo, masks, again);
+  EXPECT_EQ(again.verts, cc.verts);
+  EXPECT_EQ(again.start, cc.start);
+  // Index order on a structured grid needs exactly 8 colours.
+  std::sort(verts.begin(), verts.end());
+  colour_by_hexes(verts, topo, masks, cc);
+  expect_valid(verts, topo, cc);
+  EXPECT_EQ(cc.count(), 8);
+}
+
+TEST(VertexColouring, ASubsetAndAnEmptyList) {
+  const HexMesh mesh = test::make_grid(4, 4, 4);
+  const HexTopology topo = build_topology(mesh, "grid");
+  std::vector<std::uint64_t> masks(mesh.nhexes(), 0);
+  std::vector<int> verts;
+  for (int v = 0; v < mesh.nverts(); v += 3) verts.push_back(v);
+  ColourClasses cc;
+  colour_by_hexes(verts, topo, masks, cc);
+  expect_valid(verts, topo, cc);
+  colour_by_hexes({}, topo, masks, cc);
+  EXPECT_TRUE(cc.verts.empty());
+  EXPECT_EQ(cc.count(), 0);
+}
+
+TEST(VertexColouring, AVertexWithEveryColourTakenIsCrowded) {
+  const HexMesh mesh = test::make_grid(2, 2, 2);
+  const HexTopology topo = build_topology(mesh, "grid");
+  // Every hex already holds colours 0..63, as if 64 earlier vertices had
+  // taken them (masks set by hand, outside the zero-on-entry contract, since
+  // a hex mesh rarely crowds 64 vertices around one): none is left.
+  std::vector<std::uint64_t> masks(mesh.nhexes(), ~std::uint64_t{0});
+  ColourClasses cc;
+  colour_by_hexes({13}, topo, masks, cc);  // the centre vertex of the 2x2x2 grid
+  ASSERT_EQ(cc.count(), kCrowdedColour + 1);
+  EXPECT_EQ(cc.start[kCrowdedColour], 0);
+  EXPECT_EQ(cc.verts, std::vector<int>{13});
+}
+
+}  // namespace

@@ -33,4 +33,13 @@ void colour_by_hexes(const std::vector<int>& verts, const HexTopology& topo,
   for (size_t i = 0; i < verts.size(); ++i) classes.verts[fill[colour[i]]++] = verts[i];
 }
 
+void run_colour(const ColourClasses& classes, int c, WorkerPool& pool, const WorkerPool::Body& body) {
+  const int b = classes.start[c], n = classes.start[c + 1] - b;
+  if (c == kCrowdedColour || n < kMinParallelColour) {
+    if (n > 0) body(0, b, b + n);
+    return;
+  }
+  pool.run(n, kColourChunk, [&](int w, int lo, int hi) { body(w, b + lo, b + hi); });
+}
+
 }  // namespace hexframe

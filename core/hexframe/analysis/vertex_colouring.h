@@ -14,16 +14,26 @@
 //         corners), and the colouring depends on the vertex order alone,
 //         so their results do not depend on the thread count.
 // Cost  : O(sum of the vertices' hex counts).
+//
+// run_colour: body(worker, begin, end) over the positions [start[c],
+// start[c + 1]) of classes.verts (body indexes classes.verts itself): on the
+// pool in ranges of kColourChunk from kMinParallelColour vertices on (below,
+// waking the threads costs more than it saves; a vertex visit is some
+// microseconds), else in one call on the caller's thread, as always for
+// kCrowdedColour, whose vertices share hexes.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "hexframe/analysis/topology.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
 constexpr int kCrowdedColour = 64;
+constexpr int kMinParallelColour = 64;
+constexpr int kColourChunk = 8;
 
 struct ColourClasses {
   std::vector<int> verts;
@@ -33,5 +43,7 @@ struct ColourClasses {
 
 void colour_by_hexes(const std::vector<int>& verts, const HexTopology& topo,
                      std::vector<std::uint64_t>& hex_masks, ColourClasses& classes);
+
+void run_colour(const ColourClasses& classes, int c, WorkerPool& pool, const WorkerPool::Body& body);
 
 }  // namespace hexframe

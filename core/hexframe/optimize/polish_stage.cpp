@@ -72,11 +72,6 @@ constexpr double kSharpBeta = 100.0;
 // (min +0.003 and -0.003), and moved the 44 dataset meshes' min SJ by
 // -0.025..+0.17 (sum +0.08; 7 down by more than 0.003, 1 up).
 constexpr double kBand = 0.02;
-// A colour class goes to the worker pool only from this many vertices on
-// (below, waking the threads costs more than it saves), in ranges of
-// kChunk vertices (some microseconds each).
-constexpr int kMinParallel = 64;
-constexpr int kChunk = 8;
 
 double quantize(double q) { return std::round(q / kKeyQuantum); }
 
@@ -153,7 +148,6 @@ struct Polisher {
   // Parameters.
   double beta = 40.0;
   double step = 0.25;
-  int workers = 1;
   std::unique_ptr<WorkerPool> pool;
   // Working state: SJ per hex and per vertex its length scale (the (hex, lv)
   // incidences are in.topo.vert_hexes / vert_hex_corner).
@@ -482,7 +476,6 @@ struct Polisher {
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
     pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
-    workers = pool->size();
     vert_size = vertex_mean_edge_length(mesh, x);
     // The lattice: 2^-30 of the diagonal (1e-9), far below any step (at
     // least polish_step / 2^12 of an edge) and any deviation bound.
@@ -610,21 +603,17 @@ struct Polisher {
     std::sort(order.begin(), order.end(), [&](int a, int b) {
       return key[a] < key[b] || (key[a] == key[b] && verts[a] < verts[b]);
     });
-    // Colour 64 (kCrowdedColour) is visited serially.
     std::vector<int> ordered(order.size());
     for (size_t i = 0; i < order.size(); ++i) ordered[i] = verts[order[i]];
     ColourClasses classes;
     colour_by_hexes(ordered, in.topo, hex_colours, classes);
-    std::vector<Scratch> scratch(static_cast<size_t>(workers));
-    for (int c = 0; c < classes.count(); ++c) {
-      const int* first = classes.verts.data() + classes.start[c];
-      const int n = classes.start[c + 1] - classes.start[c];
-      if (c == kCrowdedColour || workers <= 1 || n < kMinParallel) {
-        for (int i = 0; i < n; ++i) improve_vertex(first[i], scratch[0]);
-        continue;
-      }
-      run_colour(first, n, scratch);
-    }
+    // The vertices of one colour share no hex, and the reference surface is
+    // thread-safe by its contract.
+    std::vector<Scratch> scratch(static_cast<size_t>(pool->size()));
+    for (int c = 0; c < classes.count(); ++c)
+      run_colour(classes, c, *pool, [&](int w, int b, int e) {
+        for (int i = b; i < e; ++i) improve_vertex(classes.verts[i], scratch[w]);
+      });
     int nmoved = 0;
     for (Scratch& s : scratch) {
       nmoved += s.nmoved;
@@ -632,14 +621,6 @@ struct Polisher {
       for (int v : s.requeue_verts) enqueue_vert(v);
     }
     return nmoved;
-  }
-
-  // The vertices of one colour over the pool's threads (they share no hex;
-  // the reference surface is thread-safe by its contract).
-  void run_colour(const int* first, int n, std::vector<Scratch>& scratch) {
-    pool->run(n, kChunk, [&](int w, int b, int e) {
-      for (int i = b; i < e; ++i) improve_vertex(first[i], scratch[w]);
-    });
   }
 
   // Lets the Corner and Feature vertices of the worst hexes (SJ within

@@ -38,12 +38,8 @@ constexpr int kPatience = 20;
 // A vertex that moves less than this (times its edge length) does not wake
 // its neighbours.
 constexpr double kMoveTol = 1e-4;
-// A colour class of a sweep goes to the worker pool from this many vertices
-// on, in ranges of kChunk (a vertex solve is some microseconds); the total
-// energy is summed in blocks of kEnergyBlock hexes, block sums in order, so
-// its bits do not depend on the thread count.
-constexpr int kMinParallel = 64;
-constexpr int kChunk = 8;
+// The total energy is summed in blocks of kEnergyBlock hexes, block sums in
+// order, so its bits do not depend on the thread count.
 constexpr int kEnergyBlock = 2048;
 // The region worked on grows by one layer after every kGrowEvery outer
 // iterations without progress.
@@ -346,18 +342,16 @@ struct Untangler {
     double de = 0;
     const std::vector<int>& sweep_verts = sweep_classes.verts;
     for (int c = 0; c < sweep_classes.count(); ++c) {
-      const int b = sweep_classes.start[c], n = sweep_classes.start[c + 1] - b;
-      for (int i = b; i < b + n; ++i) dirty[sweep_verts[i]] = 0;
-      auto relax_range = [&](int, int lo, int hi) {
-        for (int i = b + lo; i < b + hi; ++i) {
+      const int b = sweep_classes.start[c], e = sweep_classes.start[c + 1];
+      for (int i = b; i < e; ++i) dirty[sweep_verts[i]] = 0;
+      run_colour(sweep_classes, c, *pool, [&](int, int lo, int hi) {
+        for (int i = lo; i < hi; ++i) {
           bool moved = false;
           sweep_de[i] = relax_vertex(sweep_verts[i], moved);
           sweep_moved[i] = moved;
         }
-      };
-      if (c == kCrowdedColour || n < kMinParallel) relax_range(0, 0, n);
-      else pool->run(n, kChunk, relax_range);
-      for (int i = b; i < b + n; ++i) {
+      });
+      for (int i = b; i < e; ++i) {
         de += sweep_de[i];
         if (sweep_moved[i]) mark_star(sweep_verts[i]);
       }

@@ -2,12 +2,14 @@
 // colour) share a hex, every input vertex appears exactly once, each group
 // keeps the input order, the result depends on the order given (and only on
 // it), and the scratch masks come back zeroed. A vertex whose hexes hold all
-// 64 colours goes to kCrowdedColour.
+// 64 colours goes to kCrowdedColour. run_colour covers each position of a
+// colour once, and runs small and crowded colours in one call on worker 0.
 #include "hexframe/analysis/vertex_colouring.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <numeric>
 #include <random>
 #include <set>
@@ -90,6 +92,42 @@ TEST(VertexColouring, AVertexWithEveryColourTakenIsCrowded) {
   ASSERT_EQ(cc.count(), kCrowdedColour + 1);
   EXPECT_EQ(cc.start[kCrowdedColour], 0);
   EXPECT_EQ(cc.verts, std::vector<int>{13});
+}
+
+TEST(VertexColouring, RunColourCoversEachPositionOnce) {
+  const HexMesh mesh = test::make_grid(12, 12, 12);
+  const HexTopology topo = build_topology(mesh, "grid");
+  std::vector<std::uint64_t> masks(mesh.nhexes(), 0);
+  std::vector<int> verts(mesh.nverts());
+  std::iota(verts.begin(), verts.end(), 0);
+  ColourClasses cc;
+  colour_by_hexes(verts, topo, masks, cc);
+  ASSERT_GE(cc.start[1] - cc.start[0], kMinParallelColour);  // colour 0 goes to the pool
+  WorkerPool pool(3);
+  std::vector<std::atomic<int>> hits(cc.verts.size());
+  for (int c = 0; c < cc.count(); ++c)
+    run_colour(cc, c, pool, [&](int, int b, int e) {
+      for (int i = b; i < e; ++i) {
+        EXPECT_GE(i, cc.start[c]);
+        EXPECT_LT(i, cc.start[c + 1]);
+        ++hits[i];
+      }
+    });
+  for (auto& h : hits) EXPECT_EQ(h.load(), 1);
+  // A crowded colour: one call, on the caller (worker 0).
+  ColourClasses crowded;
+  crowded.start.assign(kCrowdedColour + 2, 0);
+  crowded.start[kCrowdedColour + 1] = 500;
+  crowded.verts.assign(500, 0);
+  int calls = 0, worker = -1;
+  run_colour(crowded, kCrowdedColour, pool, [&](int w, int b, int e) {
+    ++calls;
+    worker = w;
+    EXPECT_EQ(b, 0);
+    EXPECT_EQ(e, 500);
+  });
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(worker, 0);
 }
 
 }  // namespace

@@ -5,11 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <system_error>
-#include <thread>
 
 #include "hexframe/mesh/numbering.h"
 #include "hexframe/util/cores.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -20,33 +19,7 @@ namespace {
 // saves). The wasm build is single-threaded.
 constexpr int kMinHexesPerThread = 20000;
 
-int worker_count(int n) {
-  return std::max(1, std::min({usable_cores(), 16, n / kMinHexesPerThread}));
-}
-
-// Calls fn(begin, end) on `workers` contiguous ranges of [0, n), in threads.
-template <class Fn>
-void for_ranges(int n, int workers, const Fn& fn) {
-  if (workers <= 1) {
-    fn(0, n);
-    return;
-  }
-#if !defined(__EMSCRIPTEN__)
-  std::vector<std::thread> threads;
-  threads.reserve(workers - 1);
-  for (int w = 1; w < workers; ++w) {
-    const int b = static_cast<int>(static_cast<long long>(n) * w / workers);
-    const int e = static_cast<int>(static_cast<long long>(n) * (w + 1) / workers);
-    try {
-      threads.emplace_back([&fn, b, e] { fn(b, e); });
-    } catch (const std::system_error&) {  // no thread available: do it here
-      fn(b, e);
-    }
-  }
-  fn(0, static_cast<int>(static_cast<long long>(n) / workers));
-  for (auto& th : threads) th.join();
-#endif
-}
+int worker_count(int n) { return std::max(1, std::min(worker_threads(0), n / kMinHexesPerThread)); }
 
 }  // namespace
 
@@ -72,7 +45,8 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
   s.sj.resize(s.nhexes);
   // Per-hex SJ in parallel ranges (each value depends on its hex alone), then
   // a serial reduction in hex order: results do not depend on the thread count.
-  for_ranges(s.nhexes, worker_count(s.nhexes), [&](int begin, int end) {
+  WorkerPool pool(worker_count(s.nhexes));
+  pool.run(s.nhexes, (s.nhexes + pool.size() - 1) / pool.size(), [&](int, int begin, int end) {
     for (int h = begin; h < end; ++h) s.sj[h] = hex_scaled_jacobian(mesh, points, h);
   });
   if (s.nhexes == 0) return s;

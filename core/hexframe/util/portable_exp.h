@@ -53,10 +53,6 @@ inline double pow2(int k) {
   return d;
 }
 
-}  // namespace portable_detail
-
-namespace portable_detail {
-
 // 2^(j/64) for j = 0..63, each correctly rounded (computed to 60 digits).
 constexpr double kExp2Table[64] = {
     0x1.0000000000000p+0, 0x1.02c9a3e778061p+0, 0x1.059b0d3158574p+0,

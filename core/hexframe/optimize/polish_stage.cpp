@@ -60,7 +60,7 @@ constexpr int kPatience = 3;
 // SJ within this margin of the global minimum. The worst hexes change as
 // they rise and each release reaches the new ones; on the meshes measured
 // the sequence ended by itself (nothing left to release) within 16 rounds,
-// and 4 (the earlier limit) left dragon_in at 0.094 instead of 0.313.
+// and 4 (the earlier limit) left dragon_in at 0.094 instead of 0.312.
 constexpr int kReleaseRounds = 32;
 constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
@@ -69,8 +69,9 @@ constexpr double kSharpBeta = 100.0;
 // hexes there, which is large on Gmsh subdivision meshes (SJ crowds at
 // 0.4-0.5). Measured (docs/SCALING.md): 0.02 instead of 0.05 made polish
 // 2.4x cheaper on flange_100k (min 0.3994 -> 0.3937), 1.7x on 300k and 1M
-// (min +0.003 and -0.003), and moved the 44 dataset meshes' min SJ by
-// -0.025..+0.17 (sum +0.08; 7 down by more than 0.003, 1 up).
+// (min +0.003 and -0.003), and moved the min SJ of the 42 dataset meshes
+// and flange_100k by -0.025..+0.17 (sum +0.08; 7 down by more than 0.003,
+// 1 up).
 constexpr double kBand = 0.02;
 
 double quantize(double q) { return std::round(q / kKeyQuantum); }

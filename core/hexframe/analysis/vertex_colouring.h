@@ -21,6 +21,16 @@
 // waking the threads costs more than it saves; a vertex visit is some
 // microseconds), else in one call on the caller's thread, as always for
 // kCrowdedColour, whose vertices share hexes.
+//
+// colour_running_first: colour_by_hexes, and body run over colour 0 as
+// run_colour(classes, 0, ...) would, returning when both are done; the
+// other colours are left to run_colour. On a pool of two or more threads,
+// and from kMinOverlap vertices on, colour 0 runs while the colouring goes
+// on: a vertex's colour is final once assigned, so its visit may start at
+// once, and the colouring (serial, a random walk through per-hex masks:
+// 0.4 s of polish's 12 s at 1M hexes) no longer leaves the other core idle.
+// The bodies must not touch the topology's masks (they never do: they
+// move vertices). Same classes, same visits as colouring then run_colour.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +44,7 @@ namespace hexframe {
 constexpr int kCrowdedColour = 64;
 constexpr int kMinParallelColour = 64;
 constexpr int kColourChunk = 8;
+constexpr int kMinOverlap = 4096;
 
 struct ColourClasses {
   std::vector<int> verts;
@@ -45,5 +56,9 @@ void colour_by_hexes(const std::vector<int>& verts, const HexTopology& topo,
                      std::vector<std::uint64_t>& hex_masks, ColourClasses& classes);
 
 void run_colour(const ColourClasses& classes, int c, WorkerPool& pool, const WorkerPool::Body& body);
+
+void colour_running_first(const std::vector<int>& verts, const HexTopology& topo,
+                          std::vector<std::uint64_t>& hex_masks, ColourClasses& classes, WorkerPool& pool,
+                          const WorkerPool::Body& body);
 
 }  // namespace hexframe

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numeric>
+#include <utility>
 #include <string>
 
 #include "hexframe/analysis/quality.h"
@@ -15,6 +15,7 @@
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/portable_exp.h"
+#include "hexframe/util/parallel_sort.h"
 #include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
@@ -73,6 +74,9 @@ constexpr double kSharpBeta = 100.0;
 // and flange_100k by -0.025..+0.17 (sum +0.08; 7 down by more than 0.003,
 // 1 up).
 constexpr double kBand = 0.02;
+
+// Vertices per range when the round's sort keys are computed on the pool.
+constexpr int kKeyChunk = 4096;
 
 double quantize(double q) { return std::round(q / kKeyQuantum); }
 
@@ -591,30 +595,31 @@ struct Polisher {
     std::vector<int> verts;
     verts.swap(next);
     for (int v : verts) queued[v] = 0;
-    std::vector<double> key(verts.size());
-    for (size_t i = 0; i < verts.size(); ++i) {
-      const int v = verts[i];
-      double m = 1e300;
-      for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
-        m = std::min(m, sj[in.topo.vert_hexes[j]]);
-      key[i] = std::floor(m / kKeyQuantum);
-    }
-    std::vector<int> order(verts.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return key[a] < key[b] || (key[a] == key[b] && verts[a] < verts[b]);
+    // (key, vertex) pairs are distinct, so the order is the same however
+    // they are sorted.
+    std::vector<std::pair<double, int>> items(verts.size());
+    pool->run(static_cast<int>(verts.size()), kKeyChunk, [&](int, int b, int e) {
+      for (int i = b; i < e; ++i) {
+        const int v = verts[i];
+        double m = 1e300;
+        for (int j = in.topo.vert_hex_start[v]; j < in.topo.vert_hex_start[v + 1]; ++j)
+          m = std::min(m, sj[in.topo.vert_hexes[j]]);
+        items[i] = {std::floor(m / kKeyQuantum), v};
+      }
     });
-    std::vector<int> ordered(order.size());
-    for (size_t i = 0; i < order.size(); ++i) ordered[i] = verts[order[i]];
-    ColourClasses classes;
-    colour_by_hexes(ordered, in.topo, hex_colours, classes);
+    parallel_sort(items, *pool);
+    std::vector<int> ordered(items.size());
+    for (size_t i = 0; i < items.size(); ++i) ordered[i] = items[i].second;
     // The vertices of one colour share no hex, and the reference surface is
-    // thread-safe by its contract.
+    // thread-safe by its contract. Colour 0 starts while the rest is being
+    // coloured (analysis/vertex_colouring.h).
     std::vector<Scratch> scratch(static_cast<size_t>(pool->size()));
-    for (int c = 0; c < classes.count(); ++c)
-      run_colour(classes, c, *pool, [&](int w, int b, int e) {
-        for (int i = b; i < e; ++i) improve_vertex(classes.verts[i], scratch[w]);
-      });
+    ColourClasses classes;
+    const WorkerPool::Body visit = [&](int w, int b, int e) {
+      for (int i = b; i < e; ++i) improve_vertex(classes.verts[i], scratch[w]);
+    };
+    colour_running_first(ordered, in.topo, hex_colours, classes, *pool, visit);
+    for (int c = 1; c < classes.count(); ++c) run_colour(classes, c, *pool, visit);
     int nmoved = 0;
     for (Scratch& s : scratch) {
       nmoved += s.nmoved;

@@ -43,8 +43,11 @@
 // Threads (Options::threads, 0 = all cores; the wasm build is serial): the
 // vertices of one colour go to a worker pool (util/worker_pool.h) in small
 // ranges (they share no hex; the reference surface is thread-safe, as its
-// contract says). The result does not depend on the thread count or on
-// which thread visits which vertex.
+// contract says); the round's sort keys, its sort (util/parallel_sort.h)
+// and colour 0's visits, which start while the later colours are still
+// being assigned (analysis/vertex_colouring.h), use the pool too. The
+// result does not depend on the thread count or on which thread visits
+// which vertex.
 // Stops when the queue is empty or nothing moved in a round (and nothing is
 // left to release); when three rounds in a row raise the global minimum by
 // less than polish_tol and lower the bad hexes' deficit below the level by

@@ -4,12 +4,16 @@
 // it), and the scratch masks come back zeroed. A vertex whose hexes hold all
 // 64 colours goes to kCrowdedColour. run_colour covers each position of a
 // colour once, and runs small and crowded colours in one call on worker 0.
+// colour_running_first gives the same classes and visits each position of
+// colour 0 once, also while the colouring is still going on.
 #include "hexframe/analysis/vertex_colouring.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <numeric>
 #include <random>
 #include <set>
@@ -34,7 +38,9 @@ void expect_valid(const std::vector<int>& verts, const HexTopology& topo, const 
     std::set<int> hexes;
     for (int i = cc.start[c]; i < cc.start[c + 1]; ++i) {
       const int v = cc.verts[i];
-      if (i > cc.start[c]) EXPECT_LT(position[cc.verts[i - 1]], position[v]) << "colour " << c;
+      if (i > cc.start[c]) {
+        EXPECT_LT(position[cc.verts[i - 1]], position[v]) << "colour " << c;
+      }
       if (c == kCrowdedColour) continue;
       for (int j = topo.vert_hex_start[v]; j < topo.vert_hex_start[v + 1]; ++j)
         EXPECT_TRUE(hexes.insert(topo.vert_hexes[j]).second) << "colour " << c << " shares a hex";
@@ -128,6 +134,41 @@ TEST(VertexColouring, RunColourCoversEachPositionOnce) {
   });
   EXPECT_EQ(calls, 1);
   EXPECT_EQ(worker, 0);
+}
+
+TEST(VertexColouring, ColourRunningFirstMatchesColourThenRun) {
+  const HexMesh mesh = test::make_grid(20, 20, 20);  // 9261 vertices: above kMinOverlap
+  const HexTopology topo = build_topology(mesh, "grid");
+  std::vector<std::uint64_t> masks(mesh.nhexes(), 0);
+  std::vector<int> verts(mesh.nverts());
+  std::iota(verts.begin(), verts.end(), 0);
+  std::mt19937 rng(7);
+  std::shuffle(verts.begin(), verts.end(), rng);
+  ASSERT_GE(static_cast<int>(verts.size()), kMinOverlap);
+  ColourClasses expected;
+  colour_by_hexes(verts, topo, masks, expected);
+  for (int threads : {1, 2, 3}) {
+    WorkerPool pool(threads);
+    ColourClasses cc;
+    std::vector<std::atomic<int>> hits(verts.size());
+    colour_running_first(verts, topo, masks, cc, pool, [&](int w, int b, int e) {
+      EXPECT_GE(w, 0);
+      EXPECT_LT(w, pool.size());
+      for (int i = b; i < e; ++i) {
+        ++hits[i];
+        // The vertex at a position handed out is already its final one.
+        EXPECT_EQ(cc.verts[i], expected.verts[i]) << "position " << i;
+      }
+      // Slow visits, so that the colouring is still running for most of
+      // them when there are two threads.
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+    });
+    EXPECT_EQ(cc.verts, expected.verts) << threads << " threads";
+    EXPECT_EQ(cc.start, expected.start) << threads << " threads";
+    for (size_t i = 0; i < hits.size(); ++i)
+      EXPECT_EQ(hits[i].load(), static_cast<int>(i) < expected.start[1] ? 1 : 0) << "position " << i;
+    EXPECT_TRUE(std::all_of(masks.begin(), masks.end(), [](std::uint64_t m) { return m == 0; }));
+  }
 }
 
 }  // namespace

@@ -252,8 +252,9 @@ TEST(PolishStage, RespectsTheIterationLimit) {
 
 TEST(PolishStage, ResultDoesNotDependOnTheThreadCount) {
   // Large enough that colour classes of interior vertices are split over
-  // threads.
-  GridCase g(14, false);
+  // threads, and that the mean phase queues more than kMinOverlap vertices
+  // (17^3 interior), so its colour 0 runs while the colouring goes on.
+  GridCase g(18, false);
   perturb(g.mesh, 0.4, 3);
   g.options.polish_mean_sweeps = 2;  // the mean phase visits every vertex
   const double before = quality_stats(g.mesh, g.mesh.points).min_sj;

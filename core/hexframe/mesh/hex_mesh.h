@@ -75,7 +75,7 @@ struct HexMesh {
 // Throws hexframe::Error naming `name` on: a vertex index out of range, a
 // non-finite coordinate, a hex with a repeated vertex, two hexes with the same
 // vertex set. (Faces shared by more than two hexes are refused by
-// build_topology.) Cost O(n log n).
+// build_topology.) Cost O(n) (hexes bucketed by their smallest vertex).
 void validate_mesh(const HexMesh& mesh, const std::string& name);
 
 }  // namespace hexframe

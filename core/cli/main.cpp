@@ -5,13 +5,10 @@
 #include <string>
 #include <vector>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include "args.h"
 #include "commands.h"
 #include "hexframe/api.h"
+#include "hexframe/util/huge_pages.h"
 
 namespace {
 
@@ -31,25 +28,11 @@ const char* const kMainHelp =
     "\n"
     "'hexframe COMMAND --help' describes a command; 'hexframe --version' prints the version.\n";
 
-// glibc serves blocks above 32 MB with fresh mmaps and unmaps them on free,
-// so each of the run's large arrays (file buffer, topology, copies of the
-// points, output bytes) is faulted in and zeroed again page by page. Taking
-// every block from the heap, and keeping freed memory there, reuses those
-// pages: measured on the 949k-hex flange, system time 0.9-1.2 s -> 0.6-0.7 s
-// and wall time 0.6-1.0 s lower in three interleaved pairs, peak RSS +3 MB.
-// A batch process that exits after one job loses nothing by it.
-void keep_freed_memory() {
-#if defined(__GLIBC__)
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace hexframe::cli;
-  keep_freed_memory();
+  hexframe::set_batch_heap_policy();  // util/huge_pages.h
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::fputs(kMainHelp, stderr);

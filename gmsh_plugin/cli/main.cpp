@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "hexframe/api.h"
+#include "hexframe/util/huge_pages.h"
 #include "hexframe_gmsh/gmsh_call.h"
 #include "hexframe_gmsh/optimize.h"
 #include "hexframe_gmsh/option_keys.h"
@@ -221,6 +222,7 @@ int run(const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hexframe::set_batch_heap_policy();  // one job per process: util/huge_pages.h
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
       std::fputs(kUsage, stdout);

@@ -15,9 +15,6 @@
 #ifndef _WIN32
 #include <unistd.h>
 #endif
-#if defined(__linux__) && !defined(__EMSCRIPTEN__)
-#include <sys/mman.h>
-#endif
 
 namespace hexframe {
 
@@ -84,19 +81,6 @@ void write_file_atomic_from(const std::string& path, const std::function<void(co
     fs::remove(tmp, ec);
     throw Error(path + ": cannot rename the temporary file into place");
   }
-}
-
-void advise_huge_pages(const void* p, std::size_t n) {
-#if defined(__linux__) && !defined(__EMSCRIPTEN__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
-  if (p == nullptr || n < 2 * kHuge) return;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + n) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)p;
-  (void)n;
-#endif
 }
 
 std::string file_extension(const std::string& path) {

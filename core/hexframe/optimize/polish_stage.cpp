@@ -78,7 +78,18 @@ constexpr double kBand = 0.02;
 // Vertices per range when the round's sort keys are computed on the pool.
 constexpr int kKeyChunk = 4096;
 
-double quantize(double q) { return std::round(q / kKeyQuantum); }
+// std::round, inline: libm's is a call, and polish rounds three coordinates
+// per trial (snap) and every hex's SJ in its per-round scans (0.9% of its
+// instructions on flange_100k). For |y| < 2^52 the truncation is exact, and
+// so is y - t; bit for bit std::round on 62M values, ties and zeros included.
+double round_half_away(double y) {
+  if (!(std::abs(y) < 4503599627370496.0)) return std::round(y);
+  double t = static_cast<double>(static_cast<long long>(y));
+  if (std::abs(y - t) >= 0.5) t += y > 0 ? 1.0 : -1.0;
+  return std::copysign(t, y);  // round's zero keeps y's sign
+}
+
+double quantize(double q) { return round_half_away(q / kKeyQuantum); }
 
 // The nine frames in the order of analysis/quality.cpp's
 // hex_scaled_jacobian: 0 the centre frame, 1 + lv the corner frame of lv.
@@ -221,7 +232,8 @@ struct Polisher {
 
   Eigen::Vector3d snap(const Eigen::Vector3d& p) const {
     if (!(quantum > 0)) return p;
-    return lattice_origin + ((p - lattice_origin) / quantum).array().round().matrix() * quantum;
+    const Eigen::Vector3d u = (p - lattice_origin) / quantum;
+    return lattice_origin + Eigen::Vector3d(round_half_away(u.x()), round_half_away(u.y()), round_half_away(u.z())) * quantum;
   }
 
   std::array<Eigen::Vector3d, 8> corners(int h) const {
@@ -232,8 +244,9 @@ struct Polisher {
 
   // Soft minimum S of the scaled determinants of the frames depending on v,
   // at its current position, and its gradient; s.pts holds the corners of
-  // v's hexes.
-  double soft_min_grad(int v, Eigen::Vector3d& grad, Scratch& s) const {
+  // v's hexes. Without `weights` only s.terms (each frame's value and
+  // gradient) is filled, and S and grad are not computed.
+  double soft_min_grad(int v, Eigen::Vector3d& grad, Scratch& s, bool weights = true) const {
     s.terms.clear();
     double qmin = 1e300;
     const int b = in.topo.vert_hex_start[v];
@@ -262,7 +275,7 @@ struct Polisher {
       }
     }
     grad.setZero();
-    if (s.terms.empty()) return 1.0;
+    if (s.terms.empty() || !weights) return 1.0;
     double wsum = 0;
     for (const Term& t : s.terms) {
       const double w = portable_exp(-beta * (t.q - qmin));
@@ -365,7 +378,8 @@ struct Polisher {
       for (int i = 0; i < ninc; ++i) m0 = std::min(m0, sj[in.topo.vert_hexes[b + i]]);
       sort_by_sj(b, ninc, s);
       Eigen::Vector3d g;
-      const double s0 = soft_min_grad(v, g, s);
+      // The mean phase takes only the terms (mean_grad weighs them per hex).
+      const double s0 = soft_min_grad(v, g, s, !mean_mode);
       double sum0 = 0;
       if (mean_mode) {
         g = mean_grad(v, s);

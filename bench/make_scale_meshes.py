@@ -17,7 +17,13 @@ the same in-memory model right after the write:
   relocate_path                 its result, bench/work/flange_<label>_relocate3d.msh.
 
     /usr/bin/python3 bench/make_scale_meshes.py [--sizes 100k=2.75,300k=1.9,1M=1.27]
-        [--only 100k,300k] [--no-relocate] [--relocate-max-hexes N]
+        [--only 100k,300k] [--no-relocate] [--relocate-max-hexes N] [--time-only N]
+
+--time-only N: no files; each size's mesh is generated N times in memory and
+generate_s / generate_cpu_s become the median run (all N kept in
+generate_runs_s), after checking that the hex count is the stored one. So
+Gmsh's time can be taken again in the same session as hexframe's runs
+(bench/scale_bench.py --refresh-gmsh then picks it up).
 
 Sizes are label=mesh_size pairs. Cost: Gmsh's meshing time (about 10-40 s for
 1M hexes on this machine) plus Relocate3D (several times that).
@@ -88,6 +94,29 @@ def make_one(label, size, relocate, relocate_max_hexes):
     return rec
 
 
+def time_generate(label, size, repeats, rec):
+    """Gmsh's generation time of an existing record's mesh, again: the median of `repeats` runs."""
+    runs = []
+    for _ in range(repeats):
+        gmsh.model.add("flange_" + label)
+        build_flange()
+        gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        t0, c0 = time.time(), cpu_seconds()
+        gmsh.model.mesh.generate(3)
+        runs.append((time.time() - t0, cpu_seconds() - c0))
+        n = count_hexes()
+        gmsh.model.remove()
+        if n != rec["hexes"]:
+            raise RuntimeError("%s: generated %d hexes, the stored mesh has %d" % (label, n, rec["hexes"]))
+        print("%s: generate %.2f s (cpu %.2f s)" % (label, runs[-1][0], runs[-1][1]), flush=True)
+    runs.sort()
+    rec["generate_s"], rec["generate_cpu_s"] = runs[len(runs) // 2]
+    rec["generate_runs_s"] = [w for w, _ in runs]
+    rec["timed_at"] = time.strftime("%Y-%m-%d %H:%M:%S")
+    rec["timed_loadavg_1min"] = os.getloadavg()[0]
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sizes", default=DEFAULT_SIZES, help="label=mesh_size,...")
@@ -95,6 +124,8 @@ def main(argv):
     ap.add_argument("--no-relocate", action="store_true", help="skip Relocate3D")
     ap.add_argument("--relocate-max-hexes", type=int, default=0,
                     help="skip Relocate3D above this many hexes (0: no limit)")
+    ap.add_argument("--time-only", type=int, default=0, metavar="N",
+                    help="only time generate(3) N times per stored size (median kept); no files")
     args = ap.parse_args(argv)
     sizes = [(k, float(v)) for k, v in (s.split("=") for s in args.sizes.split(","))]
     only = set(filter(None, args.only.split(",")))
@@ -114,10 +145,15 @@ def main(argv):
         for label, size in sizes:
             if only and label not in only:
                 continue
-            rec = make_one(label, size, not args.no_relocate, args.relocate_max_hexes)
-            rec["generated_at"] = time.strftime("%Y-%m-%d %H:%M:%S")
-            rec["loadavg_1min"] = os.getloadavg()[0]
-            db[label] = rec
+            if args.time_only > 0:
+                if label not in db:
+                    raise RuntimeError("%s: no stored mesh to time; make it first" % label)
+                time_generate(label, db[label]["mesh_size"], args.time_only, db[label])
+            else:
+                rec = make_one(label, size, not args.no_relocate, args.relocate_max_hexes)
+                rec["generated_at"] = time.strftime("%Y-%m-%d %H:%M:%S")
+                rec["loadavg_1min"] = os.getloadavg()[0]
+                db[label] = rec
             with open(db_path, "w") as f:
                 json.dump(db, f, indent=1)
     finally:

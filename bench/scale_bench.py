@@ -71,7 +71,8 @@ def timed(cmd):
 
 def gmsh_fields(mesh_rec):
     return {k: mesh_rec.get(k) for k in ("generate_s", "generate_cpu_s", "relocate_s", "relocate_cpu_s",
-                                         "mesh_size", "loadavg_1min", "generated_at")}
+                                         "mesh_size", "loadavg_1min", "generated_at", "generate_runs_s", "timed_at",
+                                         "timed_loadavg_1min")}
 
 
 def refresh_gmsh(cli, r, mesh_rec):
@@ -255,11 +256,14 @@ def table(rs):
         g = r["gmsh"]
         if g.get("generate_s") is None:
             continue
+        # Wall time is what the user waits for; CPU time says whether the
+        # second core is what makes the difference (Gmsh generates on one).
         ok_w = r["optimize_cmd"]["wall"] <= g["generate_s"]
         ok_c = r["optimize_cmd"]["cpu"] <= g["generate_cpu_s"]
-        lines.append("- total at most Gmsh's generation time, %d hexes: %s (wall %.1f vs %.1f s; CPU %.1f vs %.1f s)" % (
-            r["hexes"], "met" if ok_w and ok_c else "NOT met", r["optimize_cmd"]["wall"], g["generate_s"],
-            r["optimize_cmd"]["cpu"], g["generate_cpu_s"]))
+        lines.append("- total at most Gmsh's generation time, %d hexes: wall %s (%.1f vs %.1f s); "
+                     "CPU %s (%.1f vs %.1f s)" % (
+                         r["hexes"], "met" if ok_w else "NOT met", r["optimize_cmd"]["wall"], g["generate_s"],
+                         "met" if ok_c else "NOT met", r["optimize_cmd"]["cpu"], g["generate_cpu_s"]))
     full = [r for r in rs if not r["report"]["cancelled"]]
     gr = growth(full, lambda r: r["optimize_cmd"]["cpu"])
     if gr:

@@ -10,9 +10,12 @@
 // scratch; the caller is worker 0).
 // Ranges are taken from a shared counter (dynamic scheduling): a thread
 // that finishes early takes more, so items of uneven cost balance. Which
-// worker runs a range, and in which order, varies from run to run: bodies
-// must only touch state their items do not share, and results must not
-// depend on that order.
+// worker runs a range, and when, varies from run to run: bodies must only
+// touch state their items do not share, and results must not depend on
+// that order. One order is kept: ranges are taken in increasing order of
+// begin, and a taken range runs at once on the thread that took it, so a
+// range may wait for an earlier one to make progress (in a one-call run,
+// the earlier items come first). analysis/vertex_colouring.h relies on it.
 // The threads start once, in the constructor, and sleep between loops:
 // polish runs one loop per colour class, hundreds per stage, and a
 // std::thread per loop cost both its start-up and an even split that left

@@ -2,7 +2,8 @@
 // [0, size()), over many loops of one pool (the threads are reused, as
 // polish reuses them per colour class); uneven ranges and n not a multiple
 // of the chunk; a one-thread pool runs in the caller; an exception thrown
-// by a body reaches the caller and the pool still works afterwards.
+// by a body reaches the caller and the pool still works afterwards; a range
+// may wait for an earlier one (they are taken in order).
 #include "hexframe/util/worker_pool.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,26 @@
 namespace {
 
 using hexframe::WorkerPool;
+
+TEST(WorkerPool, ARangeMayWaitForAnEarlierOne) {
+  // Range r waits until range r - 1 has started: this returns only if no
+  // range is taken before the ones below it (a hang fails by ctest's time
+  // limit).
+  for (int threads : {1, 2, 3}) {
+    WorkerPool pool(threads);
+    for (int loop = 0; loop < 20; ++loop) {
+      const int n = pool.size() + 2;
+      std::vector<std::atomic<int>> started(n);
+      pool.run(n, 1, [&](int, int b, int e) {
+        for (int r = b; r < e; ++r) {
+          while (r > 0 && started[r - 1].load() == 0) std::this_thread::yield();
+          started[r] = 1;
+        }
+      });
+      for (auto& s : started) EXPECT_EQ(s.load(), 1);
+    }
+  }
+}
 
 TEST(WorkerPool, EveryItemOnceOverManyLoops) {
   WorkerPool pool(4);

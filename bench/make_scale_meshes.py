@@ -57,15 +57,20 @@ def count_hexes():
     return sum(len(t) for ty, t in zip(types, tags) if ty == 5)
 
 
-def make_one(label, size, relocate, relocate_max_hexes):
+def generate_flange(label, size):
+    """A new model with the flange meshed at `size`; returns generate(3)'s wall and CPU seconds."""
     gmsh.model.add("flange_" + label)
     build_flange()
     gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     t0, c0 = time.time(), cpu_seconds()
     gmsh.model.mesh.generate(3)
-    rec = {"label": label, "mesh_size": size,
-           "generate_s": time.time() - t0, "generate_cpu_s": cpu_seconds() - c0}
+    return time.time() - t0, cpu_seconds() - c0
+
+
+def make_one(label, size, relocate, relocate_max_hexes):
+    wall, cpu = generate_flange(label, size)
+    rec = {"label": label, "mesh_size": size, "generate_s": wall, "generate_cpu_s": cpu}
     rec["hexes"] = count_hexes()
     rec["nodes"] = len(gmsh.model.mesh.getNodes()[0])
     path = os.path.join(WORK, "flange_%s.msh" % label)
@@ -98,13 +103,7 @@ def time_generate(label, size, repeats, rec):
     """Gmsh's generation time of an existing record's mesh, again: the median of `repeats` runs."""
     runs = []
     for _ in range(repeats):
-        gmsh.model.add("flange_" + label)
-        build_flange()
-        gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
-        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
-        t0, c0 = time.time(), cpu_seconds()
-        gmsh.model.mesh.generate(3)
-        runs.append((time.time() - t0, cpu_seconds() - c0))
+        runs.append(generate_flange(label, size))
         n = count_hexes()
         gmsh.model.remove()
         if n != rec["hexes"]:

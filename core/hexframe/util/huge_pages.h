@@ -26,8 +26,11 @@
 //   less on 2 MB pages. Measured at 949k hexes: page faults 103k -> 1k,
 //   wall 14.2-14.7 -> 12.7-13.4 s, user time about 1.3 s lower; at 107k,
 //   2.2 -> 1.95 s. Untouched pages cost nothing; a run that outgrows the
-//   reserve gets ordinary pages beyond it.
-// Elsewhere (other C libraries, wasm) it does nothing. Results never change.
+//   reserve gets ordinary pages beyond it. No reserve when the address
+//   space or data size is capped (ulimit -v, -d: it would count against
+//   the cap).
+// Elsewhere (other C libraries, wasm, sanitizer builds, whose allocator is
+// their own) it does nothing. Results never change.
 #pragma once
 
 #include <cstddef>

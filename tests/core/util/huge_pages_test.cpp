@@ -1,6 +1,7 @@
 // set_batch_heap_policy (glibc): afterwards a 64 MB block comes from the heap,
 // not from an mmap of its own, and the heap keeps at least the kHugeHeap
-// reserve after the block is freed, so later arrays reuse faulted pages.
+// reserve after the block is freed, so later arrays reuse faulted pages
+// (none is made under ulimit -v or -d).
 // reserve_huge reserves what it is asked for. Elsewhere the policy is a no-op
 // and only reserve_huge is checked.
 #include "hexframe/util/huge_pages.h"
@@ -12,6 +13,7 @@
 
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <sys/resource.h>
 #endif
 
 namespace {
@@ -41,7 +43,14 @@ TEST(HugePages, BatchPolicyServesLargeBlocksFromTheHeapAndKeepsIt) {
     EXPECT_EQ(big[12345], 1);
   }
   const struct mallinfo2 after = mallinfo2();
-  EXPECT_GE(after.arena, kHugeHeap) << "the reserve was trimmed";
+  struct rlimit as {}, data {};
+  const bool capped = getrlimit(RLIMIT_AS, &as) != 0 || as.rlim_cur != RLIM_INFINITY ||
+                      getrlimit(RLIMIT_DATA, &data) != 0 || data.rlim_cur != RLIM_INFINITY;
+  if (capped) {
+    EXPECT_LT(after.arena, kHugeHeap) << "a reserve under a memory cap";
+  } else {
+    EXPECT_GE(after.arena, kHugeHeap) << "the reserve was trimmed";
+  }
 }
 #endif
 

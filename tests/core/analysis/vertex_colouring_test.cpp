@@ -48,14 +48,20 @@ void expect_valid(const std::vector<int>& verts, const HexTopology& topo, const 
   }
 }
 
+// All vertices of `mesh`, in a shuffled order.
+std::vector<int> shuffled_vertices(const HexMesh& mesh, unsigned seed) {
+  std::vector<int> verts(mesh.nverts());
+  std::iota(verts.begin(), verts.end(), 0);
+  std::mt19937 rng(seed);
+  std::shuffle(verts.begin(), verts.end(), rng);
+  return verts;
+}
+
 TEST(VertexColouring, ColoursAreIndependentSetsInInputOrder) {
   const HexMesh mesh = test::make_grid(6, 5, 4);
   const HexTopology topo = build_topology(mesh, "grid");
   std::vector<std::uint64_t> masks(mesh.nhexes(), 0);
-  std::vector<int> verts(mesh.nverts());
-  std::iota(verts.begin(), verts.end(), 0);
-  std::mt19937 rng(3);
-  std::shuffle(verts.begin(), verts.end(), rng);
+  std::vector<int> verts = shuffled_vertices(mesh, 3);
   ColourClasses cc;
   colour_by_hexes(verts, topo, masks, cc);
   expect_valid(verts, topo, cc);
@@ -140,10 +146,7 @@ TEST(VertexColouring, ColourRunningFirstMatchesColourThenRun) {
   const HexMesh mesh = test::make_grid(20, 20, 20);  // 9261 vertices: above kMinOverlap
   const HexTopology topo = build_topology(mesh, "grid");
   std::vector<std::uint64_t> masks(mesh.nhexes(), 0);
-  std::vector<int> verts(mesh.nverts());
-  std::iota(verts.begin(), verts.end(), 0);
-  std::mt19937 rng(7);
-  std::shuffle(verts.begin(), verts.end(), rng);
+  const std::vector<int> verts = shuffled_vertices(mesh, 7);
   ASSERT_GE(static_cast<int>(verts.size()), kMinOverlap);
   ColourClasses expected;
   colour_by_hexes(verts, topo, masks, expected);

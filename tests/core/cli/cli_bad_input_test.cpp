@@ -109,7 +109,9 @@ class BadInput : public ::testing::Test {
       static const std::regex where(R"((line|byte|hex|hexes|vertex|element|face) \(?[0-9]+)");
       EXPECT_TRUE(std::regex_search(output, where)) << "no place in: " << output;
     }
-    if (!must_mention.empty()) EXPECT_NE(output.find(must_mention), std::string::npos) << output;
+    if (!must_mention.empty()) {
+      EXPECT_NE(output.find(must_mention), std::string::npos) << output;
+    }
   }
 
   static std::string replaced(std::string s, const std::string& from, const std::string& to,

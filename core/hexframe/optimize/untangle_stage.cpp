@@ -250,6 +250,13 @@ struct Untangler {
     const SmallMat basis = motion.basis.leftCols(nd);
     const SmallMat hr = basis.transpose() * hm * basis;
     const SmallVec gr = basis.transpose() * g;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+// GCC 12 cannot follow the solver's writes into Eigen's fixed-capacity
+// storage (dynamic size nd, at most 3) and warns when they are read; the
+// solver fills all nd entries, and eig.info() is checked before any use.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
     Eigen::SelfAdjointEigenSolver<SmallMat> eig(hr);
     if (eig.info() != Eigen::Success) return 0;
     SmallVec lam = eig.eigenvalues().cwiseAbs();
@@ -258,6 +265,9 @@ struct Untangler {
     for (int i = 0; i < nd; ++i) lam[i] = std::max(lam[i], 1e-6 * lam_max);
     const SmallMat& vecs = eig.eigenvectors();
     const SmallVec coef = vecs * (vecs.transpose() * gr).cwiseQuotient(lam);
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
     Eigen::Vector3d step = -(basis * coef);
     const double cap = 0.5 * vert_size[v];
     double len = step.norm();

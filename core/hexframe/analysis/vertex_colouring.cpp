@@ -15,8 +15,8 @@ namespace {
 // found(), and no element below start[1] is written after it.
 template <class Found>
 void colour_greedy(const std::vector<int>& verts, const HexTopology& topo, std::vector<std::uint64_t>& hex_masks,
-                   ColourClasses& classes, std::vector<int>& colour, Found found) {
-  colour.resize(verts.size());
+                   ColourClasses& classes, Found found) {
+  std::vector<int> colour(verts.size());
   classes.verts.resize(verts.size());
   int ncolours = 0, nfirst = 0;
   for (size_t i = 0; i < verts.size(); ++i) {
@@ -52,8 +52,7 @@ void colour_greedy(const std::vector<int>& verts, const HexTopology& topo, std::
 
 void colour_by_hexes(const std::vector<int>& verts, const HexTopology& topo,
                      std::vector<std::uint64_t>& hex_masks, ColourClasses& classes) {
-  std::vector<int> colour;
-  colour_greedy(verts, topo, hex_masks, classes, colour, [](int) {});
+  colour_greedy(verts, topo, hex_masks, classes, [](int) {});
 }
 
 void run_colour(const ColourClasses& classes, int c, WorkerPool& pool, const WorkerPool::Body& body) {
@@ -73,8 +72,6 @@ void colour_running_first(const std::vector<int>& verts, const HexTopology& topo
     if (classes.count() > 0) run_colour(classes, 0, pool, body);
     return;
   }
-  std::vector<int> colour(verts.size());
-  classes.verts.resize(verts.size());
   // Positions [0, published) of colour 0 are final; [0, taken) are handed
   // out. Whoever runs range 0 colours first, then joins the visits.
   std::atomic<int> published{0}, taken{0};
@@ -101,7 +98,7 @@ void colour_running_first(const std::vector<int>& verts, const HexTopology& topo
     for (int r = lo; r < hi; ++r) {
       if (r == 0) {
         try {
-          colour_greedy(verts, topo, hex_masks, classes, colour,
+          colour_greedy(verts, topo, hex_masks, classes,
                         [&](int n) { published.store(n, std::memory_order_release); });
         } catch (...) {
           done.store(true, std::memory_order_release);

@@ -24,7 +24,7 @@
 //   and advised for huge pages: a 4 kB first touch costs about 10 us in
 //   this VM, and polish's random reads over hundreds of MB miss the TLB
 //   less on 2 MB pages. Measured at 949k hexes: page faults 103k -> 1k,
-//   wall 14.2-14.7 -> 12.7-13.4 s, user time about 1.3 s lower; at 107k,
+//   wall 14.2-14.7 -> 12.3-13.4 s, user time about 1.3 s lower; at 107k,
 //   2.2 -> 1.95 s. Untouched pages cost nothing; a run that outgrows the
 //   reserve gets ordinary pages beyond it. No reserve when the address
 //   space or data size is capped (ulimit -v, -d: it would count against

@@ -1,11 +1,13 @@
 #include "hexframe/optimize/hex_jacobian.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "hexframe/analysis/topology.h"
 #include "hexframe/mesh/numbering.h"
+#include "hexframe/util/assert.h"
 
 namespace hexframe {
 
@@ -157,19 +159,31 @@ Eigen::Vector3d vertex_project(VertClass cls, int entity, const ReferenceSurface
   return x;
 }
 
-std::vector<double> vertex_mean_edge_length(const HexMesh& mesh,
-                                            const std::vector<Eigen::Vector3d>& points) {
-  std::vector<double> sum(mesh.nverts(), 0.0);
-  std::vector<int> count(mesh.nverts(), 0);
-  for (const auto& e : mesh_edges(mesh)) {
-    const double len = (points[e[0]] - points[e[1]]).norm();
-    for (int v : e) {
-      sum[v] += len;
-      count[v]++;
+std::vector<double> vertex_mean_edge_length(const HexMesh& mesh, const HexTopology& topo,
+                                            const std::vector<Eigen::Vector3d>& points,
+                                            WorkerPool& pool) {
+  const int nv = mesh.nverts();
+  HF_ASSERT(static_cast<int>(topo.vert_hex_start.size()) == nv + 1);
+  std::vector<double> mean(nv, 0.0);
+  // Each vertex on its own: its neighbours along hex edges are the three
+  // frame neighbours of its corner in each of its hexes.
+  pool.run(nv, 4096, [&](int, int begin, int end) {
+    std::vector<int> nbr;
+    for (int v = begin; v < end; ++v) {
+      nbr.clear();
+      for (int i = topo.vert_hex_start[v]; i < topo.vert_hex_start[v + 1]; ++i) {
+        const auto& hex = mesh.hexes[topo.vert_hexes[i]];
+        for (int k : kHexCornerFrame[topo.vert_hex_corner[i]]) nbr.push_back(hex[k]);
+      }
+      if (nbr.empty()) continue;
+      std::sort(nbr.begin(), nbr.end());
+      nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
+      double sum = 0;
+      for (int u : nbr) sum += (points[u] - points[v]).norm();
+      mean[v] = sum / static_cast<double>(nbr.size());
     }
-  }
-  for (int v = 0; v < mesh.nverts(); ++v) sum[v] = count[v] ? sum[v] / count[v] : 0.0;
-  return sum;
+  });
+  return mean;
 }
 
 }  // namespace hexframe

@@ -18,7 +18,7 @@
 // length scale per vertex.
 //
 // All functions are pure and thread safe; the frame functions cost a
-// constant, vertex_mean_edge_length O(n). Zero-length columns are the
+// constant, vertex_mean_edge_length O(n) (threads: its pool). Zero-length columns are the
 // caller's concern for frame_scaled_det_gradient (it returns false).
 #pragma once
 
@@ -28,7 +28,9 @@
 
 #include "hexframe/analysis/boundary.h"
 #include "hexframe/analysis/reference_surface.h"
+#include "hexframe/analysis/topology.h"
 #include "hexframe/mesh/hex_mesh.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -78,8 +80,12 @@ Eigen::Vector3d vertex_project(VertClass cls, int entity, const ReferenceSurface
                                const Eigen::Vector3d& x);
 
 // Per vertex, the mean length of its incident hex edges at `points` (0 for
-// a vertex of no hex).
-std::vector<double> vertex_mean_edge_length(const HexMesh& mesh,
-                                            const std::vector<Eigen::Vector3d>& points);
+// a vertex of no hex), each edge counted once, summed in increasing order of
+// the other vertex (so the value is the same bits as a pass over
+// analysis/topology.h's mesh_edges). Vertex ranges go to `pool`; the result
+// does not depend on its size.
+std::vector<double> vertex_mean_edge_length(const HexMesh& mesh, const HexTopology& topo,
+                                            const std::vector<Eigen::Vector3d>& points,
+                                            WorkerPool& pool);
 
 }  // namespace hexframe

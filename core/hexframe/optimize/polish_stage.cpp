@@ -495,7 +495,7 @@ struct Polisher {
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
     pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
-    vert_size = vertex_mean_edge_length(mesh, x);
+    vert_size = vertex_mean_edge_length(mesh, in.topo, x, *pool);
     // The lattice: 2^-30 of the diagonal (1e-9), far below any step (at
     // least polish_step / 2^12 of an edge) and any deviation bound.
     if (in.diagonal > 0 && std::isfinite(in.diagonal)) {
@@ -519,7 +519,9 @@ struct Polisher {
     vstep.resize(nv);
     for (int v = 0; v < nv; ++v) vstep[v] = step * vert_size[v];
     sj.resize(nh);
-    for (int h = 0; h < nh; ++h) sj[h] = hex_scaled_jacobian(corners(h));
+    pool->run(nh, kKeyChunk, [&](int, int b, int e) {
+      for (int h = b; h < e; ++h) sj[h] = hex_scaled_jacobian(corners(h));
+    });
     floor_sj = nh ? *std::min_element(sj.begin(), sj.end()) : -1.0;
     // The bad level: the threshold, or kBand above the minimum when that is
     // higher (meshes whose minimum is already above the threshold still get

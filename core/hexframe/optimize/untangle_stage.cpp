@@ -375,7 +375,8 @@ struct Untangler {
     HF_ASSERT(static_cast<int>(x.size()) == nv);
     HF_ASSERT(static_cast<int>(classes.vert_class.size()) == nv);
     lambda = in.options.untangle_lambda;
-    vert_size = vertex_mean_edge_length(mesh, x);
+    pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
+    vert_size = vertex_mean_edge_length(mesh, in.topo, x, *pool);
     double mean_size = 0;
     int nsized = 0;
     for (int v = 0; v < nv; ++v)
@@ -403,7 +404,6 @@ struct Untangler {
     }
     dirty.assign(nv, 0);
     hex_colours.assign(nh, 0);
-    pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
   }
 };
 

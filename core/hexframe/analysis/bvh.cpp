@@ -6,6 +6,7 @@
 
 #include "hexframe/util/assert.h"
 #include "hexframe/util/error.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -161,22 +162,46 @@ void Bvh::build(int nverts_per_prim) {
   order_.resize(with_entity.size() + n);
   std::iota(order_.begin() + with_entity.size(), order_.end(), 0);
 
+  // The entity trees and the tree over all primitives sort disjoint ranges
+  // of order_ and have the same cost: on large inputs they are built side by
+  // side into separate node arrays, then the second is appended with its
+  // child indices shifted, which is the layout of building them in turn.
   nodes_.clear();
-  nodes_.reserve(2 * static_cast<size_t>(n) + 2);  // each tree has < n nodes
+  nodes_.reserve(2 * static_cast<size_t>(n) + 2);  // each of the two has < n nodes
   entity_root_.assign(max_entity + 1, -1);
-  for (size_t i = 0; i < with_entity.size();) {
-    size_t j = i;
-    while (j < with_entity.size() && prim_entity_[with_entity[j]] == prim_entity_[with_entity[i]]) ++j;
-    entity_root_[prim_entity_[with_entity[i]]] =
-        build_node(static_cast<int>(i), static_cast<int>(j - i), boxes);
-    i = j;
+  std::vector<Node> all_nodes;
+  all_nodes.reserve(static_cast<size_t>(n) + 1);
+  auto build_entity_trees = [&] {
+    for (size_t i = 0; i < with_entity.size();) {
+      size_t j = i;
+      while (j < with_entity.size() && prim_entity_[with_entity[j]] == prim_entity_[with_entity[i]]) ++j;
+      entity_root_[prim_entity_[with_entity[i]]] =
+          build_node(static_cast<int>(i), static_cast<int>(j - i), boxes, nodes_);
+      i = j;
+    }
+  };
+  int all_root = -1;
+  auto build_all_tree = [&] {
+    if (n > 0) all_root = build_node(static_cast<int>(with_entity.size()), n, boxes, all_nodes);
+  };
+  WorkerPool pool(n >= kMinPrimsForTwoThreads ? 2 : 1);
+  pool.run(2, 1, [&](int, int b, int e) {
+    for (int t = b; t < e; ++t) t == 0 ? build_entity_trees() : build_all_tree();
+  });
+  const int base = static_cast<int>(nodes_.size());
+  for (Node node : all_nodes) {
+    if (node.left >= 0) {  // internal
+      node.left += base;
+      node.right += base;
+    }
+    nodes_.push_back(node);
   }
-  all_root_ = n > 0 ? build_node(static_cast<int>(with_entity.size()), n, boxes) : -1;
+  all_root_ = all_root < 0 ? -1 : all_root + base;
 }
 
-int Bvh::build_node(int first, int count, const PrimBoxes& boxes) {
-  const int id = static_cast<int>(nodes_.size());
-  nodes_.emplace_back();
+int Bvh::build_node(int first, int count, const PrimBoxes& boxes, std::vector<Node>& nodes) {
+  const int id = static_cast<int>(nodes.size());
+  nodes.emplace_back();
   const std::vector<Vector3d>& centroid = boxes.centroid;
   Vector3d lo = Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   Vector3d clo = lo, chi = hi;
@@ -187,11 +212,11 @@ int Bvh::build_node(int first, int count, const PrimBoxes& boxes) {
     clo = clo.cwiseMin(centroid[prim]);
     chi = chi.cwiseMax(centroid[prim]);
   }
-  nodes_[id].lo = lo;
-  nodes_[id].hi = hi;
+  nodes[id].lo = lo;
+  nodes[id].hi = hi;
   if (count <= kLeafSize) {
-    nodes_[id].first = first;
-    nodes_[id].count = count;
+    nodes[id].first = first;
+    nodes[id].count = count;
     return id;
   }
   int axis = 0;
@@ -200,10 +225,10 @@ int Bvh::build_node(int first, int count, const PrimBoxes& boxes) {
   std::nth_element(order_.begin() + first, order_.begin() + first + half,
                    order_.begin() + first + count,
                    [&](int a, int b) { return centroid[a][axis] < centroid[b][axis]; });
-  const int left = build_node(first, half, boxes);
-  const int right = build_node(first + half, count - half, boxes);
-  nodes_[id].left = left;
-  nodes_[id].right = right;
+  const int left = build_node(first, half, boxes, nodes);
+  const int right = build_node(first + half, count - half, boxes, nodes);
+  nodes[id].left = left;
+  nodes[id].right = right;
   return id;
 }
 

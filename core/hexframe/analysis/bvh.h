@@ -36,6 +36,8 @@ struct BvhHit {
 class Bvh {
  public:
   static constexpr int kLeafSize = 4;
+  // Below this many primitives the two kinds of tree are built on one thread.
+  static constexpr int kMinPrimsForTwoThreads = 20000;
 
   Bvh() = default;
   static Bvh triangles(const std::vector<Eigen::Vector3d>& points,
@@ -67,7 +69,10 @@ class Bvh {
   };
 
   void build(int nverts_per_prim);
-  int build_node(int first, int count, const PrimBoxes& boxes);
+  // Builds the subtree over order_[first, first + count) into `nodes`
+  // (child indices into `nodes`); returns its root there.
+  int build_node(int first, int count, const PrimBoxes& boxes, std::vector<Node>& nodes);
+
 
   std::vector<Eigen::Vector3d> points_;
   std::vector<std::array<int, 3>> prim_verts_;  // segments use the first two

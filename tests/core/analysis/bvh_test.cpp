@@ -127,6 +127,23 @@ TEST(Bvh, SurfaceMeshOfManyTrianglesMatchesBruteForce) {
   }
 }
 
+TEST(Bvh, TreesBuiltOnTwoThreadsMatchBruteForce) {
+  // Large enough that the entity trees and the all-primitives tree are built
+  // side by side and joined: unfiltered queries walk the joined tree.
+  const Soup s = random_soup(Bvh::kMinPrimsForTwoThreads + 500, 6);
+  const Bvh bvh = Bvh::triangles(s.points, s.tris, s.tri_entity);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-1, 11);
+  for (int q = 0; q < 200; ++q) {
+    const Vector3d p(pos(rng), pos(rng), pos(rng));
+    for (int e : {-1, 0, kEntities - 1}) {
+      const BvhHit hit = bvh.closest(p, e);
+      ASSERT_GE(hit.prim, 0);
+      EXPECT_NEAR(hit.dist2, brute_dist2(bvh, s.tri_entity, e, p), 1e-12) << "query " << q << ", entity " << e;
+    }
+  }
+}
+
 TEST(Bvh, DegenerateTrianglesAndSegments) {
   const std::vector<Vector3d> pts = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {5, 5, 5}};
   // A collinear triangle, a triangle collapsed to a point, a zero-length segment.

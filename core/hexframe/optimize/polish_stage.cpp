@@ -7,6 +7,7 @@
 #include <limits>
 #include <utility>
 #include <string>
+#include <tuple>
 
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_colouring.h"
@@ -528,7 +529,7 @@ struct Polisher {
     // their worst hexes raised). It follows the minimum up (follow_level).
     bad_level = std::min(1.0, std::max(in.options.polish_sj_threshold, floor_sj + kBand));
     bad_key = quantize(bad_level);
-    nbad0 = std::max<int>(1, static_cast<int>(std::count_if(sj.begin(), sj.end(), [&](double q) { return is_bad(q); })));
+    nbad0 = std::max(1, count_bad());
     queued.assign(nv, 0);
     stuck.assign(nv, 0);
     hex_colours.assign(nh, 0);
@@ -544,14 +545,51 @@ struct Polisher {
     level = std::min(level, 1.0);  // a perfect hex (SJ 1) is never bad
     const double key = quantize(level);
     if (key <= bad_key) return false;
+    // quantize is monotone: a hex this far above the level is not below
+    // it, and the division and rounding are skipped for most hexes.
+    const double clearly_above = level + 4 * kKeyQuantum;
+    int nbad = 0;
     for (int h = 0; h < in.mesh.nhexes(); ++h) {
+      if (sj[h] >= clearly_above) continue;
       const double k = quantize(sj[h]);
-      if (k >= bad_key && k < key) enqueue_hex(h);
+      if (k < key) {
+        ++nbad;
+        if (k >= bad_key) enqueue_hex(h);
+      }
     }
     bad_level = level;
     bad_key = key;
-    nbad0 = std::max(1, count_bad());
+    nbad0 = std::max(1, nbad);
     return true;
+  }
+
+  // The global minimum SJ and the inverted count (SJ <= 0), on the pool:
+  // both are exact whatever the order. O(hexes).
+  std::pair<double, int> min_and_inverted() const {
+    const int nh = in.mesh.nhexes();
+    const int nchunks = (nh + kKeyChunk - 1) / kKeyChunk;
+    std::vector<double> mins(nchunks, 1e300);
+    std::vector<int> inverted(nchunks, 0);
+    pool->run(nchunks, 1, [&](int, int b, int e) {
+      for (int c = b; c < e; ++c) {
+        const int lo = c * kKeyChunk, hi = std::min(nh, lo + kKeyChunk);
+        double m = 1e300;
+        int n = 0;
+        for (int h = lo; h < hi; ++h) {
+          m = std::min(m, sj[h]);
+          n += sj[h] <= 0;
+        }
+        mins[c] = m;
+        inverted[c] = n;
+      }
+    });
+    double m = 1e300;
+    int n = 0;
+    for (int c = 0; c < nchunks; ++c) {
+      m = std::min(m, mins[c]);
+      n += inverted[c];
+    }
+    return {m, n};
   }
 
   bool vert_moves(int v) const {
@@ -791,8 +829,7 @@ class PolishStage : public Stage {
       pr.stage = "polish";
       pr.iteration = iter;
       pr.max_iter = max_iter;
-      pr.min_sj = p.min_sj();
-      pr.inverted = static_cast<int>(std::count_if(p.sj.begin(), p.sj.end(), [](double q) { return q <= 0; }));
+      std::tie(pr.min_sj, pr.inverted) = p.min_and_inverted();
       if (in.progress && !in.progress(pr)) {
         result.cancelled = true;
         result.note = "cancelled";
@@ -812,9 +849,9 @@ class PolishStage : public Stage {
       }
       // Gain of the round: of the global minimum, or of the bad hexes'
       // deficit below the bad level (recounted when the level moved).
-      if (levels != prev_levels) prev_deficit = p.deficit();
-      prev_levels = levels;
       const double def = p.deficit();
+      if (levels != prev_levels) prev_deficit = def;
+      prev_levels = levels;
       const double drop = prev_deficit - def;
       const bool gained = pr.min_sj - prev_min >= in.options.polish_tol ||
                           (drop >= kDeficitRel * prev_deficit && drop >= in.options.polish_tol);

@@ -13,7 +13,9 @@
 #include "hexframe/optimize/polish_stage.h"
 #include "hexframe/optimize/stage.h"
 #include "hexframe/optimize/untangle_stage.h"
+#include "hexframe/util/cores.h"
 #include "hexframe/util/error.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -55,21 +57,29 @@ class DeviationMeter {
       }
     }
   }
-  double measure(const std::vector<Vector3d>& p) const {
-    double worst = 0;
-    for (int v = 0; v < static_cast<int>(p.size()); ++v) {
-      if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) continue;
-      double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
-      for (int patch : vert_patches_[v]) {
-        const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
-        d = d < 0 ? dp : std::min(d, dp);
-      }
-      worst = std::max(worst, d);
-    }
-    return worst;
+  // Vertex ranges on `pool` (closest-point queries are thread-safe); the
+  // maximum is exact in any order.
+  double measure(const std::vector<Vector3d>& p, WorkerPool& pool) const {
+    const int nv = static_cast<int>(p.size());
+    const int nchunks = (nv + kChunk - 1) / kChunk;
+    std::vector<double> worst(nchunks, 0.0);
+    pool.run(nchunks, 1, [&](int, int b, int e) {
+      for (int c = b; c < e; ++c)
+        for (int v = c * kChunk; v < std::min(nv, (c + 1) * kChunk); ++v) {
+          if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) continue;
+          double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
+          for (int patch : vert_patches_[v]) {
+            const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
+            d = d < 0 ? dp : std::min(d, dp);
+          }
+          worst[c] = std::max(worst[c], d);
+        }
+    });
+    return nchunks ? *std::max_element(worst.begin(), worst.end()) : 0.0;
   }
 
  private:
+  static constexpr int kChunk = 8192;
   const HexTopology& topo_;
   const ReferenceSurface& surface_;
   const std::vector<Vector3d>& input_;
@@ -155,6 +165,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
                            ? -1.0
                            : options.max_boundary_deviation * diagonal * (1 + 1e-12);
   const DeviationMeter meter(mesh, topo, classes, surface, input);
+  WorkerPool pool(worker_threads(options.threads));
 
   Report report;
   report.nhexes = mesh.nhexes();
@@ -214,7 +225,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
       sr.note = r.note;
       cancelled = cancelled || r.cancelled;
       const QualityStats after = quality_stats(mesh, points, 0);
-      const double dev = meter.measure(points);
+      const double dev = meter.measure(points, pool);
       std::string rollback;
       if (bound >= 0 && dev > bound)
         rollback = "rolled back: boundary deviation " + fmt("%.3g", dev * rel) + " > bound " +

@@ -673,6 +673,16 @@ struct Polisher {
       for (int i = b; i < e; ++i) improve_vertex(classes.verts[i], scratch[w]);
     };
     colour_running_first(ordered, in.topo, hex_colours, classes, *pool, visit);
+    // Within an independent colour the visiting order does not change the
+    // result; in vertex order the corners gathered by consecutive visits lie
+    // close in memory (measured at 949k: 4-5% less CPU). The crowded colour
+    // is visited one vertex after the other and keeps its order.
+    const int nsorted = std::min(classes.count(), static_cast<int>(kCrowdedColour));
+    if (nsorted > 1)
+      pool->run(nsorted - 1, 1, [&](int, int b, int e) {
+        for (int c = 1 + b; c < 1 + e; ++c)
+          std::sort(classes.verts.begin() + classes.start[c], classes.verts.begin() + classes.start[c + 1]);
+      });
     for (int c = 1; c < classes.count(); ++c) run_colour(classes, c, *pool, visit);
     int nmoved = 0;
     for (Scratch& s : scratch) {

@@ -73,7 +73,6 @@ class Bvh {
   // (child indices into `nodes`); returns its root there.
   int build_node(int first, int count, const PrimBoxes& boxes, std::vector<Node>& nodes);
 
-
   std::vector<Eigen::Vector3d> points_;
   std::vector<std::array<int, 3>> prim_verts_;  // segments use the first two
   int nverts_per_prim_ = 3;

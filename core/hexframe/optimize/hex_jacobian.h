@@ -18,8 +18,8 @@
 // length scale per vertex.
 //
 // All functions are pure and thread safe; the frame functions cost a
-// constant, vertex_mean_edge_length O(n) (threads: its pool). Zero-length columns are the
-// caller's concern for frame_scaled_det_gradient (it returns false).
+// constant, vertex_mean_edge_length O(n) on its pool. Zero-length columns
+// are the caller's concern for frame_scaled_det_gradient (it returns false).
 #pragma once
 
 #include <Eigen/Core>

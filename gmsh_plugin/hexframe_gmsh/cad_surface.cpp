@@ -168,7 +168,7 @@ CadSurface::Torus CadSurface::fit_torus(int tag, const std::vector<int>& samples
   return {};
 }
 
-CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh.points) {
+CadSurface::CadSurface(const ModelMesh& mm, int threads) : mm_(mm), reference_points_(mm.mesh.points) {
   const BoundaryClasses& bc = mm.classes;
   const double tol = kOnEntityTol * std::max(mm.diagonal, 1e-300);
   patch_cad_.assign(bc.npatches, 1);
@@ -363,7 +363,7 @@ CadSurface::CadSurface(const ModelMesh& mm) : mm_(mm), reference_points_(mm.mesh
 
   // Always built: it answers mesh-only entities, and CAD queries that fail
   // (a point past the edge of a trimmed face) retry from its answer.
-  fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes);
+  fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes, threads);
 }
 
 int CadSurface::n_mesh_only_patches() const {

@@ -39,8 +39,9 @@ namespace hexframe::gmsh {
 class CadSurface final : public ReferenceSurface {
  public:
   // `mm` must outlive the CadSurface; its current points are the reference
-  // for mesh-only entities.
-  explicit CadSurface(const ModelMesh& mm);
+  // for mesh-only entities. `threads` bounds the fallback's build as
+  // Options::threads does.
+  explicit CadSurface(const ModelMesh& mm, int threads = 0);
 
   SurfacePoint closest_on_patch(int patch, const Eigen::Vector3d& p) const override;
   SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const override;

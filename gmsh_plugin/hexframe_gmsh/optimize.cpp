@@ -67,7 +67,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   const QuietGmsh quiet;
   auto t0 = std::chrono::steady_clock::now();
   ModelMesh mm = read_model_mesh();
-  const CadSurface cad(mm);
+  const CadSurface cad(mm, options.threads);
   info.seconds_read = seconds_since(t0);
 
   info.nhexes = mm.mesh.nhexes();
@@ -91,7 +91,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   }
 
   const std::vector<Eigen::Vector3d> input = mm.mesh.points;
-  const QualityStats input_stats = quality_stats(mm.mesh, input);
+  const QualityStats input_stats = quality_stats(mm.mesh, input, 10, options.threads);
   const BoundaryClasses classes = apply_mode(mm.classes, options.boundary.mode);
 
   t0 = std::chrono::steady_clock::now();
@@ -123,7 +123,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   std::vector<Eigen::Vector3d> written = mm.mesh.points;
   std::vector<NodeUpdate> updates =
       snap_to_model(mm, written, cad, input, &info.nodes_unparametrized);
-  const QualityStats output_stats = quality_stats(mm.mesh, written);
+  const QualityStats output_stats = quality_stats(mm.mesh, written, 10, options.threads);
   report.nhexes = mm.mesh.nhexes();
   report.nverts = mm.mesh.nverts();
   report.input = summarize(input_stats);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "hexframe/util/assert.h"
+#include "hexframe/util/cores.h"
 #include "hexframe/util/error.h"
 #include "hexframe/util/worker_pool.h"
 
@@ -100,7 +101,7 @@ double box_dist2(const Vector3d& p, const Vector3d& lo, const Vector3d& hi) {
 }  // namespace
 
 Bvh Bvh::triangles(const std::vector<Vector3d>& points, const std::vector<std::array<int, 3>>& tris,
-                   const std::vector<int>& entity) {
+                   const std::vector<int>& entity, int threads) {
   if (entity.size() != tris.size())
     throw Error("bvh: " + std::to_string(tris.size()) + " triangles but " +
                 std::to_string(entity.size()) + " entity ids");
@@ -108,12 +109,12 @@ Bvh Bvh::triangles(const std::vector<Vector3d>& points, const std::vector<std::a
   b.points_ = points;
   b.prim_verts_ = tris;
   b.prim_entity_ = entity;
-  b.build(3);
+  b.build(3, threads);
   return b;
 }
 
 Bvh Bvh::segments(const std::vector<Vector3d>& points, const std::vector<std::array<int, 2>>& segs,
-                  const std::vector<int>& entity) {
+                  const std::vector<int>& entity, int threads) {
   if (entity.size() != segs.size())
     throw Error("bvh: " + std::to_string(segs.size()) + " segments but " +
                 std::to_string(entity.size()) + " entity ids");
@@ -122,11 +123,11 @@ Bvh Bvh::segments(const std::vector<Vector3d>& points, const std::vector<std::ar
   b.prim_verts_.reserve(segs.size());
   for (const auto& s : segs) b.prim_verts_.push_back({s[0], s[1], s[1]});
   b.prim_entity_ = entity;
-  b.build(2);
+  b.build(2, threads);
   return b;
 }
 
-void Bvh::build(int nverts_per_prim) {
+void Bvh::build(int nverts_per_prim, int threads) {
   nverts_per_prim_ = nverts_per_prim;
   const int n = nprims();
   const int nv = static_cast<int>(points_.size());
@@ -184,7 +185,7 @@ void Bvh::build(int nverts_per_prim) {
   auto build_all_tree = [&] {
     if (n > 0) all_root = build_node(static_cast<int>(with_entity.size()), n, boxes, all_nodes);
   };
-  WorkerPool pool(n >= kMinPrimsForTwoThreads ? 2 : 1);
+  WorkerPool pool(n >= kMinPrimsForTwoThreads ? std::min(2, worker_threads(threads)) : 1);
   pool.run(2, 1, [&](int, int b, int e) {
     for (int t = b; t < e; ++t) t == 0 ? build_entity_trees() : build_all_tree();
   });

@@ -40,10 +40,14 @@ class Bvh {
   static constexpr int kMinPrimsForTwoThreads = 20000;
 
   Bvh() = default;
+  // threads: as Options::threads (0: every usable core); the build uses
+  // two when allowed and the input is large.
   static Bvh triangles(const std::vector<Eigen::Vector3d>& points,
-                       const std::vector<std::array<int, 3>>& tris, const std::vector<int>& entity);
+                       const std::vector<std::array<int, 3>>& tris, const std::vector<int>& entity,
+                       int threads = 0);
   static Bvh segments(const std::vector<Eigen::Vector3d>& points,
-                      const std::vector<std::array<int, 2>>& segs, const std::vector<int>& entity);
+                      const std::vector<std::array<int, 2>>& segs, const std::vector<int>& entity,
+                      int threads = 0);
 
   BvhHit closest(const Eigen::Vector3d& p, int entity = -1) const;
 
@@ -68,7 +72,7 @@ class Bvh {
     std::vector<Eigen::Vector3d> centroid, lo, hi;
   };
 
-  void build(int nverts_per_prim);
+  void build(int nverts_per_prim, int threads);
   // Builds the subtree over order_[first, first + count) into `nodes`
   // (child indices into `nodes`); returns its root there.
   int build_node(int first, int count, const PrimBoxes& boxes, std::vector<Node>& nodes);

@@ -19,7 +19,9 @@ namespace {
 // saves). The wasm build is single-threaded.
 constexpr int kMinHexesPerThread = 20000;
 
-int worker_count(int n) { return std::max(1, std::min(worker_threads(0), n / kMinHexesPerThread)); }
+int worker_count(int n, int threads) {
+  return std::max(1, std::min(worker_threads(threads), n / kMinHexesPerThread));
+}
 
 }  // namespace
 
@@ -38,14 +40,14 @@ double hex_scaled_jacobian(const HexMesh& mesh, const std::vector<Eigen::Vector3
 }
 
 QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points,
-                           int nworst) {
+                           int nworst, int threads) {
   QualityStats s;
   s.nhexes = mesh.nhexes();
   s.nverts = mesh.nverts();
   s.sj.resize(s.nhexes);
   // Per-hex SJ in parallel ranges (each value depends on its hex alone), then
   // a serial reduction in hex order: results do not depend on the thread count.
-  WorkerPool pool(worker_count(s.nhexes));
+  WorkerPool pool(worker_count(s.nhexes, threads));
   pool.run(s.nhexes, (s.nhexes + pool.size() - 1) / pool.size(), [&](int, int begin, int end) {
     for (int h = begin; h < end; ++h) s.sj[h] = hex_scaled_jacobian(mesh, points, h);
   });

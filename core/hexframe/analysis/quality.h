@@ -8,7 +8,8 @@
 // element perfect). Cost: constant.
 //
 // quality_stats(mesh): per-hex SJ and summary figures, see QualityStats. An
-// empty mesh gives min = mean = 0 and nhexes = 0. Cost O(n), two threads.
+// empty mesh gives min = mean = 0 and nhexes = 0. Cost O(n), on up to
+// `threads` threads (one per 20 000 hexes).
 #pragma once
 
 #include <Eigen/Core>
@@ -79,9 +80,10 @@ struct QualityStats {
 };
 
 // Stats of `mesh` with its vertices at `points` (defaults to mesh.points).
-// `nworst` bounds the length of `worst`.
+// `nworst` bounds the length of `worst`; `threads` bounds the threads as
+// Options::threads does (0: every usable core).
 QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points,
-                           int nworst = 10);
+                           int nworst = 10, int threads = 0);
 QualityStats quality_stats(const HexMesh& mesh, int nworst = 10);
 
 // Lower edge of histogram bin i, for printing.

@@ -60,7 +60,7 @@ void derive_feature_edges(const HexTopology& topo, const BoundaryClasses& classe
 class MeshSurface final : public ReferenceSurface {
  public:
   MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& points, const HexTopology& topo,
-              const BoundaryClasses& classes);
+              const BoundaryClasses& classes, int threads);
 
   SurfacePoint closest_on_patch(int patch, const Vector3d& p) const override;
   SurfacePoint closest_on_curve(int curve, const Vector3d& p) const override;
@@ -76,7 +76,7 @@ class MeshSurface final : public ReferenceSurface {
 };
 
 MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& points,
-                         const HexTopology& topo, const BoundaryClasses& classes) {
+                         const HexTopology& topo, const BoundaryClasses& classes, int threads) {
   const int nv = mesh.nverts();
   const int nb = topo.nboundary();
   if (static_cast<int>(points.size()) != nv)
@@ -138,7 +138,7 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
     }
   }
   for (auto& n : vert_normal_) n = normalized_or_zero(n);
-  tris_ = Bvh::triangles(pts, tris, tri_patch);
+  tris_ = Bvh::triangles(pts, tris, tri_patch, threads);
   pts.resize(ncompact);
 
   // Curves: orient the edges of each chain one way (walking through the
@@ -206,7 +206,7 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
     }
     segs[e] = {local[oriented[e][0]], local[oriented[e][1]]};
   }
-  segs_ = Bvh::segments(pts, segs, edge_curve);
+  segs_ = Bvh::segments(pts, segs, edge_curve, threads);
 }
 
 SurfacePoint MeshSurface::closest_on_patch(int patch, const Vector3d& p) const {
@@ -234,8 +234,8 @@ SurfacePoint MeshSurface::closest_on_curve(int curve, const Vector3d& p) const {
 std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh& mesh,
                                                     const std::vector<Vector3d>& points,
                                                     const HexTopology& topo,
-                                                    const BoundaryClasses& classes) {
-  return std::make_unique<MeshSurface>(mesh, points, topo, classes);
+                                                    const BoundaryClasses& classes, int threads) {
+  return std::make_unique<MeshSurface>(mesh, points, topo, classes, threads);
 }
 
 }  // namespace hexframe

@@ -63,10 +63,12 @@ class ReferenceSurface {
 // Queries are const and allocation-free: safe from any number of threads.
 // Bad input: `points` of another size, a topology or classes of another mesh
 // throw hexframe::Error. Build O(n log n), query O(log n) typical (one BVH
-// per kind with a tree per entity, see analysis/bvh.h).
+// per kind with a tree per entity, see analysis/bvh.h; `threads` bounds the
+// build's threads as Options::threads does, 0: every usable core).
 std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh& mesh,
                                                     const std::vector<Eigen::Vector3d>& points,
                                                     const HexTopology& topo,
-                                                    const BoundaryClasses& classes);
+                                                    const BoundaryClasses& classes,
+                                                    int threads = 0);
 
 }  // namespace hexframe

@@ -932,14 +932,14 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     std::vector<Vector3d> next = points;
     sys.rebuild(z, next);
     if (sys.stopped()) break;
-    QualityStats stats = quality_stats(in.mesh, next, 0);
+    QualityStats stats = quality_stats(in.mesh, next, 0, in.options.threads);
     if (in.options.frame_step_control && stats.inverted > 0) {
       // The controlled step wins only when it is better: on heavily
       // perturbed meshes, untangling may pass through inverting valid hexes.
       std::vector<Vector3d> controlled = next;
       const int cut = sys.limit_steps(points, controlled);
       if (cut > 0) {
-        QualityStats cs = quality_stats(in.mesh, controlled, 0);
+        QualityStats cs = quality_stats(in.mesh, controlled, 0, in.options.threads);
         if (better(cs.inverted, cs.min_sj, stats.inverted, stats.min_sj)) {
           next.swap(controlled);
           stats = std::move(cs);

@@ -156,7 +156,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   const BoundaryClasses& classes = classes_in ? *classes_in : own_classes;
   const std::vector<Vector3d> input = points;
   std::unique_ptr<ReferenceSurface> own_surface;
-  if (!surface_in) own_surface = make_mesh_surface(mesh, input, topo, classes);
+  if (!surface_in) own_surface = make_mesh_surface(mesh, input, topo, classes, options.threads);
   const ReferenceSurface& surface = surface_in ? *surface_in : *own_surface;
 
   const double diagonal = bbox_diagonal(topo, input);
@@ -171,7 +171,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   report.nhexes = mesh.nhexes();
   report.folded_hexes = static_cast<int>(folded_hexes(mesh, topo, classes).size());
   report.nverts = mesh.nverts();
-  const QualityStats input_stats = quality_stats(mesh, input, 0);
+  const QualityStats input_stats = quality_stats(mesh, input, 0, options.threads);
   report.input = summarize(input_stats);
 
   bool cancelled = false;
@@ -224,7 +224,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
       sr.solver_seconds = r.solver_seconds;
       sr.note = r.note;
       cancelled = cancelled || r.cancelled;
-      const QualityStats after = quality_stats(mesh, points, 0);
+      const QualityStats after = quality_stats(mesh, points, 0, options.threads);
       const double dev = meter.measure(points, pool);
       std::string rollback;
       if (bound >= 0 && dev > bound)

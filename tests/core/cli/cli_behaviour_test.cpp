@@ -5,13 +5,15 @@
 // - SIGINT during optimization stops with exit 130 and writes nothing;
 // - --time-limit stops a long run, reports it, and the output is no worse;
 // - results do not depend on scale (1e-5 and 1e5 against 1) and coincident
-//   vertices produce no NaN.
+//   vertices produce no NaN;
+// - --threads 1 runs on one thread.
 // Meshes are grids written here as MEDIT text (cli_support.h).
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -212,6 +214,36 @@ TEST(CliLimits, TimeLimitStopsAndNeverWorse) {
   // a bad limit is a usage error
   EXPECT_EQ(cli(opt(in, dir.file("x.mesh"), "--time-limit soon")).code, 2);
   EXPECT_FALSE(fs::exists(dir.file("x.mesh")));
+}
+
+// The most threads an optimize run had at once, sampled from /proc as fast
+// as the shell can (a thread of a few milliseconds may slip through; a
+// thread that was seen did exist).
+int peak_threads(const std::string& flags, const std::string& in, const std::string& out) {
+  const std::string script = quoted(HEXFRAME_CLI) + " " + opt(in, out, flags) +
+                             " & pid=$!; max=0; while kill -0 $pid 2>/dev/null; do t=0;"
+                             " while read -r k v; do [ \"$k\" = Threads: ] && t=$v; done < /proc/$pid/status 2>/dev/null;"
+                             " [ \"$t\" -gt $max ] && max=$t; done; wait $pid; echo \"peak $max\"";
+  std::string output;
+  run(script, &output);
+  const std::size_t at = output.rfind("peak ");
+  return at == std::string::npos ? -1 : std::stoi(output.substr(at + 5));
+}
+
+// --threads 1 means one thread in every part of the run (the quality pass
+// and the surface's BVH build took two before, whatever --threads said).
+TEST(CliLimits, ThreadsOneRunsOnOneThread) {
+  if (!std::ifstream("/proc/self/status")) GTEST_SKIP() << "no /proc to sample threads from";
+  TempDir dir;
+  // 64000 hexes and 38400 boundary triangles: above the sizes from which
+  // the quality pass and the BVH build use a second thread.
+  const Grid g = perturbed_grid(40, 0.2);
+  const std::string in = dir.file("in.mesh");
+  write_text(in, medit(g.pts, g.hexes));
+  EXPECT_EQ(peak_threads("--threads 1 --polish-max-iter 4", in, dir.file("one.mesh")), 1);
+  // The sampler sees threads: with two allowed, polish's pool runs for the
+  // whole stage.
+  EXPECT_GE(peak_threads("--threads 2 --polish-max-iter 4", in, dir.file("two.mesh")), 2);
 }
 
 // Scale: the same perturbed grid at 1e-5, 1 and 1e5 gives the same

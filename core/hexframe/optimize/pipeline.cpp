@@ -57,25 +57,22 @@ class DeviationMeter {
       }
     }
   }
-  // Vertex ranges on `pool` (closest-point queries are thread-safe); the
-  // maximum is exact in any order.
+  // Vertex ranges on `pool` (closest-point queries are thread-safe), a
+  // maximum per worker: exact in any order.
   double measure(const std::vector<Vector3d>& p, WorkerPool& pool) const {
-    const int nv = static_cast<int>(p.size());
-    const int nchunks = (nv + kChunk - 1) / kChunk;
-    std::vector<double> worst(nchunks, 0.0);
-    pool.run(nchunks, 1, [&](int, int b, int e) {
-      for (int c = b; c < e; ++c)
-        for (int v = c * kChunk; v < std::min(nv, (c + 1) * kChunk); ++v) {
-          if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) continue;
-          double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
-          for (int patch : vert_patches_[v]) {
-            const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
-            d = d < 0 ? dp : std::min(d, dp);
-          }
-          worst[c] = std::max(worst[c], d);
+    std::vector<double> worst(pool.size(), 0.0);
+    pool.run(static_cast<int>(p.size()), kChunk, [&](int w, int b, int e) {
+      for (int v = b; v < e; ++v) {
+        if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) continue;
+        double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
+        for (int patch : vert_patches_[v]) {
+          const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
+          d = d < 0 ? dp : std::min(d, dp);
         }
+        worst[w] = std::max(worst[w], d);
+      }
     });
-    return nchunks ? *std::max_element(worst.begin(), worst.end()) : 0.0;
+    return *std::max_element(worst.begin(), worst.end());
   }
 
  private:

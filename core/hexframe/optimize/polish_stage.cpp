@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
 #include <utility>
 #include <string>
 #include <tuple>
@@ -76,7 +77,8 @@ constexpr double kSharpBeta = 100.0;
 // 1 up).
 constexpr double kBand = 0.02;
 
-// Vertices per range when the round's sort keys are computed on the pool.
+// Items (vertices or hexes) per range of polish's plain loops on the pool:
+// the round's sort keys, the per-hex SJ at set-up, the minimum scan.
 constexpr int kKeyChunk = 4096;
 
 // std::round, inline: libm's is a call, and polish rounds three coordinates
@@ -523,7 +525,7 @@ struct Polisher {
     pool->run(nh, kKeyChunk, [&](int, int b, int e) {
       for (int h = b; h < e; ++h) sj[h] = hex_scaled_jacobian(corners(h));
     });
-    floor_sj = nh ? *std::min_element(sj.begin(), sj.end()) : -1.0;
+    floor_sj = nh ? min_sj() : -1.0;
     // The bad level: the threshold, or kBand above the minimum when that is
     // higher (meshes whose minimum is already above the threshold still get
     // their worst hexes raised). It follows the minimum up (follow_level).
@@ -563,33 +565,18 @@ struct Polisher {
     return true;
   }
 
-  // The global minimum SJ and the inverted count (SJ <= 0), on the pool:
-  // both are exact whatever the order. O(hexes).
+  // The global minimum SJ and the inverted count (SJ <= 0), on the pool,
+  // per worker: both are exact whatever the order. O(hexes).
   std::pair<double, int> min_and_inverted() const {
-    const int nh = in.mesh.nhexes();
-    const int nchunks = (nh + kKeyChunk - 1) / kKeyChunk;
-    std::vector<double> mins(nchunks, 1e300);
-    std::vector<int> inverted(nchunks, 0);
-    pool->run(nchunks, 1, [&](int, int b, int e) {
-      for (int c = b; c < e; ++c) {
-        const int lo = c * kKeyChunk, hi = std::min(nh, lo + kKeyChunk);
-        double m = 1e300;
-        int n = 0;
-        for (int h = lo; h < hi; ++h) {
-          m = std::min(m, sj[h]);
-          n += sj[h] <= 0;
-        }
-        mins[c] = m;
-        inverted[c] = n;
+    std::vector<double> mins(pool->size(), 1e300);
+    std::vector<int> inverted(pool->size(), 0);
+    pool->run(in.mesh.nhexes(), kKeyChunk, [&](int w, int b, int e) {
+      for (int h = b; h < e; ++h) {
+        mins[w] = std::min(mins[w], sj[h]);
+        inverted[w] += sj[h] <= 0;
       }
     });
-    double m = 1e300;
-    int n = 0;
-    for (int c = 0; c < nchunks; ++c) {
-      m = std::min(m, mins[c]);
-      n += inverted[c];
-    }
-    return {m, n};
+    return {*std::min_element(mins.begin(), mins.end()), std::accumulate(inverted.begin(), inverted.end(), 0)};
   }
 
   bool vert_moves(int v) const {
@@ -774,7 +761,7 @@ struct Polisher {
     return count;
   }
 
-  double min_sj() const { return *std::min_element(sj.begin(), sj.end()); }
+  double min_sj() const { return min_and_inverted().first; }
 };
 
 class PolishStage : public Stage {

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "hexframe/util/error.h"
+#include "hexframe/util/huge_pages.h"
 
 #ifndef _WIN32
 #include <unistd.h>

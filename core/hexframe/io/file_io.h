@@ -14,8 +14,6 @@
 #include <functional>
 #include <string>
 
-#include "hexframe/util/huge_pages.h"  // reserve_huge, for the readers and writers
-
 namespace hexframe {
 
 std::string read_file(const std::string& path);

@@ -9,9 +9,9 @@
 #include <unordered_set>
 #include <utility>
 
-#include "hexframe/io/file_io.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/error.h"
+#include "hexframe/util/huge_pages.h"
 
 namespace hexframe {
 

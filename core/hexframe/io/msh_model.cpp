@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "hexframe/io/file_io.h"
 #include "hexframe/util/assert.h"
+#include "hexframe/util/huge_pages.h"
 
 namespace hexframe {
 

@@ -19,11 +19,11 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "hexframe/io/file_io.h"
 #include "hexframe/io/msh_cursor.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/util/byte_order.h"
 #include "hexframe/util/error.h"
+#include "hexframe/util/huge_pages.h"
 
 namespace hexframe {
 

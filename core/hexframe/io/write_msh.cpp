@@ -13,12 +13,12 @@
 #include <cstring>
 #include <vector>
 
-#include "hexframe/io/file_io.h"
 #include "hexframe/io/msh_emit.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/error.h"
+#include "hexframe/util/huge_pages.h"
 
 namespace hexframe {
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hexframe/util/error.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -17,6 +18,87 @@ namespace {
 
 using Eigen::SparseMatrix;
 using Eigen::VectorXd;
+
+// y = A x for A stored as its lower triangle, in kProductBlocks column
+// ranges of about equal nonzeros that may run on different threads. A column
+// j adds A(i, j) x_j to every row i > j: rows of its own range directly,
+// rows of later ranges into its range's spill vector, added afterwards in
+// range order. The ranges depend on A only, so the bits of y do not depend
+// on the thread count (one thread runs the same ranges in turn).
+constexpr int kProductBlocks = 4;
+constexpr int kRowChunk = 1 << 16;
+
+class LowerProduct {
+ public:
+  LowerProduct(const SparseMatrix<double>& A, WorkerPool* pool) : A_(A), pool_(pool) {
+    const int n = static_cast<int>(A.outerSize());
+    const int* outer = A.outerIndexPtr();
+    const long long nnz = outer[n];
+    start_.assign(kProductBlocks + 1, n);
+    start_[0] = 0;
+    for (int b = 1; b < kProductBlocks; ++b) {
+      const long long target = nnz * b / kProductBlocks;
+      start_[b] = static_cast<int>(std::lower_bound(outer, outer + n, target) - outer);
+      start_[b] = std::max(start_[b], start_[b - 1]);
+    }
+    spill_.resize(kProductBlocks);
+    for (int b = 0; b < kProductBlocks; ++b) spill_[b].resize(n - start_[b + 1]);
+  }
+
+  void apply(const VectorXd& x, VectorXd& y) {
+    const int n = static_cast<int>(A_.outerSize());
+    y.resize(n);
+    auto block = [&](int b) {
+      const int* outer = A_.outerIndexPtr();
+      const int* inner = A_.innerIndexPtr();
+      const double* val = A_.valuePtr();
+      const double* xp = x.data();
+      double* yp = y.data();
+      const int lo = start_[b], hi = start_[b + 1];
+      std::fill(yp + lo, yp + hi, 0.0);
+      double* sp = spill_[b].data() - hi;  // sp[i] for rows i >= hi
+      std::fill(spill_[b].begin(), spill_[b].end(), 0.0);
+      for (int j = lo; j < hi; ++j) {
+        const double xj = xp[j];
+        double sum = 0;
+        int k = outer[j];
+        const int end = outer[j + 1];
+        // Rows are sorted and >= j: the diagonal, when stored, comes first.
+        if (k < end && inner[k] == j) sum += val[k++] * xj;
+        for (; k < end; ++k) {
+          const int i = inner[k];
+          const double v = val[k];
+          (i < hi ? yp : sp)[i] += v * xj;
+          sum += v * xp[i];
+        }
+        yp[j] += sum;
+      }
+    };
+    auto reduce = [&](int r0, int r1) {
+      double* yp = y.data();
+      for (int b = 0; b + 1 < kProductBlocks; ++b) {
+        const int hi = start_[b + 1];
+        const double* sp = spill_[b].data() - hi;
+        for (int i = std::max(r0, hi); i < r1; ++i) yp[i] += sp[i];
+      }
+    };
+    if (pool_ && pool_->size() > 1) {
+      pool_->run(kProductBlocks, 1, [&](int, int b, int e) {
+        for (int k = b; k < e; ++k) block(k);
+      });
+      pool_->run(n, kRowChunk, [&](int, int b, int e) { reduce(b, e); });
+    } else {
+      for (int b = 0; b < kProductBlocks; ++b) block(b);
+      reduce(0, n);
+    }
+  }
+
+ private:
+  const SparseMatrix<double>& A_;
+  WorkerPool* pool_;
+  std::vector<int> start_;
+  std::vector<std::vector<double>> spill_;
+};
 
 double relative_residual(const SparseMatrix<double>& A, bool lower, const VectorXd& b,
                          const VectorXd& x) {
@@ -167,7 +249,13 @@ SolveInfo run_cg(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,
   }
   const VectorXd x0 = x;
   VectorXd residual, tmp;
-  spd_multiply(A, lower, x, tmp);
+  std::unique_ptr<LowerProduct> product;
+  if (lower) product = std::make_unique<LowerProduct>(A, options.pool);
+  auto multiply = [&](const VectorXd& v, VectorXd& out) {
+    if (product) product->apply(v, out);
+    else out.noalias() = A * v;
+  };
+  multiply(x, tmp);
   residual = b - tmp;
   const double threshold = std::max(options.tolerance * options.tolerance * rhs_norm2,
                                     (std::numeric_limits<double>::min)());
@@ -182,7 +270,7 @@ SolveInfo run_cg(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,
         info.stopped = true;
         break;
       }
-      spd_multiply(A, lower, p, tmp);
+      multiply(p, tmp);
       const double alpha = abs_new / p.dot(tmp);
       x += alpha * p;
       residual -= alpha * tmp;
@@ -215,28 +303,7 @@ void spd_multiply(const SparseMatrix<double>& A, bool lower_only, const VectorXd
     y.noalias() = A * x;
     return;
   }
-  y.setZero(A.rows());
-  const int n = static_cast<int>(A.outerSize());
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  const double* val = A.valuePtr();
-  const double* xp = x.data();
-  double* yp = y.data();
-  for (int j = 0; j < n; ++j) {
-    const double xj = xp[j];
-    double sum = 0;
-    int k = outer[j];
-    const int end = outer[j + 1];
-    // Rows are sorted and >= j: the diagonal, when stored, comes first.
-    if (k < end && inner[k] == j) sum += val[k++] * xj;
-    for (; k < end; ++k) {
-      const int i = inner[k];
-      const double v = val[k];
-      yp[i] += v * xj;
-      sum += v * xp[i];
-    }
-    yp[j] += sum;
-  }
+  LowerProduct(A, nullptr).apply(x, y);
 }
 
 SolveInfo solve_spd(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,

@@ -21,7 +21,10 @@
 //         direct solve of a 3D-sized system is minutes, CG is milliseconds.
 //         options.should_stop, when set, is called once per CG iteration;
 //         true stops the solve at the current iterate (stopped = true).
-//         Deterministic: single-threaded, fixed summation order.
+//         Deterministic: fixed summation order. With lower_only, CG's
+//         product A p runs in four column ranges of about equal nonzeros,
+//         on options.pool when one is given; the ranges depend on A only,
+//         so the result has the same bits on any number of threads.
 // Bad input: a size mismatch between A and b throws hexframe::Error. A matrix
 //         that is not SPD is not detected up front: the direct solver reports
 //         failure, CG stops at max_iterations; both give converged = false.
@@ -35,6 +38,8 @@
 
 namespace hexframe {
 
+class WorkerPool;
+
 enum class Preconditioner { Diagonal, BlockJacobi3, SymmetricGaussSeidel, IncompleteCholesky };
 
 struct SolveOptions {
@@ -44,6 +49,7 @@ struct SolveOptions {
   int direct_max_unknowns = 1000;   // at most this many unknowns: direct solve
   bool lower_only = false;          // A holds its lower triangle only
   int blocks3 = 0;                  // BlockJacobi3: dofs [0, 3 blocks3) in 3x3 blocks
+  WorkerPool* pool = nullptr;       // CG's product with lower_only runs on it (same bits)
   std::function<bool()> should_stop;  // polled every CG iteration; true stops
 };
 
@@ -58,7 +64,8 @@ struct SolveInfo {
 SolveInfo solve_spd(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b,
                     Eigen::VectorXd& x, const SolveOptions& options = {});
 
-// y = A x for A stored as in solve_spd (lower_only: the lower triangle).
+// y = A x for A stored as in solve_spd (lower_only: the lower triangle, in
+// the column ranges of CG's product, so the bits are those CG sees).
 void spd_multiply(const Eigen::SparseMatrix<double>& A, bool lower_only, const Eigen::VectorXd& x,
                   Eigen::VectorXd& y);
 

@@ -10,6 +10,7 @@
 #include "hexframe/analysis/topology.h"
 #include "hexframe/api.h"
 #include "hexframe/optimize/linear_solve.h"
+#include "hexframe/util/worker_pool.h"
 #include "support/mesh_builders.h"
 
 namespace hexframe {
@@ -415,6 +416,30 @@ TEST(LinearSolve, EveryPreconditionerSolvesTheLowerStoredSystem) {
       EXPECT_EQ(solve_spd(lo ? lower : full, b, x2, so).iterations, info.iterations);
       EXPECT_EQ(x2, x) << info.method;
     }
+  }
+}
+
+TEST(LinearSolve, LowerStoredProductGivesTheSameBitsOnAnyThreadCount) {
+  const Eigen::SparseMatrix<double> lower = test_spd(12, true), full = test_spd(12, false);
+  Eigen::VectorXd b(lower.rows());
+  for (int i = 0; i < b.size(); ++i) b[i] = std::cos(0.11 * i) - 0.2;
+  SolveOptions so;
+  so.tolerance = 1e-10;
+  so.lower_only = true;
+  Eigen::VectorXd serial;
+  const SolveInfo base = solve_spd(lower, b, serial, so);
+  ASSERT_TRUE(base.converged);
+  ASSERT_EQ(base.method, "cg+diag");
+  Eigen::VectorXd ax;
+  spd_multiply(full, false, serial, ax);
+  EXPECT_LT((b - ax).norm(), 1e-9 * b.norm());
+  for (int threads : {1, 2, 3, 5}) {
+    WorkerPool pool(threads);
+    so.pool = &pool;
+    Eigen::VectorXd x;
+    const SolveInfo info = solve_spd(lower, b, x, so);
+    EXPECT_EQ(info.iterations, base.iterations) << threads << " threads";
+    EXPECT_EQ(x, serial) << threads << " threads";
   }
 }
 

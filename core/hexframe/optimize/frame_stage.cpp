@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "hexframe/analysis/quality.h"
@@ -16,7 +17,9 @@
 #include "hexframe/mesh/numbering.h"
 #include "hexframe/optimize/linear_solve.h"
 #include "hexframe/util/assert.h"
+#include "hexframe/util/cores.h"
 #include "hexframe/util/error.h"
+#include "hexframe/util/worker_pool.h"
 
 namespace hexframe {
 
@@ -193,6 +196,7 @@ class FrameSystem {
     SolveOptions so;
     so.tolerance = in_.options.frame_solver_tolerance;
     so.lower_only = true;
+    so.pool = pool_.get();
     if (stop_) so.should_stop = [this] { return poll(); };
     return so;
   }
@@ -210,7 +214,20 @@ class FrameSystem {
   bool compute_targets(const std::vector<Vector3d>& p);
   Vector3d boundary_normal(int q, const Vector3d& f, const std::vector<Vector3d>& p) const;
   void add_vertex_terms(int v, const std::vector<Vector3d>& p);
-  void scatter(int h, const LocalSystem& ls);
+  // The local system of hex h (its frame, straightness, alignment and
+  // regularization terms); writes z0_ of h only, so hexes may run side by side.
+  void hex_terms(int h, const std::vector<Vector3d>& p, LocalSystem& ls);
+  // Adds ls into A_ and b_ for the nodes k of h (the columns 3k..3k+2 and
+  // b_'s rows) in block-interleaved part `part` of `parts`: parts write
+  // disjoint entries. The constant is the caller's.
+  void scatter(int h, const LocalSystem& ls, int part, int parts);
+  // Hexes per chunk of the assembly (their local systems are held at once),
+  // hexes per range of its first phase, nodes per block of its scatter.
+  static constexpr int kAssembleChunk = 1024;
+  static constexpr int kLocalRange = 32;
+  static constexpr int kScatterBlock = 64;
+  // Vertices per range of the closest-point queries.
+  static constexpr int kFootRange = 256;
 
   // Inputs.
   const StageInput& in_;
@@ -225,6 +242,9 @@ class FrameSystem {
   std::vector<int> vert_adof_;              // per vertex, its a-dof or -1
   std::function<bool()> stop_;
   bool stopped_ = false;
+  // The solves' matrix products run on it (Options::threads; same bits on
+  // any number of threads: optimize/linear_solve.h).
+  std::unique_ptr<WorkerPool> pool_;
   // Per hex (CSR): its local nodes, itself first, then its neighbours and
   // its boundary unknowns.
   std::vector<int> hex_node_start_, hex_node_list_;
@@ -246,13 +266,15 @@ class FrameSystem {
   std::vector<double> hex_scale_;              // mean extent per hex
   std::vector<double> vert_scale_;             // mean hex_scale_ of incident hexes
   Eigen::SparseMatrix<double> A_;
+  std::vector<LocalSystem> local_;  // a chunk's local systems
+  std::vector<SurfacePoint> foot_;  // per boundary node, its closest reference point
   Eigen::VectorXd b_;
   Eigen::VectorXd z0_;
   double constant_ = 0;
 };
 
 FrameSystem::FrameSystem(const StageInput& in, std::function<bool()> stop)
-    : in_(in), stop_(std::move(stop)) {
+    : in_(in), stop_(std::move(stop)), pool_(std::make_unique<WorkerPool>(worker_threads(in.options.threads))) {
   const HexMesh& mesh = in.mesh;
   const HexTopology& topo = in.topo;
   const BoundaryClasses& cls = in.classes;
@@ -599,24 +621,29 @@ Vector3d FrameSystem::boundary_normal(int q, const Vector3d& f,
   return len > 0 ? Vector3d(n / len) : Vector3d::Zero();
 }
 
-void FrameSystem::scatter(int h, const LocalSystem& ls) {
+void FrameSystem::scatter(int h, const LocalSystem& ls, int part, int parts) {
   const int* nodes = hex_node_list_.data() + hex_node_start_[h];
+  const int* outer = A_.outerIndexPtr();
+  double* val = A_.valuePtr();
   for (int k = 0; k < ls.m; ++k) {
     const int gk = nodes[k];
+    if ((gk / kScatterBlock) % parts != part) continue;
     b_.segment<3>(3 * gk) += ls.r.segment<3>(3 * k);
     for (int l = 0; l < ls.m; ++l) {
       const int gl = nodes[l];
       if (gl < gk) continue;  // upper triangle: not stored
-      // Rows 3gl..3gl+2 (from row 3gk+c in the diagonal block) are
-      // consecutive in column 3gk+c of the pattern.
+      // Column 3gk+c holds rows 3gk+c..3gk+2, then the three rows of each
+      // neighbour block in order (build_pattern): block gl's rows start c
+      // places earlier in it than in column 3gk, so one search serves all
+      // three columns.
+      const int rel = gl == gk ? 0 : static_cast<int>(entry(A_, 3 * gl, 3 * gk) - val - outer[3 * gk]);
       for (int c = 0; c < 3; ++c) {
         const int r0 = gl == gk ? c : 0;
-        double* v = entry(A_, 3 * gl + r0, 3 * gk + c);
+        double* v = val + outer[3 * gk + c] + (gl == gk ? 0 : rel - c);
         for (int r = r0; r < 3; ++r) *v++ += ls.K(3 * l + r, 3 * k + c);
       }
     }
   }
-  constant_ += ls.constant;
 }
 
 void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
@@ -633,7 +660,7 @@ void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
   add_iso(o.w_regularization, x);
   switch (role_[v]) {
     case Role::Surface: {  // beta ((n . x + d) / L)^2, d = -n . v_hat
-      const SurfacePoint sp = in_.surface.closest_on_patch(in_.classes.vert_entity[v], x);
+      const SurfacePoint& sp = foot_[k - nh_];
       Vector3d n = sp.direction;
       if (!(n.norm() > 0.5)) break;
       n.normalize();
@@ -646,7 +673,7 @@ void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
       break;
     }
     case Role::Feature: {  // alpha |(x - v_hat) / L - a t|^2 + a^2
-      const SurfacePoint sp = in_.surface.closest_on_curve(in_.classes.vert_entity[v], x);
+      const SurfacePoint& sp = foot_[k - nh_];
       Vector3d t = sp.direction;
       const double tl = t.norm();
       t = tl > 0.5 ? Vector3d(t / tl) : Vector3d::Zero();
@@ -670,68 +697,104 @@ void FrameSystem::add_vertex_terms(int v, const std::vector<Vector3d>& p) {
   }
 }
 
-bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
+void FrameSystem::hex_terms(int h, const std::vector<Vector3d>& p, LocalSystem& ls) {
   const HexMesh& mesh = in_.mesh;
   const HexTopology& topo = in_.topo;
+  const Options& o = in_.options;
+  std::array<Lin, 6> vec;       // frame vectors as functions of the unknowns
+  std::array<Vector3d, 6> cur;  // the current frame vectors
+  std::array<Lin, 6> svec;      // vec[lf] / L[lf]
+  std::array<bool, 6> has_dir{};
+  ls.reset(hex_nnodes(h));
+  const Vector3d c = hex_center(mesh, p, h);
+  z0_.segment<3>(3 * h) = c;
+  const auto& L = target_[h];
+  for (int lf = 0; lf < 6; ++lf) {
+    Lin e = endpoint(h, lf, p);
+    const int n = topo.hex_neighbor[h][lf];
+    const Vector3d end = n >= 0 ? hex_center(mesh, p, n) : face_center(mesh, p, h, lf);
+    e.add(0, -1.0);
+    vec[lf] = e;
+    cur[lf] = end - c;
+    has_dir[lf] = cur[lf].norm() > 1e-12 * L[lf];
+    if (has_dir[lf]) cur[lf].normalize();
+    svec[lf] = vec[lf].scaled(1.0 / L[lf]);  // v / L, used by every term below
+  }
+  // E_o: <v_a / L_a, u_b> for every cross-direction pair, both factors in turn.
+  if (o.w_orthogonality > 0)
+    for (int i = 0; i < 3; ++i)
+      for (int j = i + 1; j < 3; ++j)
+        for (int a = 2 * i; a <= 2 * i + 1; ++a)
+          for (int b = 2 * j; b <= 2 * j + 1; ++b) {
+            if (has_dir[b]) ls.add_dir(svec[a], cur[b], 0.0, 0.5 * o.w_orthogonality);
+            if (has_dir[a]) ls.add_dir(svec[b], cur[a], 0.0, 0.5 * o.w_orthogonality);
+          }
+  // E_s: |v_- / L_- + v_+ / L_+|^2 per direction.
+  if (o.w_straightness > 0)
+    for (int d = 0; d < 3; ++d) {
+      Lin s = svec[2 * d];
+      s.add(vec[2 * d + 1], 1.0 / L[2 * d + 1]);
+      ls.add_iso(s, Vector3d::Zero(), o.w_straightness);
+    }
+  // E_align: |(f - c) / L - n|^2 per boundary face.
+  if (o.w_align > 0)
+    for (int lf = 0; lf < 6; ++lf) {
+      const int q = topo.hex_boundary[h][lf];
+      if (q < 0) continue;
+      const Vector3d nrm = boundary_normal(q, face_center(mesh, p, h, lf), p);
+      if (nrm.squaredNorm() == 0) continue;
+      ls.add_iso(svec[lf], nrm, o.w_align);
+    }
+  // Regularization: |c - c_cur|^2 / L^2.
+  Lin self;
+  self.add(0, 1.0 / hex_scale_[h]);
+  ls.add_iso(self, c / hex_scale_[h], o.w_regularization);
+}
+
+bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
+  const HexMesh& mesh = in_.mesh;
   const Options& o = in_.options;
   if (!compute_targets(p)) return false;
   std::fill(A_.valuePtr(), A_.valuePtr() + A_.nonZeros(), 0.0);
   b_.setZero();
   constant_ = 0;
 
-  LocalSystem ls;
-  std::array<Lin, 6> vec;       // frame vectors as functions of the unknowns
-  std::array<Vector3d, 6> cur;  // the current frame vectors
-  std::array<Lin, 6> svec;      // vec[lf] / L[lf]
-  std::array<bool, 6> has_dir{};
-  for (int h = 0; h < nh_; ++h) {
-    if (tick(h)) return false;
-    ls.reset(hex_nnodes(h));
-    const Vector3d c = hex_center(mesh, p, h);
-    z0_.segment<3>(3 * h) = c;
-    const auto& L = target_[h];
-    for (int lf = 0; lf < 6; ++lf) {
-      Lin e = endpoint(h, lf, p);
-      const int n = topo.hex_neighbor[h][lf];
-      const Vector3d end = n >= 0 ? hex_center(mesh, p, n) : face_center(mesh, p, h, lf);
-      e.add(0, -1.0);
-      vec[lf] = e;
-      cur[lf] = end - c;
-      has_dir[lf] = cur[lf].norm() > 1e-12 * L[lf];
-      if (has_dir[lf]) cur[lf].normalize();
-      svec[lf] = vec[lf].scaled(1.0 / L[lf]);  // v / L, used by every term below
+  // The hexes' local systems in chunks: computed side by side, then
+  // scattered by column ranges, every entry in hex order (the bits of a
+  // serial assembly on any number of threads).
+  const int nchunk = pool_->size() > 1 ? kAssembleChunk : 1;
+  if (static_cast<int>(local_.size()) < nchunk) local_.resize(nchunk);
+  for (int h0 = 0; h0 < nh_; h0 += nchunk) {
+    if (tick(h0)) return false;
+    const int h1 = std::min(nh_, h0 + nchunk);
+    if (h1 - h0 == 1) {
+      hex_terms(h0, p, local_[0]);
+      scatter(h0, local_[0], 0, 1);
+      constant_ += local_[0].constant;
+      continue;
     }
-    // E_o: <v_a / L_a, u_b> for every cross-direction pair, both factors in turn.
-    if (o.w_orthogonality > 0)
-      for (int i = 0; i < 3; ++i)
-        for (int j = i + 1; j < 3; ++j)
-          for (int a = 2 * i; a <= 2 * i + 1; ++a)
-            for (int b = 2 * j; b <= 2 * j + 1; ++b) {
-              if (has_dir[b]) ls.add_dir(svec[a], cur[b], 0.0, 0.5 * o.w_orthogonality);
-              if (has_dir[a]) ls.add_dir(svec[b], cur[a], 0.0, 0.5 * o.w_orthogonality);
-            }
-    // E_s: |v_- / L_- + v_+ / L_+|^2 per direction.
-    if (o.w_straightness > 0)
-      for (int d = 0; d < 3; ++d) {
-        Lin s = svec[2 * d];
-        s.add(vec[2 * d + 1], 1.0 / L[2 * d + 1]);
-        ls.add_iso(s, Vector3d::Zero(), o.w_straightness);
-      }
-    // E_align: |(f - c) / L - n|^2 per boundary face.
-    if (o.w_align > 0)
-      for (int lf = 0; lf < 6; ++lf) {
-        const int q = topo.hex_boundary[h][lf];
-        if (q < 0) continue;
-        const Vector3d nrm = boundary_normal(q, face_center(mesh, p, h, lf), p);
-        if (nrm.squaredNorm() == 0) continue;
-        ls.add_iso(svec[lf], nrm, o.w_align);
-      }
-    // Regularization: |c - c_cur|^2 / L^2.
-    Lin self;
-    self.add(0, 1.0 / hex_scale_[h]);
-    ls.add_iso(self, c / hex_scale_[h], o.w_regularization);
-    scatter(h, ls);
+    pool_->run(h1 - h0, kLocalRange, [&](int, int b, int e) {
+      for (int i = b; i < e; ++i) hex_terms(h0 + i, p, local_[i]);
+    });
+    const int parts = pool_->size();
+    pool_->run(parts, 1, [&](int, int b, int e) {
+      for (int part = b; part < e; ++part)
+        for (int h = h0; h < h1; ++h) scatter(h, local_[h - h0], part, parts);
+    });
+    for (int h = h0; h < h1; ++h) constant_ += local_[h - h0].constant;
   }
+  // The boundary vertices' closest reference points side by side (the
+  // reference surface is thread-safe), then their terms in vertex order.
+  foot_.resize(node_vert_.size());
+  pool_->run(static_cast<int>(node_vert_.size()), kFootRange, [&](int, int b, int e) {
+    for (int j = b; j < e; ++j) {
+      const int v = node_vert_[j];
+      if (role_[v] == Role::Surface)
+        foot_[j] = in_.surface.closest_on_patch(in_.classes.vert_entity[v], p[v]);
+      else if (role_[v] == Role::Feature)
+        foot_[j] = in_.surface.closest_on_curve(in_.classes.vert_entity[v], p[v]);
+    }
+  });
   for (int v = 0; v < mesh.nverts(); ++v) {
     const int k = vert_node_[v];
     if (k < 0) continue;
@@ -768,24 +831,27 @@ void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) {
   const HexMesh& mesh = in_.mesh;
   const HexTopology& topo = in_.topo;
   const std::vector<Vector3d> cur = p;
-  // Boundary unknowns: solved, then projected back onto the reference.
-  for (int v = 0; v < mesh.nverts(); ++v) {
-    switch (role_[v]) {
-      case Role::Surface:
-        p[v] = in_.surface.closest_on_patch(in_.classes.vert_entity[v],
-                                            z.segment<3>(3 * vert_node_[v])).point;
-        break;
-      case Role::Feature:
-        p[v] = in_.surface.closest_on_curve(in_.classes.vert_entity[v],
-                                            z.segment<3>(3 * vert_node_[v])).point;
-        break;
-      case Role::Corner:
-        p[v] = in_.input_points[v];
-        break;
-      default:
-        break;
+  // Boundary unknowns: solved, then projected back onto the reference
+  // (vertices side by side: each writes its own p[v]).
+  pool_->run(mesh.nverts(), kFootRange, [&](int, int vb, int ve) {
+    for (int v = vb; v < ve; ++v) {
+      switch (role_[v]) {
+        case Role::Surface:
+          p[v] = in_.surface.closest_on_patch(in_.classes.vert_entity[v],
+                                              z.segment<3>(3 * vert_node_[v])).point;
+          break;
+        case Role::Feature:
+          p[v] = in_.surface.closest_on_curve(in_.classes.vert_entity[v],
+                                              z.segment<3>(3 * vert_node_[v])).point;
+          break;
+        case Role::Corner:
+          p[v] = in_.input_points[v];
+          break;
+        default:
+          break;
+      }
     }
-  }
+  });
   const int ni = static_cast<int>(int_vert_.size());
   if (ni == 0) return;
   // The paper's rule, x_v = mean of its hexes' centers, plus the offset

@@ -40,6 +40,11 @@
 // inside the iteration (cancelled; it returns its best completed iterate,
 // or the input unchanged). StageResult::solver_iterations has the CG
 // iterations of each iteration's frame solve.
+// Threads (Options::threads; the wasm build is serial): the hexes' local
+// systems, their scatter into the matrix (by column blocks, every entry in
+// hex order), the closest-point queries and CG's matrix product
+// (optimize/linear_solve.h) run on a worker pool; the result has the same
+// bits on any number of threads.
 // Cost per iteration O(hexes) to assemble plus the CG solve (O(nnz) per CG
 // iteration; on the Gmsh flange meshes 66-74 iterations at any size).
 // Memory: the system is stored as one triangle; a whole `--method frame`

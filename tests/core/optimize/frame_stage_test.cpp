@@ -245,6 +245,31 @@ TEST(FrameStage, FeaturesModeKeepsBoundaryOnTheBoxAndCornersInPlace) {
   }
 }
 
+TEST(FrameStage, SameBitsOnAnyThreadCount) {
+  // Over a chunk of the assembly (1024 hexes) and big enough for CG, with
+  // Surface and Feature unknowns (their closest points run side by side).
+  HexMesh m = test::make_grid(13, 12, 11);
+  perturb(m, 0.45, 5);
+  GridCase g(std::move(m), Vector3d(0, 0, 0), Vector3d(13, 12, 11), BoundaryMode::Features);
+  g.options.max_iter = 3;
+  std::vector<Vector3d> serial;
+  StageResult first;
+  for (int threads : {1, 2, 3}) {
+    g.options.threads = threads;
+    std::vector<Vector3d> pts = g.input;
+    const StageResult r = make_frame_stage()->run(g.stage_input(), pts);
+    ASSERT_GE(r.iterations, 1);
+    if (threads == 1) {
+      serial = pts;
+      first = r;
+      EXPECT_GT(max_move(pts, g.input), 0.01);
+      continue;
+    }
+    EXPECT_EQ(r.solver_iterations, first.solver_iterations) << threads << " threads";
+    EXPECT_TRUE(pts == serial) << threads << " threads: largest difference " << max_move(pts, serial);
+  }
+}
+
 TEST(FrameStage, FixedVerticesNeverMove) {
   HexMesh m = test::make_grid(5, 5, 5);
   perturb(m, 0.5, 5);

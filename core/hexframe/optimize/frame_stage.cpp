@@ -226,8 +226,10 @@ class FrameSystem {
   static constexpr int kAssembleChunk = 1024;
   static constexpr int kLocalRange = 32;
   static constexpr int kScatterBlock = 64;
-  // Vertices per range of the closest-point queries.
+  // Vertices per range of the closest-point queries; hexes per range of the
+  // per-hex scans.
   static constexpr int kFootRange = 256;
+  static constexpr int kHexRange = 4096;
 
   // Inputs.
   const StageInput& in_;
@@ -901,12 +903,15 @@ int FrameSystem::limit_steps(const std::vector<Vector3d>& cur,
   const HexTopology& topo = in_.topo;
   const int nv = mesh.nverts();
   std::vector<double> sj_cur(nh_), sj_next(nh_);
+  pool_->run(nh_, kHexRange, [&](int, int b, int e) {
+    for (int h = b; h < e; ++h) {
+      sj_cur[h] = hex_scaled_jacobian(mesh, cur, h);
+      sj_next[h] = hex_scaled_jacobian(mesh, next, h);
+    }
+  });
   std::vector<int> bad;
-  for (int h = 0; h < nh_; ++h) {
-    sj_cur[h] = hex_scaled_jacobian(mesh, cur, h);
-    sj_next[h] = hex_scaled_jacobian(mesh, next, h);
+  for (int h = 0; h < nh_; ++h)
     if (sj_cur[h] > 0 && sj_next[h] <= 0) bad.push_back(h);
-  }
   const std::vector<Vector3d> target = next;
   std::vector<double> step(nv, 1.0);
   std::vector<int> stamp(nh_, -1), vstamp(nv, -1);

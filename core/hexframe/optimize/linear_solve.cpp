@@ -5,6 +5,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -27,6 +28,8 @@ using Eigen::VectorXd;
 // on the thread count (one thread runs the same ranges in turn).
 constexpr int kProductBlocks = 4;
 constexpr int kRowChunk = 1 << 16;
+// Entries per range of CG's vector updates on the pool.
+constexpr int kVectorChunk = 1 << 13;
 
 class LowerProduct {
  public:
@@ -251,6 +254,15 @@ SolveInfo run_cg(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,
   VectorXd residual, tmp;
   std::unique_ptr<LowerProduct> product;
   if (lower) product = std::make_unique<LowerProduct>(A, options.pool);
+  // The vector updates element by element on the pool (the same bits in any
+  // split); the dot products stay serial, in Eigen's order.
+  const int n = static_cast<int>(b.size());
+  auto elementwise = [&](const std::function<void(int, int)>& f) {
+    if (options.pool && options.pool->size() > 1 && n > kVectorChunk)
+      options.pool->run(n, kVectorChunk, [&](int, int lo, int hi) { f(lo, hi - lo); });
+    else
+      f(0, n);
+  };
   auto multiply = [&](const VectorXd& v, VectorXd& out) {
     if (product) product->apply(v, out);
     else out.noalias() = A * v;
@@ -272,15 +284,17 @@ SolveInfo run_cg(const SparseMatrix<double>& A, const VectorXd& b, VectorXd& x,
       }
       multiply(p, tmp);
       const double alpha = abs_new / p.dot(tmp);
-      x += alpha * p;
-      residual -= alpha * tmp;
+      elementwise([&](int b, int m) {
+        x.segment(b, m) += alpha * p.segment(b, m);
+        residual.segment(b, m) -= alpha * tmp.segment(b, m);
+      });
       residual_norm2 = residual.squaredNorm();
       if (residual_norm2 < threshold) break;
       precond.apply(residual, z);
       const double abs_old = abs_new;
       abs_new = residual.dot(z);
       const double beta = abs_new / abs_old;
-      p = z + beta * p;
+      elementwise([&](int b, int m) { p.segment(b, m) = z.segment(b, m) + beta * p.segment(b, m); });
       ++i;
     }
   }

@@ -445,7 +445,8 @@ TEST(LinearSolve, EveryPreconditionerSolvesTheLowerStoredSystem) {
 }
 
 TEST(LinearSolve, LowerStoredProductGivesTheSameBitsOnAnyThreadCount) {
-  const Eigen::SparseMatrix<double> lower = test_spd(12, true), full = test_spd(12, false);
+  // 31 944 unknowns: several ranges of the vector updates too.
+  const Eigen::SparseMatrix<double> lower = test_spd(22, true), full = test_spd(22, false);
   Eigen::VectorXd b(lower.rows());
   for (int i = 0; i < b.size(); ++i) b[i] = std::cos(0.11 * i) - 0.2;
   SolveOptions so;

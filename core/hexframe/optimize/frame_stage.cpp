@@ -985,7 +985,7 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
   bool solver_ok = true;
   int cut_total = 0;
   int best_it = 1;
-  bool stalled = false;
+  bool stalled = false, handed_off = false;
   constexpr int kStall = 3;
   for (it = 1; it <= max_iter && !sys.stopped(); ++it) {
     if (!sys.assemble(points)) {
@@ -1037,6 +1037,13 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
       break;
     }
     if (stats.inverted == 0) break;
+    // Few enough left for the untangler's local passes: each further
+    // iteration here costs a whole-mesh solve (at a million hexes, six
+    // iterations took 6 inverted hexes to 0 in 54 s).
+    if (stats.inverted <= std::floor(in.options.frame_handoff_fraction * in.mesh.nhexes())) {
+      handed_off = true;
+      break;
+    }
     // Stalled: the inverted count has not gone down for kStall iterations.
     if (it - best_it >= kStall) {
       stalled = true;
@@ -1051,6 +1058,7 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
       result.note = best_inv == 0 ? "no inverted hex" : std::to_string(best_inv) + " inverted remain";
       if (result.cancelled) result.note += ", cancelled";
       if (stalled) result.note += ", stopped: no fewer inverted in 3 iterations";
+      if (handed_off) result.note += ", stopped: few enough left for the untangle stage";
       if (!solver_ok) result.note += ", a linear solve did not converge";
       if (cut_total > 0)
         result.note += ", step control shortened " + std::to_string(cut_total) + " vertex moves";

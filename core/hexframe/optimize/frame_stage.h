@@ -23,15 +23,17 @@
 //      Corners mode, Corner) vertices never move. With frame_step_control,
 //      moves that would invert a valid hex are shortened when that helps.
 // Repeats until no hex is inverted, Options::max_iter is reached, the
-// inverted count has not gone down in 3 iterations, or the progress
-// callback returns false. The stage returns the best iterate
+// inverted count has not gone down in 3 iterations, at most
+// Options::frame_handoff_fraction of the hexes are left inverted (a few on a
+// big mesh: the untangle stage finishes them locally, while each iteration
+// here is a whole-mesh solve), or the progress callback returns false. The stage returns the best iterate
 // (fewest inverted hexes, then highest min SJ) of those it computed, so a
 // stage that ran at least once reports what the method did (the pipeline,
 // not the stage, keeps the input when that is worse).
 // Options: w_orthogonality, w_straightness, w_align, alpha, beta,
 // w_regularization, max_iter, frame_length_smoothing, frame_length_floor,
 // frame_solver_tolerance, frame_rebuild_weight, frame_surface_smoothing,
-// frame_step_control, boundary.mode.
+// frame_step_control, frame_handoff_fraction, boundary.mode.
 // Bad input: classes or topology of another mesh throw hexframe::Error; a
 // mesh whose edges all have zero length is returned unchanged with a note.
 // Cancellation: besides the per-iteration report, StageInput::progress is

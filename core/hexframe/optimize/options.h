@@ -50,6 +50,11 @@ struct Options {
   // Step control (beyond the paper): a rebuild may not invert a hex that was
   // valid; the moves of its vertices are halved, then undone, until none is.
   bool frame_step_control = true;
+  // Hand-off (beyond the paper): the stage stops once at most this fraction
+  // of the hexes is left inverted, for the untangle stage to finish locally
+  // (0: until none is, as in the paper). Below 1/fraction hexes it never
+  // stops early.
+  double frame_handoff_fraction = 1e-5;
 
   // Untangle stage.
   int untangle_max_iter = 200;    // outer iterations (eps updates)

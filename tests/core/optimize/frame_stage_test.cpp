@@ -325,6 +325,40 @@ TEST(FrameStage, StopsWhenProgressReturnsFalse) {
   EXPECT_GT(r.solver_iterations[0], 0);
 }
 
+TEST(FrameStage, HandsOffWhenFewEnoughHexesAreLeftInverted) {
+  // Measured: 12 hexes left inverted after the first iteration, none after
+  // the second.
+  HexMesh m = test::make_grid(10, 10, 10);
+  perturb(m, 1.5, 3);
+  GridCase g(std::move(m), Vector3d(0, 0, 0), Vector3d(10, 10, 10), BoundaryMode::Corners);
+  g.options.frame_handoff_fraction = 0;  // the paper's rule: until none is inverted
+  std::vector<int> counts;
+  auto record = [&](const Progress& p) {
+    if (!p.poll) counts.push_back(p.inverted);
+    return true;
+  };
+  std::vector<Vector3d> full = g.input;
+  const StageResult r0 = make_frame_stage()->run(g.stage_input(record), full);
+  ASSERT_GE(r0.iterations, 2) << "the case needs several iterations";
+  ASSERT_GT(counts[0], 0);
+  ASSERT_GT(counts[0], counts.back());
+  // A fraction that leaves exactly the first iteration's count: one
+  // iteration, and the note says why it stopped.
+  g.options.frame_handoff_fraction = (counts[0] + 0.5) / g.mesh.nhexes();
+  std::vector<Vector3d> early = g.input;
+  const StageResult r1 = make_frame_stage()->run(g.stage_input(), early);
+  EXPECT_EQ(r1.iterations, 1);
+  EXPECT_EQ(quality_stats(g.mesh, early).inverted, counts[0]);
+  EXPECT_NE(r1.note.find("few enough left for the untangle stage"), std::string::npos) << r1.note;
+  // Below one hex of budget (a mesh smaller than 1 / fraction) it never
+  // stops early.
+  g.options.frame_handoff_fraction = 0.9 / g.mesh.nhexes();
+  std::vector<Vector3d> same = g.input;
+  const StageResult r2 = make_frame_stage()->run(g.stage_input(), same);
+  EXPECT_EQ(r2.iterations, r0.iterations);
+  EXPECT_EQ(same, full);
+}
+
 TEST(FrameStage, StopsInsideTheFirstIterationWhenAPollSaysSo) {
   // A poll (assembly, CG) returning false stops the stage before its first
   // iteration ends: nothing computed, points untouched, cancelled.

@@ -167,6 +167,27 @@ TEST(Pipeline, PerturbedGridComesBackValid) {
   }
 }
 
+TEST(Pipeline, HexesTheFrameStageHandsOffAreUntangled) {
+  // The frame stage's first iteration leaves 12 inverted on this grid
+  // (frame_stage_test); with a hand-off budget of 12 the untangle stage
+  // takes over from there.
+  HexMesh mesh = test::make_grid(10, 10, 10);
+  perturb(mesh, 1.5, 3);
+  std::vector<Vector3d> pts = mesh.points;
+  Options o;
+  o.boundary.mode = BoundaryMode::Corners;
+  o.frame_handoff_fraction = 12.5 / mesh.nhexes();
+  const Report r = run_pipeline(mesh, pts, o, {}, nullptr, nullptr);
+  ASSERT_EQ(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[0].iterations, 1);
+  EXPECT_EQ(r.stages[0].quality.inverted, 12);
+  EXPECT_NE(r.stages[0].note.find("few enough left"), std::string::npos) << r.stages[0].note;
+  EXPECT_GT(r.stages[1].iterations, 0);
+  EXPECT_EQ(r.stages[1].quality.inverted, 0);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_EQ(quality_stats(mesh, pts).inverted, 0);
+}
+
 TEST(Pipeline, OneDisplacedVertexIsFixedByTheFrameStageAlone) {
   HexMesh mesh = test::make_grid(6, 6, 6);
   mesh.points[3 + 7 * (3 + 7 * 3)] += Vector3d(0.9, 0.8, 0.85);

@@ -44,8 +44,10 @@ class LowerProduct {
       start_[b] = static_cast<int>(std::lower_bound(outer, outer + n, target) - outer);
       start_[b] = std::max(start_[b], start_[b - 1]);
     }
+    // Indexed by row (only rows >= the range's end are used): a spill that
+    // starts at the range's end would need a pointer before its array.
     spill_.resize(kProductBlocks);
-    for (int b = 0; b < kProductBlocks; ++b) spill_[b].resize(n - start_[b + 1]);
+    for (int b = 0; b + 1 < kProductBlocks; ++b) spill_[b].resize(n);
   }
 
   void apply(const VectorXd& x, VectorXd& y) {
@@ -59,8 +61,8 @@ class LowerProduct {
       double* yp = y.data();
       const int lo = start_[b], hi = start_[b + 1];
       std::fill(yp + lo, yp + hi, 0.0);
-      double* sp = spill_[b].data() - hi;  // sp[i] for rows i >= hi
-      std::fill(spill_[b].begin(), spill_[b].end(), 0.0);
+      double* sp = spill_[b].data();  // rows i >= hi (empty for the last range)
+      if (!spill_[b].empty()) std::fill(sp + hi, sp + n, 0.0);
       for (int j = lo; j < hi; ++j) {
         const double xj = xp[j];
         double sum = 0;
@@ -81,7 +83,7 @@ class LowerProduct {
       double* yp = y.data();
       for (int b = 0; b + 1 < kProductBlocks; ++b) {
         const int hi = start_[b + 1];
-        const double* sp = spill_[b].data() - hi;
+        const double* sp = spill_[b].data();
         for (int i = std::max(r0, hi); i < r1; ++i) yp[i] += sp[i];
       }
     };

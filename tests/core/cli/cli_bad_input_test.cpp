@@ -426,10 +426,13 @@ TEST_F(AwkwardMeshes, DegenerateInvertedDuplicateAndUnreferenced) {
   const auto vertex_lines = [](const std::string& s) {
     std::vector<std::string> lines;
     std::size_t at = s.find("Vertices\n");
-    at = s.find('\n', at + 9) + 1;
     const std::size_t end = s.find("Hexahedra");
+    // No output (a failed run) gives no lines, not an endless loop.
+    if (at == std::string::npos || end == std::string::npos) return lines;
+    at = s.find('\n', at + 9) + 1;
     while (at < end) {
       const std::size_t nl = s.find('\n', at);
+      if (nl == std::string::npos) break;
       if (nl > at) lines.push_back(s.substr(at, nl - at));
       at = nl + 1;
     }

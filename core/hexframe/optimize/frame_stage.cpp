@@ -205,6 +205,19 @@ class FrameSystem {
     if (!stopped_ && stop_ && stop_()) stopped_ = true;
     return stopped_;
   }
+  // f(worker, i) for i in [0, n) on the pool, in blocks of kPollEvery items
+  // between which the stop hook is polled (on this thread); false when it
+  // said stop. Workers own disjoint outputs, so the result is the serial one.
+  bool for_each_polled(int n, const std::function<void(int, int)>& f) {
+    for (int b0 = 0; b0 < n; b0 += kPollEvery) {
+      if (poll()) return false;
+      const int b1 = std::min(n, b0 + kPollEvery);
+      pool_->run(b1 - b0, kFootRange, [&](int w, int b, int e) {
+        for (int i = b0 + b; i < b0 + e; ++i) f(w, i);
+      });
+    }
+    return true;
+  }
   // Every kPollEvery-th call of tick(i) polls.
   bool tick(int i) { return (i & (kPollEvery - 1)) == 0 && poll(); }
   static constexpr int kPollEvery = 4096;
@@ -393,32 +406,37 @@ void FrameSystem::build_pattern() {
         node_hexes[fill[hex_node_list_[i]]++] = h;
   }
   auto adof_of = [&](int k) { return k >= nh_ ? vert_adof_[node_vert_[k - nh_]] : -1; };
-  std::vector<int> mark(nnodes_, -1), nbrs;
+  // Per worker: a stamp per node and the gathered list.
+  struct Scratch {
+    std::vector<int> mark, nbrs;
+  };
+  std::vector<Scratch> scratch(pool_->size());
+  for (Scratch& sc : scratch) sc.mark.assign(nnodes_, -1);
   // The nodes l >= k sharing a hex with node k, sorted, into nbrs.
-  auto gather = [&](int k) {
-    nbrs.clear();
+  auto gather = [&](int k, Scratch& sc) {
+    sc.nbrs.clear();
     for (int i = node_hex_start[k]; i < node_hex_start[k + 1]; ++i) {
       const int h = node_hexes[i];
       for (int j = hex_node_start_[h]; j < hex_node_start_[h + 1]; ++j) {
         const int l = hex_node_list_[j];
-        if (l >= k && mark[l] != k) {
-          mark[l] = k;
-          nbrs.push_back(l);
+        if (l >= k && sc.mark[l] != k) {
+          sc.mark[l] = k;
+          sc.nbrs.push_back(l);
         }
       }
     }
-    std::sort(nbrs.begin(), nbrs.end());
+    std::sort(sc.nbrs.begin(), sc.nbrs.end());
   };
   // Pass 1: column sizes. Column 3k+c holds rows 3k+c..3k+2 of its own
   // block, the 3 rows of every other neighbour block, and its a-dof.
   std::vector<long long> col_size(ndofs_ + 1, 0);
-  for (int k = 0; k < nnodes_; ++k) {
-    if (tick(k)) return;
-    gather(k);
-    const long long others = 3 * (static_cast<long long>(nbrs.size()) - 1);
-    const int extra = adof_of(k) >= 0 ? 1 : 0;
-    for (int c = 0; c < 3; ++c) col_size[3 * k + c + 1] = (3 - c) + others + extra;
-  }
+  if (!for_each_polled(nnodes_, [&](int w, int k) {
+        gather(k, scratch[w]);
+        const long long others = 3 * (static_cast<long long>(scratch[w].nbrs.size()) - 1);
+        const int extra = adof_of(k) >= 0 ? 1 : 0;
+        for (int c = 0; c < 3; ++c) col_size[3 * k + c + 1] = (3 - c) + others + extra;
+      }))
+    return;
   for (int d = 3 * nnodes_; d < ndofs_; ++d) col_size[d + 1] = 1;
   for (int d = 0; d < ndofs_; ++d) col_size[d + 1] += col_size[d];
   const long long nnz = col_size[ndofs_];
@@ -431,22 +449,27 @@ void FrameSystem::build_pattern() {
   int* inner = A_.innerIndexPtr();
   for (int d = 0; d <= ndofs_; ++d) outer[d] = static_cast<int>(col_size[d]);
   std::vector<long long>().swap(col_size);
-  std::fill(mark.begin(), mark.end(), -1);
-  // Pass 2: rows.
-  for (int k = 0; k < nnodes_; ++k) {
-    if (tick(k)) return;
-    gather(k);
-    const int adof = adof_of(k);
-    for (int c = 0; c < 3; ++c) {
-      int pos = outer[3 * k + c];
-      for (int l : nbrs)
-        for (int r = (l == k ? c : 0); r < 3; ++r) inner[pos++] = 3 * l + r;
-      if (adof >= 0) inner[pos++] = adof;
-      HF_ASSERT(pos == outer[3 * k + c + 1]);
-    }
+  for (Scratch& sc : scratch) std::fill(sc.mark.begin(), sc.mark.end(), -1);
+  // Pass 2: rows (each node writes its own three columns), values zeroed
+  // alongside so that their pages are first touched by both threads.
+  double* val = A_.valuePtr();
+  if (!for_each_polled(nnodes_, [&](int w, int k) {
+        gather(k, scratch[w]);
+        const int adof = adof_of(k);
+        for (int c = 0; c < 3; ++c) {
+          int pos = outer[3 * k + c];
+          for (int l : scratch[w].nbrs)
+            for (int r = (l == k ? c : 0); r < 3; ++r) inner[pos++] = 3 * l + r;
+          if (adof >= 0) inner[pos++] = adof;
+          HF_ASSERT(pos == outer[3 * k + c + 1]);
+        }
+        std::fill(val + outer[3 * k], val + outer[3 * k + 3], 0.0);
+      }))
+    return;
+  for (int d = 3 * nnodes_; d < ndofs_; ++d) {
+    inner[outer[d]] = d;
+    val[outer[d]] = 0.0;
   }
-  for (int d = 3 * nnodes_; d < ndofs_; ++d) inner[outer[d]] = d;
-  std::fill(A_.valuePtr(), A_.valuePtr() + nnz, 0.0);
   HF_ASSERT(A_.isCompressed());
 }
 
@@ -487,43 +510,49 @@ void FrameSystem::build_rebuild_matrix() {
   }
   if (poll()) return;
   lambda_ = in_.options.frame_rebuild_weight;
-  std::vector<int> count(ni, 0), rows;
-  auto gather = [&](int j) {  // rows >= j sharing a hex with row j, sorted; count[] = hexes
-    rows.clear();
+  // Per worker: a hex count per row and the gathered rows.
+  struct Scratch {
+    std::vector<int> count, rows;
+  };
+  std::vector<Scratch> scratch(pool_->size());
+  for (Scratch& sc : scratch) sc.count.assign(ni, 0);
+  auto gather = [&](int j, Scratch& sc) {  // rows >= j sharing a hex with row j, sorted; count[] = hexes
+    sc.rows.clear();
     const int v = int_vert_[j];
     for (int k = topo.vert_hex_start[v]; k < topo.vert_hex_start[v + 1]; ++k)
       for (int u : mesh.hexes[topo.vert_hexes[k]]) {
         const int i = vert_int_[u];
         if (i < j) continue;
-        if (count[i]++ == 0) rows.push_back(i);
+        if (sc.count[i]++ == 0) sc.rows.push_back(i);
       }
-    std::sort(rows.begin(), rows.end());
+    std::sort(sc.rows.begin(), sc.rows.end());
   };
   std::vector<int> outer(ni + 1, 0);
-  for (int j = 0; j < ni; ++j) {
-    if (tick(j)) return;
-    gather(j);
-    outer[j + 1] = outer[j] + static_cast<int>(rows.size());
-    for (int i : rows) count[i] = 0;
-  }
+  if (!for_each_polled(ni, [&](int w, int j) {
+        gather(j, scratch[w]);
+        outer[j + 1] = static_cast<int>(scratch[w].rows.size());
+        for (int i : scratch[w].rows) scratch[w].count[i] = 0;
+      }))
+    return;
+  for (int j = 0; j < ni; ++j) outer[j + 1] += outer[j];
   R_ = Eigen::SparseMatrix<double>(ni, ni);
   R_.resizeNonZeros(outer[ni]);
   std::copy(outer.begin(), outer.end(), R_.outerIndexPtr());
   int* inner = R_.innerIndexPtr();
   double* val = R_.valuePtr();
-  for (int j = 0; j < ni; ++j) {
-    if (tick(j)) return;
-    gather(j);
+  for_each_polled(ni, [&](int w, int j) {
+    Scratch& sc = scratch[w];
+    gather(j, sc);
     int pos = outer[j];
-    for (int i : rows) {
+    for (int i : sc.rows) {
       inner[pos] = i;
       // Each hex containing both vertices adds 1/64 once per ordered pair
       // of their corners; k/64 is exact, as was the sum of k triplets.
-      val[pos] = count[i] / 64.0 + (i == j ? lambda_ : 0.0);
-      count[i] = 0;
+      val[pos] = sc.count[i] / 64.0 + (i == j ? lambda_ : 0.0);
+      sc.count[i] = 0;
       ++pos;
     }
-  }
+  });
 }
 
 bool FrameSystem::compute_targets(const std::vector<Vector3d>& p) {

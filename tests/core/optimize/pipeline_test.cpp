@@ -186,6 +186,14 @@ TEST(Pipeline, HexesTheFrameStageHandsOffAreUntangled) {
   EXPECT_EQ(r.stages[1].quality.inverted, 0);
   EXPECT_EQ(r.output.inverted, 0);
   EXPECT_EQ(quality_stats(mesh, pts).inverted, 0);
+  // The frame stage alone does not hand off: nothing would finish the rest.
+  o.method = "frame";
+  std::vector<Vector3d> alone = mesh.points;
+  const Report f = run_pipeline(mesh, alone, o, {}, nullptr, nullptr);
+  ASSERT_EQ(f.stages.size(), 1u);
+  EXPECT_EQ(f.stages[0].iterations, 2);
+  EXPECT_EQ(f.stages[0].note.find("few enough left"), std::string::npos) << f.stages[0].note;
+  EXPECT_EQ(f.output.inverted, 0);
 }
 
 TEST(Pipeline, OneDisplacedVertexIsFixedByTheFrameStageAlone) {

@@ -218,6 +218,13 @@ class FrameSystem {
     }
     return true;
   }
+  // Surface and Feature vertices slide on the reference: foot(v, x) is the
+  // closest point to x on v's patch or curve.
+  bool slides(int v) const { return role_[v] == Role::Surface || role_[v] == Role::Feature; }
+  SurfacePoint foot(int v, const Vector3d& x) const {
+    const int e = in_.classes.vert_entity[v];
+    return role_[v] == Role::Surface ? in_.surface.closest_on_patch(e, x) : in_.surface.closest_on_curve(e, x);
+  }
   // Every kPollEvery-th call of tick(i) polls.
   bool tick(int i) { return (i & (kPollEvery - 1)) == 0 && poll(); }
   static constexpr int kPollEvery = 4096;
@@ -820,10 +827,7 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
   pool_->run(static_cast<int>(node_vert_.size()), kFootRange, [&](int, int b, int e) {
     for (int j = b; j < e; ++j) {
       const int v = node_vert_[j];
-      if (role_[v] == Role::Surface)
-        foot_[j] = in_.surface.closest_on_patch(in_.classes.vert_entity[v], p[v]);
-      else if (role_[v] == Role::Feature)
-        foot_[j] = in_.surface.closest_on_curve(in_.classes.vert_entity[v], p[v]);
+      if (slides(v)) foot_[j] = foot(v, p[v]);
     }
   });
   for (int v = 0; v < mesh.nverts(); ++v) {
@@ -866,21 +870,10 @@ void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) {
   // (vertices side by side: each writes its own p[v]).
   pool_->run(mesh.nverts(), kFootRange, [&](int, int vb, int ve) {
     for (int v = vb; v < ve; ++v) {
-      switch (role_[v]) {
-        case Role::Surface:
-          p[v] = in_.surface.closest_on_patch(in_.classes.vert_entity[v],
-                                              z.segment<3>(3 * vert_node_[v])).point;
-          break;
-        case Role::Feature:
-          p[v] = in_.surface.closest_on_curve(in_.classes.vert_entity[v],
-                                              z.segment<3>(3 * vert_node_[v])).point;
-          break;
-        case Role::Corner:
-          p[v] = in_.input_points[v];
-          break;
-        default:
-          break;
-      }
+      if (slides(v))
+        p[v] = foot(v, z.segment<3>(3 * vert_node_[v])).point;
+      else if (role_[v] == Role::Corner)
+        p[v] = in_.input_points[v];
     }
   });
   const int ni = static_cast<int>(int_vert_.size());
@@ -954,10 +947,7 @@ int FrameSystem::limit_steps(const std::vector<Vector3d>& cur,
         if (step[v] == 1.0) ++cut;
         step[v] = round >= 4 ? 0.0 : 0.5 * step[v];
         Vector3d x = cur[v] + step[v] * (target[v] - cur[v]);
-        if (role_[v] == Role::Surface)
-          x = in_.surface.closest_on_patch(in_.classes.vert_entity[v], x).point;
-        else if (role_[v] == Role::Feature)
-          x = in_.surface.closest_on_curve(in_.classes.vert_entity[v], x).point;
+        if (slides(v)) x = foot(v, x).point;
         if (step[v] == 0.0) x = cur[v];
         next[v] = x;
         touched.push_back(v);

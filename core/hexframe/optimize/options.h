@@ -53,8 +53,8 @@ struct Options {
   // Hand-off (beyond the paper): the stage stops once at most this fraction
   // of the hexes is left inverted, for the untangle stage to finish locally
   // (0: until none is, as in the paper). Below 1/fraction hexes it never
-  // stops early; with method "frame" (no untangler after it) the pipeline
-  // sets it to 0.
+  // stops early; when no untangle stage follows (method "frame") the
+  // pipeline sets it to 0.
   double frame_handoff_fraction = 1e-5;
 
   // Untangle stage.

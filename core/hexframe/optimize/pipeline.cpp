@@ -194,8 +194,10 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     stage_options.polish_release = false;
   }
   // The frame stage hands its last few inverted hexes to the untangler
-  // (Options::frame_handoff_fraction); alone, it keeps the paper's rule.
-  if (options.method == "frame") stage_options.frame_handoff_fraction = 0;
+  // (Options::frame_handoff_fraction); with no untangler after it, it keeps
+  // the paper's rule.
+  if (std::find(order.begin(), order.end(), "untangle") == order.end())
+    stage_options.frame_handoff_fraction = 0;
   StageInput in{mesh, topo, classes, surface, input, stage_options, diagonal, wrapped};
 
   QualityStats current = input_stats;

@@ -246,10 +246,12 @@ class FrameSystem {
   static constexpr int kAssembleChunk = 1024;
   static constexpr int kLocalRange = 32;
   static constexpr int kScatterBlock = 64;
-  // Vertices per range of the closest-point queries; hexes per range of the
-  // per-hex scans.
+  // Items per range of the per-vertex and per-node loops (closest-point
+  // queries, pattern rows); hexes per range of the per-hex scans; matrix
+  // entries per range when the values are zeroed.
   static constexpr int kFootRange = 256;
   static constexpr int kHexRange = 4096;
+  static constexpr int kZeroRange = 1 << 16;
 
   // Inputs.
   const StageInput& in_;
@@ -793,7 +795,9 @@ bool FrameSystem::assemble(const std::vector<Vector3d>& p) {
   const HexMesh& mesh = in_.mesh;
   const Options& o = in_.options;
   if (!compute_targets(p)) return false;
-  std::fill(A_.valuePtr(), A_.valuePtr() + A_.nonZeros(), 0.0);
+  double* val = A_.valuePtr();
+  pool_->run(static_cast<int>(A_.nonZeros()), kZeroRange,
+             [&](int, int b, int e) { std::fill(val + b, val + e, 0.0); });
   b_.setZero();
   constant_ = 0;
 

@@ -166,7 +166,8 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
 
   Report report;
   report.nhexes = mesh.nhexes();
-  report.folded_hexes = static_cast<int>(folded_hexes(mesh, topo, classes).size());
+  const std::vector<int> folded = folded_hexes(mesh, topo, classes);
+  report.folded_hexes = static_cast<int>(folded.size());
   report.nverts = mesh.nverts();
   const QualityStats input_stats = quality_stats(mesh, input, 0, options.threads);
   report.input = summarize(input_stats);
@@ -275,10 +276,17 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   }
   report.cancelled = cancelled;
   if (cancelled) report.message += " (stopped early: cancelled or time limit)";
-  if (report.output.inverted > 0 && report.folded_hexes > 0)
+  // Folded hexes explain a low result: remaining inversions, or a minimum
+  // held by one of them (the Gmsh bracket of docs/BENCHMARKS.md ends valid
+  // at min SJ 0.013, on its four folded hexes, with every node on the CAD).
+  const QualityStats& returned = report.kept_input ? input_stats : final_stats;
+  const bool folded_min = std::any_of(folded.begin(), folded.end(),
+                                      [&](int h) { return returned.sj[h] <= returned.min_sj; });
+  if (report.folded_hexes > 0 && (report.output.inverted > 0 || folded_min))
     report.message += "; " + std::to_string(report.folded_hexes) +
                       " hexes are folded on the surface (two faces on one patch): while their "
-                      "nodes stay on it their SJ is about 0 at best (0 on a flat patch)";
+                      "nodes stay on it their SJ is about 0 at best (0 on a flat patch)" +
+                      (report.output.inverted > 0 ? "" : ", and the lowest SJ is one of theirs");
   report.seconds = seconds_since(t0);
   return report;
 }

@@ -1,6 +1,7 @@
 // The pipeline's report counts hexes folded on a surface patch (two boundary
-// faces on one patch) and says so when inverted hexes remain: here with the
-// boundary fixed (BoundaryMode::Fixed), so nothing can unfold them.
+// faces on one patch) and says so when inverted hexes remain or when the
+// lowest SJ is a folded hex's: here with the boundary fixed
+// (BoundaryMode::Fixed), so nothing can unfold them.
 #include <gtest/gtest.h>
 
 #include "hexframe/api.h"
@@ -15,12 +16,15 @@ using Eigen::Vector3d;
 // A 3 x 1 x 1 row of cubes whose first cube has its -y face swung down into
 // the bottom plane z = 0: that face and the bottom face share an edge on one
 // patch, and the corners at that edge are flat.
-HexMesh folded_row() {
+// With lift > 0 the swung face rises to z = lift at y = -1: the two faces
+// meet at a small angle (one patch still) and the corners at their edge have
+// SJ of about lift, valid but low.
+HexMesh folded_row(double lift = 0) {
   HexMesh mesh = test::make_grid(3, 1, 1);
   // Vertex (i, j, k) is i + 4 * (j + 2 * k); the first cube's -y face has
-  // (0,0,0) (1,0,0) (1,0,1) (0,0,1): move its top edge to y = -1, z = 0.
-  mesh.points[0 + 4 * (0 + 2 * 1)] = Vector3d(0, -1, 0);
-  mesh.points[1 + 4 * (0 + 2 * 1)] = Vector3d(1, -1, 0);
+  // (0,0,0) (1,0,0) (1,0,1) (0,0,1): move its top edge to y = -1, z = lift.
+  mesh.points[0 + 4 * (0 + 2 * 1)] = Vector3d(0, -1, lift);
+  mesh.points[1 + 4 * (0 + 2 * 1)] = Vector3d(1, -1, lift);
   return mesh;
 }
 
@@ -34,6 +38,20 @@ TEST(PipelineFolded, ReportCountsFoldedHexesAndSaysWhy) {
   EXPECT_GT(r.output.inverted, 0);
   EXPECT_NE(r.message.find("1 hexes are folded on the surface"), std::string::npos) << r.message;
   EXPECT_NE(report_json(r).find("\"folded_hexes\":1"), std::string::npos);
+}
+
+TEST(PipelineFolded, SaysSoWhenAFoldedHexHoldsTheMinimum) {
+  HexMesh mesh = folded_row(0.1);
+  Options options;
+  options.boundary.mode = BoundaryMode::Fixed;
+  std::vector<Vector3d> points = mesh.points;
+  const Report r = run_pipeline(mesh, points, options, nullptr, nullptr, nullptr);
+  EXPECT_EQ(r.folded_hexes, 1);
+  EXPECT_EQ(r.output.inverted, 0);
+  EXPECT_GT(r.output.min_sj, 0.0);
+  EXPECT_LT(r.output.min_sj, 0.2);
+  EXPECT_NE(r.message.find("1 hexes are folded on the surface"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("the lowest SJ is one of theirs"), std::string::npos) << r.message;
 }
 
 TEST(PipelineFolded, NothingSaidWithoutFoldedHexes) {

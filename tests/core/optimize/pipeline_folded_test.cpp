@@ -28,12 +28,16 @@ HexMesh folded_row(double lift = 0) {
   return mesh;
 }
 
-TEST(PipelineFolded, ReportCountsFoldedHexesAndSaysWhy) {
-  HexMesh mesh = folded_row();
+// The pipeline with the boundary fixed, so that nothing unfolds the hex.
+Report run_fixed(const HexMesh& mesh) {
   Options options;
   options.boundary.mode = BoundaryMode::Fixed;
   std::vector<Vector3d> points = mesh.points;
-  const Report r = run_pipeline(mesh, points, options, nullptr, nullptr, nullptr);
+  return run_pipeline(mesh, points, options, nullptr, nullptr, nullptr);
+}
+
+TEST(PipelineFolded, ReportCountsFoldedHexesAndSaysWhy) {
+  const Report r = run_fixed(folded_row());
   EXPECT_EQ(r.folded_hexes, 1);
   EXPECT_GT(r.output.inverted, 0);
   EXPECT_NE(r.message.find("1 hexes are folded on the surface"), std::string::npos) << r.message;
@@ -41,11 +45,7 @@ TEST(PipelineFolded, ReportCountsFoldedHexesAndSaysWhy) {
 }
 
 TEST(PipelineFolded, SaysSoWhenAFoldedHexHoldsTheMinimum) {
-  HexMesh mesh = folded_row(0.1);
-  Options options;
-  options.boundary.mode = BoundaryMode::Fixed;
-  std::vector<Vector3d> points = mesh.points;
-  const Report r = run_pipeline(mesh, points, options, nullptr, nullptr, nullptr);
+  const Report r = run_fixed(folded_row(0.1));
   EXPECT_EQ(r.folded_hexes, 1);
   EXPECT_EQ(r.output.inverted, 0);
   EXPECT_GT(r.output.min_sj, 0.0);

@@ -96,13 +96,19 @@ class WriteMshGmshFiles : public test::MshSampleFiles {
   static HexMesh read(const std::string& p) { return read_msh(test::read_text(p), p); }
 
   // Gmsh's view of each file (one batch run): file -> sorted dump lines.
+  // The dumps go to the test's own directory, never beside the files (some
+  // are the read-only published meshes of ../shared).
   static std::map<std::string, std::vector<std::string>> dump(const std::vector<std::string>& files) {
     std::string cmd = std::string(test::kPython) + " " + dir_->file("dump.py");
-    for (const auto& f : files) cmd += " " + f + " " + f + ".dump";
+    std::vector<std::string> dumps;
+    for (const auto& f : files) {
+      dumps.push_back(dir_->file("dump_" + std::to_string(dumps.size()) + ".txt"));
+      cmd += " " + f + " " + dumps.back();
+    }
     std::string out;
     EXPECT_EQ(test::run(cmd, &out), 0) << out;
     std::map<std::string, std::vector<std::string>> result;
-    for (const auto& f : files) result[f] = lines_of(test::read_text(f + ".dump"));
+    for (std::size_t i = 0; i < files.size(); ++i) result[files[i]] = lines_of(test::read_text(dumps[i]));
     return result;
   }
 

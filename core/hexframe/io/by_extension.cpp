@@ -47,7 +47,7 @@ std::string write_by_format(Format format, const HexMesh& mesh, int msh_version,
   switch (format) {
     case Format::Msh: return write_msh(mesh, msh_version, binary);
     case Format::Medit: return write_medit(mesh);
-    case Format::Vtk: return write_vtk(mesh);
+    case Format::Vtk: return write_vtk(mesh, binary);
     default:
       throw Error("unknown output format (expected .msh, .mesh or .vtk)");
   }

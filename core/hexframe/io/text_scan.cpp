@@ -134,6 +134,11 @@ std::string_view TextScan::read_line() {
   return line;
 }
 
+void TextScan::seek(std::size_t pos) {
+  for (; pos_ < pos && pos_ < bytes_.size(); ++pos_)
+    if (bytes_[pos_] == '\n') ++line_;
+}
+
 void TextScan::check_count_fits(long long count, long long tokens_per_record, long line,
                                 const char* what) const {
   if (count < 0) throw error(line, std::string(what) + " count " + std::to_string(count) + " is negative");

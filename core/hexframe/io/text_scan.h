@@ -66,6 +66,12 @@ class TextScan {
     return pos_ >= bytes_.size();
   }
 
+  // Moves to byte `pos` (>= the current position, <= the size), past binary
+  // data embedded in a text file (legacy VTK BINARY). Line numbers keep
+  // counting the '\n' bytes passed, as a text editor would.
+  void seek(std::size_t pos);
+  std::string_view bytes() const { return bytes_; }
+
   long line() const { return line_; }
   std::size_t offset() const { return pos_; }
   // Bytes from the current position to the end of the file.

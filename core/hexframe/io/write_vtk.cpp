@@ -1,6 +1,11 @@
 #include "hexframe/io/write_vtk.h"
 
+#include <cstdint>
+#include <cstring>
+
 #include "hexframe/io/patch_coordinates.h"
+#include "hexframe/io/read_vtk.h"
+#include "hexframe/util/error.h"
 
 namespace hexframe {
 
@@ -48,12 +53,89 @@ std::string write_clean(const HexMesh& mesh) {
   return out;
 }
 
+void append_be(std::string& out, std::uint64_t bits, int size) {
+  for (int i = size - 1; i >= 0; --i) out += static_cast<char>((bits >> (8 * i)) & 0xff);
+}
+
+void append_be_int(std::string& out, int value) {
+  append_be(out, static_cast<std::uint32_t>(value), 4);
+}
+
+// The same content as write_clean, BINARY: big-endian doubles and 4-byte
+// ints, each block followed by '\n' as VTK writes it.
+std::string write_clean_binary(const HexMesh& mesh) {
+  std::string out;
+  out.reserve(128 + mesh.points.size() * 28 + mesh.hexes.size() * 40);
+  out += "# vtk DataFile Version 3.0\nhexframe\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS ";
+  append_int(out, mesh.nverts());
+  out += " double\n";
+  char xyz[24];
+  for (const Eigen::Vector3d& p : mesh.points) {
+    point_bytes(p, /*big_endian=*/true, xyz);
+    out.append(xyz, 24);
+  }
+  out += "\nCELLS ";
+  append_int(out, mesh.nhexes());
+  out += ' ';
+  append_int(out, 9LL * mesh.nhexes());
+  out += '\n';
+  for (const auto& hex : mesh.hexes) {
+    append_be_int(out, 8);
+    for (int v : hex) append_be_int(out, v);
+  }
+  out += "\nCELL_TYPES ";
+  append_int(out, mesh.nhexes());
+  out += '\n';
+  for (int h = 0; h < mesh.nhexes(); ++h) append_be_int(out, 12);
+  out += '\n';
+  bool any_locked = false;
+  for (auto l : mesh.locked) any_locked = any_locked || l != 0;
+  if (any_locked) {
+    out += "POINT_DATA ";
+    append_int(out, mesh.nverts());
+    out += "\nSCALARS fixed int 1\nLOOKUP_TABLE default\n";
+    for (int v = 0; v < mesh.nverts(); ++v) append_be_int(out, mesh.vert_is_locked(v) ? 1 : 0);
+    out += '\n';
+  }
+  return out;
+}
+
+// A BINARY source whose POINTS are float: moved points rounded to float.
+std::string patch_float_points(const HexMesh& mesh) {
+  const SourceFile& src = *mesh.source;
+  std::string out = src.bytes;
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    if (mesh.points[v] == src.points[v]) continue;
+    std::size_t at = src.coord_spans[v].offset;
+    for (int k = 0; k < 3; ++k, at += 4) {
+      const float f = static_cast<float>(mesh.points[v][k]);
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, 4);
+      std::string be;
+      append_be(be, bits, 4);
+      out.replace(at, 4, be);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-std::string write_vtk(const HexMesh& mesh) {
-  if (mesh.source && mesh.source->format == Format::Vtk && !mesh.source->binary)
-    return patch_coordinates(mesh);
-  return write_clean(mesh);
+std::string write_vtk(const HexMesh& mesh, int binary) {
+  const bool vtk_source = mesh.source && mesh.source->format == Format::Vtk;
+  if (binary < 0) binary = vtk_source && mesh.source->binary ? 1 : 0;
+  if (vtk_source) {
+    const SourceFile& src = *mesh.source;
+    if ((binary != 0) != src.binary)
+      throw Error(src.path + ": rewriting a legacy VTK " + (src.binary ? "BINARY" : "ASCII") +
+                  " file as " + (binary ? "BINARY" : "ASCII") +
+                  " is not supported (its data sections would be lost); write it in its own variant");
+    if (!src.binary) return patch_coordinates(mesh);
+    const auto* layout = static_cast<const VtkLayout*>(src.model.get());
+    if (layout && layout->coord_bytes == 4) return patch_float_points(mesh);
+    return patch_coordinates(mesh);  // doubles, big-endian
+  }
+  return binary ? write_clean_binary(mesh) : write_clean(mesh);
 }
 
 }  // namespace hexframe

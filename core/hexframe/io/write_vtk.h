@@ -1,8 +1,16 @@
-// write_vtk: a HexMesh as legacy VTK ASCII. With a VTK source, the source
-// bytes with only moved points' coordinates replaced (%.17g); otherwise
-// POINTS, CELLS and CELL_TYPES of the hexes, plus a POINT_DATA "fixed" array
-// when some vertices are locked (so they stay locked when read back).
-// Returns the bytes.
+// write_vtk: a HexMesh as legacy VTK, ASCII or BINARY.
+//
+// With a VTK source of the same variant, the source bytes with only moved
+// points' coordinates replaced (%.17g in ASCII; big-endian values of the
+// file's own POINTS type in BINARY, so a float file stores the moved point
+// rounded to float). Otherwise POINTS, CELLS and CELL_TYPES of the hexes, plus
+// a POINT_DATA "fixed" array when some vertices are locked (so they stay
+// locked when read back), as text or as big-endian binary.
+//
+// binary: -1 = the source's variant (ASCII for a non-VTK source), 0 = ASCII,
+// 1 = BINARY. Throws hexframe::Error when the variant asked for differs from a
+// VTK source's: the file's data sections are not rewritten in another
+// encoding, and dropping them would lose data. Returns the bytes.
 #pragma once
 
 #include <string>
@@ -11,6 +19,6 @@
 
 namespace hexframe {
 
-std::string write_vtk(const HexMesh& mesh);
+std::string write_vtk(const HexMesh& mesh, int binary = -1);
 
 }  // namespace hexframe

@@ -221,8 +221,16 @@ void expect_error(const std::string& text, const std::string& place, const std::
 // file cannot hold the declared values) or when the values run out.
 const std::string kTooBig = "more than the rest of the file";
 
-TEST(ReadVtk, RejectsBinary) {
-  expect_error(replace_all(kGrid, "ASCII", "BINARY"), "bad.vtk:line 3:", "binary VTK not supported");
+TEST(ReadVtk, AsciiDataUnderABinaryHeaderIsRefused) {
+  EXPECT_NE(error_of(replace_all(kGrid, "ASCII", "BINARY")), "");
+}
+
+TEST(ReadVtk, RejectsAFileCutInsideAKeyword) {
+  // Cut in "POINT_DATA": the "fixed" flags after it must not be silently lost.
+  const std::string cut = kGrid.substr(0, kGrid.find("POINT_DATA") + 8);
+  expect_error(cut, "bad.vtk:line 16:", "\"POINT_DA\", which is not a VTK keyword");
+  expect_error(kGrid.substr(0, kGrid.find("SCALARS fixed") + 4), "bad.vtk:line 17:", "truncated");
+  expect_error(kGrid.substr(0, kGrid.find("CELL_DATA") + 4), "bad.vtk:line 20:", "truncated");
 }
 
 TEST(ReadVtk, RejectsOtherHeadersAndDatasets) {

@@ -19,3 +19,15 @@ if(NOT EMSCRIPTEN)
   add_executable(hexframe ${HEXFRAME_CLI_SOURCES})
   target_link_libraries(hexframe PRIVATE hexframe_core)
 endif()
+
+# zlib, the one dependency beside Eigen: compressed VTU arrays. Optional, so
+# that a build without it (wasm: the frozen Emscripten cache has no zlib port)
+# still reads every uncompressed VTU and says so for a compressed one.
+if(NOT EMSCRIPTEN)
+  find_package(ZLIB)
+endif()
+if(ZLIB_FOUND)
+  target_link_libraries(hexframe_core PUBLIC ZLIB::ZLIB)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/vtu_data.cpp
+                              PROPERTIES COMPILE_DEFINITIONS HEXFRAME_HAVE_ZLIB=1)
+endif()

@@ -10,6 +10,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake g++ make ccache pkg-config          # native build
   libeigen3-dev libgtest-dev                # core and its tests
+  zlib1g-dev                                # compressed VTU (optional in the build)
   libgmsh-dev gmsh python3-gmsh             # gmsh_plugin, test meshes
   emscripten node-acorn                     # wasm/
   chromium                                  # the browser end-to-end test

@@ -4,9 +4,11 @@
 #include "hexframe/io/read_medit.h"
 #include "hexframe/io/read_msh.h"
 #include "hexframe/io/read_vtk.h"
+#include "hexframe/io/read_vtu.h"
 #include "hexframe/io/write_medit.h"
 #include "hexframe/io/write_msh.h"
 #include "hexframe/io/write_vtk.h"
+#include "hexframe/io/write_vtu.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
@@ -16,6 +18,7 @@ Format format_of_name(const std::string& name) {
   if (ext == "msh") return Format::Msh;
   if (ext == "mesh") return Format::Medit;
   if (ext == "vtk") return Format::Vtk;
+  if (ext == "vtu") return Format::Vtu;
   return Format::Unknown;
 }
 
@@ -24,6 +27,7 @@ const char* format_name(Format format) {
     case Format::Msh: return "Gmsh MSH";
     case Format::Medit: return "MEDIT";
     case Format::Vtk: return "VTK legacy";
+    case Format::Vtu: return "VTK XML (VTU)";
     default: return "unknown";
   }
 }
@@ -33,6 +37,7 @@ HexMesh read_by_format(Format format, const std::string& bytes, const std::strin
     case Format::Msh: return read_msh(bytes, name);
     case Format::Medit: return read_medit(bytes, name);
     case Format::Vtk: return read_vtk(bytes, name);
+    case Format::Vtu: return read_vtu(bytes, name);
     default:
       throw Error(name + ": unknown mesh format (expected .msh, .mesh or .vtk)");
   }
@@ -48,6 +53,7 @@ std::string write_by_format(Format format, const HexMesh& mesh, int msh_version,
     case Format::Msh: return write_msh(mesh, msh_version, binary);
     case Format::Medit: return write_medit(mesh);
     case Format::Vtk: return write_vtk(mesh, binary);
+    case Format::Vtu: return write_vtu(mesh, binary);
     default:
       throw Error("unknown output format (expected .msh, .mesh or .vtk)");
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hexframe/io/text_scan.h"
+#include "hexframe/io/vtk_cell_types.h"
 #include "hexframe/util/error.h"
 
 // Layout read: line 1 "# vtk DataFile Version X.Y", line 2 a title, then
@@ -38,60 +39,6 @@
 namespace hexframe {
 
 namespace {
-
-constexpr int kVariable = -1;
-constexpr int kUnknown = -2;
-
-// Number of points of VTK cell type `type` (kVariable for polygons,
-// polylines, polyhedra and arbitrary-order cells; kUnknown if VTK has no such
-// type).
-int vtk_cell_nodes(long long type) {
-  switch (type) {
-    case 0: return 0;            // empty cell
-    case 1: return 1;            // vertex
-    case 3: return 2;            // line
-    case 5: return 3;            // triangle
-    case 8: case 9: return 4;    // pixel, quad
-    case 10: return 4;           // tetra
-    case 11: case 12: return 8;  // voxel, hexahedron
-    case 13: return 6;           // wedge
-    case 14: return 5;           // pyramid
-    case 15: return 10;          // pentagonal prism
-    case 16: return 12;          // hexagonal prism
-    case 21: return 3;           // quadratic edge
-    case 22: return 6;           // quadratic triangle
-    case 23: return 8;           // quadratic quad
-    case 24: return 10;          // quadratic tetra
-    case 25: return 20;          // quadratic hexahedron
-    case 26: return 15;          // quadratic wedge
-    case 27: return 13;          // quadratic pyramid
-    case 28: return 9;           // biquadratic quad
-    case 29: return 27;          // triquadratic hexahedron
-    case 30: return 6;           // quadratic-linear quad
-    case 31: return 12;          // quadratic-linear wedge
-    case 32: return 18;          // biquadratic-quadratic wedge
-    case 33: return 24;          // biquadratic-quadratic hexahedron
-    case 34: return 7;           // biquadratic triangle
-    case 35: return 4;           // cubic line
-    case 37: return 19;          // triquadratic pyramid
-    case 2: case 4: case 6: case 7: case 36: case 42: return kVariable;
-    default:
-      if (type >= 68 && type <= 81) return kVariable;  // Lagrange and Bezier cells
-      return kUnknown;
-  }
-}
-
-// 3D cells other than the 8-node hexahedron: their points are locked.
-bool vtk_cell_is_other_3d(long long type) {
-  switch (type) {
-    case 10: case 11: case 13: case 14: case 15: case 16: case 24: case 25: case 26:
-    case 27: case 29: case 31: case 32: case 33: case 37: case 42:
-    case 71: case 72: case 73: case 74: case 78: case 79: case 80: case 81:
-      return true;
-    default:
-      return false;
-  }
-}
 
 bool starts_with_lower(std::string_view s, std::string_view prefix) {
   return s.size() >= prefix.size() && equals_lower(s.substr(0, prefix.size()), prefix);
@@ -537,10 +484,10 @@ class VtkReader {
       const std::size_t begin = cell_start_[c], end = cell_start_[c + 1];
       const long long npts = static_cast<long long>(end - begin);
       const int expected = vtk_cell_nodes(type);
-      if (expected == kUnknown)
+      if (expected == kVtkUnknown)
         throw place_error(tline, "unknown VTK cell type " + std::to_string(type) + " (cell " +
                                      std::to_string(c) + ")");
-      if (expected != kVariable && npts != expected)
+      if (expected != kVtkVariable && npts != expected)
         throw place_error(tline, "cell " + std::to_string(c) + " has type " + std::to_string(type) +
                                      ", which needs " + std::to_string(expected) + " points, but it has " +
                                      std::to_string(npts) + " (" + cell_place(c) + ")");

@@ -10,13 +10,14 @@ namespace hexframe::cli {
 const char* const kConvertHelp =
     "usage: hexframe convert IN OUT [--msh-version 22|40|41] [--binary | --ascii]\n"
     "\n"
-    "Reads IN and writes OUT in the format of OUT's extension (.msh, .mesh, .vtk).\n"
+    "Reads IN and writes OUT in the format of OUT's extension (.msh, .mesh, .vtk,\n"
+    ".vtu, .inp).\n"
     "MSH to MSH keeps every section (entities, physical groups, periodic links,\n"
     "data, unknown sections); with no version or mode given, the input's are kept\n"
     "and the output is byte-identical. OUT is written atomically.\n"
     "\n"
     "  --msh-version V  22, 40 or 41 (default: the input's; 41 for non-MSH inputs)\n"
-    "  --binary         binary MSH     --ascii  text MSH (default: the input's)\n"
+    "  --binary         binary MSH, VTK or VTU   --ascii  text (default: the input's)\n"
     "  --in-place       allow OUT to be IN\n";
 
 void check_not_input(const std::string& input, const std::string& output, bool in_place) {

@@ -1,10 +1,12 @@
 #include "hexframe/io/by_extension.h"
 
 #include "hexframe/io/file_io.h"
+#include "hexframe/io/read_inp.h"
 #include "hexframe/io/read_medit.h"
 #include "hexframe/io/read_msh.h"
 #include "hexframe/io/read_vtk.h"
 #include "hexframe/io/read_vtu.h"
+#include "hexframe/io/write_inp.h"
 #include "hexframe/io/write_medit.h"
 #include "hexframe/io/write_msh.h"
 #include "hexframe/io/write_vtk.h"
@@ -19,6 +21,7 @@ Format format_of_name(const std::string& name) {
   if (ext == "mesh") return Format::Medit;
   if (ext == "vtk") return Format::Vtk;
   if (ext == "vtu") return Format::Vtu;
+  if (ext == "inp") return Format::Inp;
   return Format::Unknown;
 }
 
@@ -28,6 +31,7 @@ const char* format_name(Format format) {
     case Format::Medit: return "MEDIT";
     case Format::Vtk: return "VTK legacy";
     case Format::Vtu: return "VTK XML (VTU)";
+    case Format::Inp: return "Abaqus";
     default: return "unknown";
   }
 }
@@ -38,8 +42,9 @@ HexMesh read_by_format(Format format, const std::string& bytes, const std::strin
     case Format::Medit: return read_medit(bytes, name);
     case Format::Vtk: return read_vtk(bytes, name);
     case Format::Vtu: return read_vtu(bytes, name);
+    case Format::Inp: return read_inp(bytes, name);
     default:
-      throw Error(name + ": unknown mesh format (expected .msh, .mesh or .vtk)");
+      throw Error(name + ": unknown mesh format (expected .msh, .mesh, .vtk, .vtu or .inp)");
   }
 }
 
@@ -54,8 +59,9 @@ std::string write_by_format(Format format, const HexMesh& mesh, int msh_version,
     case Format::Medit: return write_medit(mesh);
     case Format::Vtk: return write_vtk(mesh, binary);
     case Format::Vtu: return write_vtu(mesh, binary);
+    case Format::Inp: return write_inp(mesh, binary);
     default:
-      throw Error("unknown output format (expected .msh, .mesh or .vtk)");
+      throw Error("unknown output format (expected .msh, .mesh, .vtk, .vtu or .inp)");
   }
 }
 

@@ -1,6 +1,7 @@
 // The format table: which reader and writer serve a file name.
 //
-// format_of_name: Msh for .msh, Medit for .mesh, Vtk for .vtk, else Unknown.
+// format_of_name: Msh for .msh, Medit for .mesh, Vtk for .vtk, Vtu for .vtu,
+// Inp for .inp (Abaqus), else Unknown.
 // read_by_format / write_by_format dispatch to the read_* / write_* pair of
 // that format. A new format is one reader/writer pair plus one entry here.
 #pragma once

@@ -11,9 +11,9 @@
 
 namespace hexframe {
 
-std::string format_point(const Eigen::Vector3d& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g", p.x(), p.y(), p.z());
+std::string format_point(const Eigen::Vector3d& p, const char* separator) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%.17g%s%.17g%s%.17g", p.x(), separator, p.y(), separator, p.z());
   return buf;
 }
 
@@ -30,7 +30,7 @@ void point_bytes(const Eigen::Vector3d& p, bool big_endian, char out[24]) {
     for (int k = 0; k < 3; ++k) std::reverse(out + 8 * k, out + 8 * k + 8);
 }
 
-std::string patch_coordinates(const HexMesh& mesh) {
+std::string patch_coordinates(const HexMesh& mesh, const char* separator) {
   HF_ASSERT(mesh.source != nullptr);
   const SourceFile& src = *mesh.source;
   HF_ASSERT(src.coord_spans.size() == mesh.points.size());
@@ -61,7 +61,7 @@ std::string patch_coordinates(const HexMesh& mesh) {
     const CoordSpan& s = src.coord_spans[v];
     HF_ASSERT(s.offset >= at && s.offset + s.length <= src.bytes.size());
     out.append(src.bytes, at, s.offset - at);
-    out += format_point(mesh.points[v]);
+    out += format_point(mesh.points[v], separator);
     at = s.offset + s.length;
   }
   out.append(src.bytes, at, std::string::npos);

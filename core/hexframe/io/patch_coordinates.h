@@ -15,10 +15,11 @@
 
 namespace hexframe {
 
-std::string patch_coordinates(const HexMesh& mesh);
+// `separator` goes between a text triple's numbers (", " for Abaqus).
+std::string patch_coordinates(const HexMesh& mesh, const char* separator = " ");
 
 // "x y z" with %.17g each, the text every writer uses for a coordinate triple.
-std::string format_point(const Eigen::Vector3d& p);
+std::string format_point(const Eigen::Vector3d& p, const char* separator = " ");
 
 // The three doubles of p in the given byte order, into out[0..24): what a
 // binary MSH or VTK coordinate triple holds.

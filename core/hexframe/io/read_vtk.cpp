@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hexframe/io/other_elements.h"
 #include "hexframe/io/text_scan.h"
 #include "hexframe/io/vtk_cell_types.h"
 #include "hexframe/util/error.h"
@@ -128,6 +129,7 @@ class VtkReader {
     for (auto l : mesh_.locked) any_locked = any_locked || l;
     if (!any_locked) mesh_.locked.clear();
     src->points = mesh_.points;
+    others_.store(*src);
     if (binary_) {
       auto layout = std::make_shared<VtkLayout>();
       layout->coord_bytes = coord_bytes_;
@@ -491,6 +493,7 @@ class VtkReader {
         throw place_error(tline, "cell " + std::to_string(c) + " has type " + std::to_string(type) +
                                      ", which needs " + std::to_string(expected) + " points, but it has " +
                                      std::to_string(npts) + " (" + cell_place(c) + ")");
+      if (type != 12) others_.add("of VTK type " + std::to_string(type));
       if (type == 12) {
         std::array<int, 8> hex;
         for (int lv = 0; lv < 8; ++lv) hex[lv] = check_point(conn_[begin + lv], c);
@@ -694,6 +697,7 @@ class VtkReader {
   std::vector<long> cell_line_;          // line where each cell starts
   std::vector<int> conn_;
   std::vector<int> lock_;
+  OtherElements others_;
   Data data_ = Data::None;
   long long data_count_ = 0;
   long data_line_ = 0;      // line of the last POINT_DATA / CELL_DATA

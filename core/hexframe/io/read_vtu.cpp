@@ -8,7 +8,7 @@
 #include <memory>
 #include <string_view>
 
-#include "hexframe/io/text_scan.h"
+#include "hexframe/io/other_elements.h"
 #include "hexframe/io/vtk_cell_types.h"
 #include "hexframe/util/error.h"
 
@@ -110,6 +110,7 @@ class VtuReader {
     for (auto l : mesh_.locked) any = any || l;
     if (!any) mesh_.locked.clear();
     src->points = mesh_.points;
+    others_.store(*src);
     src->model = model_;
     mesh_.source = std::move(src);
     return std::move(mesh_);
@@ -623,6 +624,7 @@ class VtuReader {
         if (ids[i] < 0 || ids[i] >= np)
           throw Error(where(*conn) + ": cell " + std::to_string(c) + " refers to point " + std::to_string(ids[i]) +
                       ", but there are " + std::to_string(np) + " points (0-based)");
+      if (type[c] != 12) others_.add("of VTK type " + std::to_string(type[c]));
       if (type[c] == 12) {
         std::array<int, 8> hex;
         for (int lv = 0; lv < 8; ++lv) hex[lv] = static_cast<int>(ids[start + lv]);
@@ -698,6 +700,7 @@ class VtuReader {
   bool have_appended_ = false, appended_base64_ = false;
   std::size_t appended_begin_ = 0, appended_end_ = 0;
   std::vector<int> lock_;
+  OtherElements others_;
 };
 
 }  // namespace

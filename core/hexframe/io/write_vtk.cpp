@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "hexframe/io/other_elements.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/io/read_vtk.h"
 #include "hexframe/util/error.h"
@@ -135,6 +136,7 @@ std::string write_vtk(const HexMesh& mesh, int binary) {
     if (layout && layout->coord_bytes == 4) return patch_float_points(mesh);
     return patch_coordinates(mesh);  // doubles, big-endian
   }
+  refuse_dropping_elements(mesh, Format::Vtk, "legacy VTK");
   return binary ? write_clean_binary(mesh) : write_clean(mesh);
 }
 

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <vector>
 
+#include "hexframe/io/other_elements.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/io/read_vtu.h"
 #include "hexframe/util/error.h"
@@ -195,6 +196,7 @@ std::string write_vtu(const HexMesh& mesh, int binary) {
                   " is not supported (its other arrays would not follow); write it in its own variant");
     return patch_vtu(mesh);
   }
+  refuse_dropping_elements(mesh, Format::Vtu, "VTU");
   return write_clean(mesh, binary != 0);
 }
 

@@ -47,6 +47,12 @@ struct SourceFile {
   int msh_version_minor = 0;           // 2, 0 or 1
   std::vector<CoordSpan> coord_spans;  // one per vertex
   std::vector<Eigen::Vector3d> points; // positions as read, to tell what moved
+  // Elements of the file other than its hexahedra (boundary quads too), which
+  // live only in `bytes`: a writer of another format cannot carry them and
+  // refuses (io/other_elements.h) rather than drop them. Kinds reads like
+  // "2 of VTK type 10, 1 C3D4". Filled by the VTK, VTU and Abaqus readers.
+  std::size_t other_elements = 0;
+  std::string other_element_kinds;
   // Format-specific parsed model (e.g. MshModel), for writers that re-emit
   // another version or mode of the same format. May be null.
   std::shared_ptr<const void> model;

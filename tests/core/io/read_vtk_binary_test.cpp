@@ -131,7 +131,9 @@ TEST(ReadVtkBinary, MovedPointChangesOnlyItsBytes) {
     ASSERT_EQ(out.size(), text.size());
     const CoordSpan s = m.source->coord_spans[4];
     for (std::size_t i = 0; i < out.size(); ++i)
-      if (i < s.offset || i >= s.offset + s.length) ASSERT_EQ(out[i], text[i]) << i;
+      if (i < s.offset || i >= s.offset + s.length) {
+        ASSERT_EQ(out[i], text[i]) << i;
+      }
     EXPECT_NE(out.substr(s.offset, s.length), text.substr(s.offset, s.length));
     const HexMesh back = read_vtk(out, "out.vtk");
     if (fl)

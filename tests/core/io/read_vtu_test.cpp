@@ -12,6 +12,7 @@
 #include "hexframe/io/vtu_data.h"
 #include "hexframe/io/write_vtu.h"
 #include "hexframe/util/error.h"
+#include "support/damaged_text.h"
 #include "support/mesh_builders.h"
 #include "support/python_check.h"
 
@@ -241,14 +242,18 @@ TEST(ReadVtu, EveryLayoutOfVtkAndMeshioReadsWritesBackAndMovesLosslessly) {
     const HexMesh back = read_vtu(w, "moved.vtu");
     EXPECT_EQ(back.points[4], moved);
     for (int v = 0; v < 12; ++v)
-      if (v != 4) EXPECT_EQ(back.points[v], m.source->points[v]) << v;
+      if (v != 4) {
+        EXPECT_EQ(back.points[v], m.source->points[v]) << v;
+      }
     EXPECT_EQ(back.locked, kLocked);
     // Raw uncompressed: only the moved point's bytes differ.
     if (name == "vtk_raw" || name == "vtk_f32raw") {
       ASSERT_EQ(w.size(), bytes.size());
       const CoordSpan s = m.source->coord_spans[4];
       for (std::size_t i = 0; i < w.size(); ++i)
-        if (i < s.offset || i >= s.offset + s.length) ASSERT_EQ(w[i], bytes[i]) << i;
+        if (i < s.offset || i >= s.offset + s.length) {
+          ASSERT_EQ(w[i], bytes[i]) << i;
+        }
     }
   }
   // The moved files, read by VTK and meshio: the point moved, every other
@@ -312,6 +317,12 @@ TEST(ReadVtu, CorruptCompressedAndAppendedBlocksAreRefused) {
       error_of(bad);
     }
   }
+}
+
+TEST(ReadVtu, EveryDamageGivesAnErrorOrAMesh) {
+  test::expect_damage_gives_error_or_mesh(kGrid, [](const std::string& text, const std::string& name) {
+    return read_vtu(text, name);
+  });
 }
 
 }  // namespace

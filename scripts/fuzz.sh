@@ -10,14 +10,14 @@ cd "$(dirname "$0")/.."
 seconds=${1:-600}
 shift || true
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_read_msh fuzz_read_mesh fuzz_read_vtk fuzz_optimize)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_read_msh fuzz_read_mesh fuzz_read_vtk fuzz_read_vtu fuzz_read_inp fuzz_optimize)
 
 CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEXFRAME_FUZZ=ON \
   -DHEXFRAME_SANITIZE=ON -DHEXFRAME_BUILD_TESTS=ON > /dev/null
 cmake --build build-fuzz -j "${JOBS:-2}" --target "${harnesses[@]}" hexframe
 
 corpus=build-fuzz/corpus
-mkdir -p "$corpus"/{msh,mesh,vtk,optimize}
+mkdir -p "$corpus"/{msh,mesh,vtk,vtu,inp,optimize}
 if [ ! -f "$corpus/msh/box41.msh" ]; then
   geo=$(mktemp --suffix=.geo)
   cat > "$geo" <<'GEO'
@@ -36,12 +36,17 @@ GEO
   rm -f "$geo"
   build-fuzz/bin/hexframe convert "$corpus/msh/box41.msh" "$corpus/mesh/box.mesh"
   build-fuzz/bin/hexframe convert "$corpus/msh/box41.msh" "$corpus/vtk/box.vtk"
+  build-fuzz/bin/hexframe convert "$corpus/msh/box41.msh" "$corpus/vtk/boxb.vtk" --binary
+  build-fuzz/bin/hexframe convert "$corpus/msh/box41.msh" "$corpus/vtu/box.vtu"
+  build-fuzz/bin/hexframe convert "$corpus/msh/box41.msh" "$corpus/vtu/boxa.vtu" --ascii
+  build-fuzz/bin/hexframe convert "$corpus/msh/box41.msh" "$corpus/inp/box.inp"
   head -c 64 /dev/urandom > "$corpus/optimize/random"
 fi
 
 for h in "${harnesses[@]}"; do
   case $h in
-    fuzz_read_msh) dir=msh ;; fuzz_read_mesh) dir=mesh ;; fuzz_read_vtk) dir=vtk ;; *) dir=optimize ;;
+    fuzz_read_msh) dir=msh ;; fuzz_read_mesh) dir=mesh ;; fuzz_read_vtk) dir=vtk ;;
+    fuzz_read_vtu) dir=vtu ;; fuzz_read_inp) dir=inp ;; *) dir=optimize ;;
   esac
   mkdir -p "build-fuzz/crashes/$h"
   echo "== $h for ${seconds}s"

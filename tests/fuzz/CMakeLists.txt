@@ -5,7 +5,7 @@
 # only the harness's few edges and mutates blind (fuzzer-no-link: counters
 # without libFuzzer's main, so the CLI and tests built here still link).
 target_compile_options(hexframe_core PRIVATE -fsanitize=fuzzer-no-link)
-foreach(fmt msh mesh vtk)
+foreach(fmt msh mesh vtk vtu inp)
   add_executable(fuzz_read_${fmt} read_mesh_fuzz.cpp)
   target_compile_definitions(fuzz_read_${fmt} PRIVATE HEXFRAME_FUZZ_NAME="fuzz.${fmt}")
   target_compile_options(fuzz_read_${fmt} PRIVATE -fsanitize=fuzzer)

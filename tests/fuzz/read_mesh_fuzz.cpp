@@ -1,7 +1,8 @@
 // libFuzzer harness: one reader on arbitrary bytes.
 //
 // HEXFRAME_FUZZ_NAME is the file name handed to read_mesh_bytes, which picks
-// the reader by extension ("fuzz.msh", "fuzz.mesh", "fuzz.vtk"). A reader may
+// the reader by extension ("fuzz.msh", "fuzz.mesh", "fuzz.vtk", "fuzz.vtu",
+// "fuzz.inp"). A reader may
 // throw hexframe::Error; anything else (a crash, a sanitizer report, another
 // exception, an allocation beyond the fuzzer's limit) is a bug. A mesh that
 // reads is also written back and read again, which must succeed.

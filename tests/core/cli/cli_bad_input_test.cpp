@@ -7,7 +7,8 @@
 // awkward meshes (unreferenced or coincident nodes, degenerate or inverted
 // hexes) must give exit 0 or 3 with an output no worse than the input and no
 // NaN anywhere. Sources: Gmsh's box (MSH 4.1 / 2.2, ASCII / binary) and
-// `hexframe convert` of it (.mesh, .vtk), cut and edited here; small meshes
+// `hexframe convert` of it (.mesh, .vtk ASCII and BINARY, .vtu base64 and
+// ascii, .inp), cut and edited here; small meshes
 // written as MEDIT text. Each suite prints its case count ("corpus: N cases").
 #include <gtest/gtest.h>
 
@@ -53,6 +54,8 @@ class BadInput : public ::testing::Test {
     if (have_box_) {
       have_box_ = cli("convert " + quoted(dir_->file("box41.msh")) + " " + quoted(dir_->file("box.mesh"))).code == 0 &&
                   cli("convert " + quoted(dir_->file("box41.msh")) + " " + quoted(dir_->file("box.vtk"))).code == 0;
+      for (const char* out : {"boxb.vtk --binary", "box.vtu", "boxa.vtu --ascii", "box.inp"})
+        have_box_ = have_box_ && cli("convert " + quoted(dir_->file("box41.msh")) + " " + dir_->file(out)).code == 0;
     }
   }
   static void TearDownTestSuite() {
@@ -134,7 +137,8 @@ int BadInput::cases_ = 0;
 // Cut every source at 40 offsets: each cut is refused, or (a cut in trailing
 // non-hex data only) reads to the same hexes and vertices as the whole file.
 TEST_F(BadInput, TruncatedAtFortyOffsets) {
-  for (const std::string name : {"box41.msh", "box41b.msh", "box22.msh", "box22b.msh", "box.mesh", "box.vtk"}) {
+  for (const std::string name : {"box41.msh", "box41b.msh", "box22.msh", "box22b.msh", "box.mesh", "box.vtk",
+                                 "boxb.vtk", "box.vtu", "boxa.vtu", "box.inp"}) {
     const std::string whole = source(name);
     const Quality full = quality(dir_->file(name));
     ASSERT_EQ(full.code, 0) << full.json;
@@ -146,6 +150,12 @@ TEST_F(BadInput, TruncatedAtFortyOffsets) {
       const std::string path = dir_->file("cut-" + std::to_string(cut) + "-" + name);
       write_text(path, whole.substr(0, cut));
       const CliResult q = cli("quality --json " + quoted(path));
+      if (q.code == 0 && ext == ".inp" && cut > 0 && whole[cut - 1] == '\n') {
+        // Abaqus has no counts and no end marker: a cut at a line end reads
+        // as a shorter deck (a cut inside a line is refused).
+        ++cases_;
+        continue;
+      }
       if (q.code == 0) {
         // accepted: must have lost nothing that matters
         EXPECT_EQ(json_number(q.output, "hexes"), full.hexes) << path;
@@ -159,6 +169,43 @@ TEST_F(BadInput, TruncatedAtFortyOffsets) {
     // cuts inside the node or hex data can never read
     EXPECT_GE(refused, 30) << name;
   }
+}
+
+// The formats added with issue 19: binary legacy VTK, VTU, Abaqus.
+TEST_F(BadInput, NewFormatsHugeCountsWordsAndNonFiniteValues) {
+  const std::string e15 = "1000000000000000";  // 10^15
+  const std::string vtkb = source("boxb.vtk");
+  expect_refused_bytes("huge-points-b.vtk", replaced(vtkb, "POINTS 27 ", "POINTS " + e15 + " "), true, true);
+  expect_refused_bytes("huge-cells-b.vtk", replaced(vtkb, "CELLS 8 72", "CELLS " + e15 + " 72"), true, true);
+  expect_refused_bytes("huge-cellsize-b.vtk", replaced(vtkb, "CELLS 8 72", "CELLS 8 " + e15), true, true);
+  expect_refused_bytes("word-count-b.vtk", replaced(vtkb, "POINTS 27 ", "POINTS abc "));
+  std::string nan = vtkb;
+  const std::size_t x = vtkb.find("double\n") + 7;
+  nan[x] = '\x7f';
+  nan[x + 1] = '\xf8';
+  expect_refused_bytes("nan-b.vtk", nan);
+  for (const std::string name : {"box.vtu", "boxa.vtu"}) {
+    const std::string vtu = source(name);
+    expect_refused_bytes("huge-points-" + name, replaced(vtu, "NumberOfPoints=\"27\"", "NumberOfPoints=\"" + e15 + "\""),
+                         true, true);
+    expect_refused_bytes("huge-cells-" + name, replaced(vtu, "NumberOfCells=\"8\"", "NumberOfCells=\"" + e15 + "\""),
+                         true, true);
+    expect_refused_bytes("word-count-" + name, replaced(vtu, "NumberOfPoints=\"27\"", "NumberOfPoints=\"abc\""));
+    expect_refused_bytes("unclosed-" + name, replaced(vtu, "</Cells>", "</Cellz>"));
+    expect_refused_bytes("polydata-" + name, replaced(vtu, "UnstructuredGrid\" version", "PolyData\" version"));
+  }
+  const std::string vtua = source("boxa.vtu");
+  expect_refused_bytes("word-coord.vtu", replaced(vtua, "          0 0 0\n", "          0 0 zz\n"));
+  expect_refused_bytes("nan-coord.vtu", replaced(vtua, "          0 0 0\n", "          0 0 nan\n"));
+  const std::string vtub = source("box.vtu");
+  expect_refused_bytes("bad-base64.vtu", replaced(vtub, "format=\"binary\">\n          ", "format=\"binary\">\n          *"));
+  const std::string inp = source("box.inp");
+  expect_refused_bytes("word-coord.inp", replaced(inp, "\n1, 0, 0, 0\n", "\n1, 0, 0, zz\n"));
+  expect_refused_bytes("nan-coord.inp", replaced(inp, "\n1, 0, 0, 0\n", "\n1, 0, 0, nan\n"));
+  expect_refused_bytes("inf-coord.inp", replaced(inp, "\n1, 0, 0, 0\n", "\n1, 0, 0, 1e999\n"));
+  expect_refused_bytes("huge-id.inp", replaced(inp, "\n1, 0, 0, 0\n", "\n" + e15 + ", 0, 0, 0\n"));
+  expect_refused_bytes("unknown-node.inp", replaced(inp, "\n1, 1, ", "\n1, 99, "));
+  expect_refused_bytes("huge-generate.inp", inp + "*NSET, NSET=FIXED, GENERATE\n1, " + e15 + ", 1\n", true, true);
 }
 
 TEST_F(BadInput, HugeDeclaredCountsAreRefusedBeforeAllocating) {
@@ -290,7 +337,7 @@ class BadInputHandmade : public BadInput {
 };
 
 TEST_F(BadInputHandmade, EmptyFilesDirectoriesMissingFiles) {
-  for (const std::string ext : {".msh", ".mesh", ".vtk"}) {
+  for (const std::string ext : {".msh", ".mesh", ".vtk", ".vtu", ".inp"}) {
     expect_refused_bytes("empty" + ext, "", false);
     expect_refused_bytes("blank" + ext, "\n\n   \n", false);
     fs::create_directory(dir_->file("folder" + ext));

@@ -14,7 +14,7 @@ import { css_color } from './colors.js';
 import { draw_histogram } from './histogram.js';
 
 const MAX_BYTES = 200 * 1024 * 1024;
-const FORMATS = ['.msh', '.mesh', '.vtk'];
+const FORMATS = ['.msh', '.mesh', '.vtk', '.vtu', '.inp'];
 const $ = (id) => document.getElementById(id);
 
 const page = {
@@ -149,7 +149,7 @@ async function take_file(file) {
   $('file-name').textContent = `${file.name} (${fmt_bytes(file.size)})`;
   const lower = file.name.toLowerCase();
   if (!FORMATS.some((ext) => lower.endsWith(ext))) {
-    fail(`${file.name}: unknown mesh format. Use a .msh (Gmsh), .mesh (MEDIT) or .vtk (legacy VTK) file.`);
+    fail(`${file.name}: unknown mesh format. Use a .msh (Gmsh), .mesh (MEDIT), .vtk (legacy VTK), .vtu (VTK XML) or .inp (Abaqus) file.`);
     return;
   }
   if (file.size > MAX_BYTES) {

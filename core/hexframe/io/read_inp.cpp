@@ -230,7 +230,7 @@ class InpReader {
       throw err(line, "node " + std::to_string(id) + " is defined twice (parts with their own numbering are not supported)");
     mesh_.points.push_back(p);
     src_->coord_spans.push_back({f[1].offset, f[3].offset + f[3].text.size() - f[1].offset});
-    if (set_) set_->push_back({id, line, {}});
+    if (set_) set_->push_back({id, line, {}, 0, 1});
     ++nodes_;
   }
 
@@ -275,7 +275,7 @@ class InpReader {
     if (!element_index_.emplace(static_cast<int>(id), elements_.size()).second)
       throw err(line, "element " + std::to_string(id) + " is defined twice");
     elements_.push_back(std::move(e));
-    if (set_) set_->push_back({id, line, {}});
+    if (set_) set_->push_back({id, line, {}, 0, 1});
     element_.clear();
     pending_continues_ = false;
   }
@@ -304,26 +304,31 @@ class InpReader {
       const long long a = parse_id(f[0], line, "the first id");
       const long long b = parse_id(f[1], line, "the last id");
       const long long s = f.size() == 3 ? parse_id(f[2], line, "the step") : 1;
-      if (s <= 0 || b < a || (b - a) / s > 100000000)
+      if (a <= 0 || s <= 0 || b < a)
         throw err(line, "GENERATE " + std::to_string(a) + ", " + std::to_string(b) + ", " + std::to_string(s) +
                             " is not an increasing range");
-      for (long long i = a; i <= b; i += s) set_->push_back({i, line, {}});
+      set_->push_back({a, line, {}, b, s});  // kept as a range: it may be huge (then refused)
       return;
     }
     for (const Field& x : f) {
       if (x.text.empty()) continue;
       if ((x.text[0] >= '0' && x.text[0] <= '9') || x.text[0] == '-') {
-        set_->push_back({parse_id(x, line, "an id"), line, {}});
+        set_->push_back({parse_id(x, line, "an id"), line, {}, 0, 1});
       } else {
-        set_->push_back({0, line, upper(x.text)});
+        set_->push_back({0, line, upper(x.text), 0, 1});
       }
     }
   }
 
+  // One id, a GENERATE range (id, id + step, ..., <= last), or a set name.
   struct Member {
     long long id = 0;  // 0 for a set name
     long line = 0;
     std::string set;
+    long long last = 0;  // 0: the single id
+    long long step = 1;
+    long long count() const { return last == 0 ? 1 : (last - id) / step + 1; }
+    long long at(long long k) const { return id + k * step; }
   };
   struct Element {
     std::vector<int> nodes;
@@ -351,10 +356,18 @@ class InpReader {
       if (!m.set.empty()) {
         if (!(nodes ? nsets_ : elsets_).count(m.set) && !(nodes && elsets_.count(m.set)))
           throw err(m.line, "unknown set " + shown(m.set));
-      } else if (m.id <= 0 || m.id > INT_MAX ||
-                 (nodes ? !node_index_.count(static_cast<int>(m.id)) : !element_index_.count(static_cast<int>(m.id)))) {
-        throw err(m.line, std::string(nodes ? "node " : "element ") + std::to_string(m.id) +
-                              " of a set is not defined");
+      } else {
+        // Ids are unique: a range longer than the defined ones must name an undefined one.
+        const long long defined = nodes ? nodes_ : static_cast<long long>(elements_.size());
+        if (m.count() > defined)
+          throw err(m.line, "the set names " + std::to_string(m.count()) + " " + (nodes ? "nodes" : "elements") +
+                                ", more than the " + std::to_string(defined) + " defined");
+        for (long long k = 0; k < m.count(); ++k) {
+          const long long id = m.at(k);
+          if (id <= 0 || id > INT_MAX ||
+              (nodes ? !node_index_.count(static_cast<int>(id)) : !element_index_.count(static_cast<int>(id))))
+            throw err(m.line, std::string(nodes ? "node " : "element ") + std::to_string(id) + " of a set is not defined");
+        }
       }
     }
   }
@@ -366,7 +379,8 @@ class InpReader {
       if (s == name) return;
     seen.push_back(name);
     for (const Member& m : it->second) {
-      if (m.set.empty()) lock(node_index_.at(static_cast<int>(m.id)));
+      if (m.set.empty())
+        for (long long k = 0; k < m.count(); ++k) lock(node_index_.at(static_cast<int>(m.at(k))));
       else if (nsets_.count(m.set)) lock_nset(m.set, seen, depth + 1);
       else lock_elset(m.set, seen, depth + 1);
     }
@@ -380,7 +394,8 @@ class InpReader {
     seen.push_back("E:" + name);
     for (const Member& m : it->second) {
       if (m.set.empty()) {
-        for (int v : elements_[element_index_.at(static_cast<int>(m.id))].nodes) lock(v);
+        for (long long k = 0; k < m.count(); ++k)
+          for (int v : elements_[element_index_.at(static_cast<int>(m.at(k)))].nodes) lock(v);
       } else {
         lock_elset(m.set, seen, depth + 1);
       }

@@ -2,7 +2,7 @@
 // worker and Node tests), with meshes held in the module behind integer handles.
 //
 //   load(bytes, name)        bytes: Uint8Array, ArrayBuffer or string; name
-//                            picks the format (.msh, .mesh, .vtk) and appears
+//                            picks the format (.msh, .mesh, .vtk, .vtu, .inp) and appears
 //                            in messages -> {handle, nverts, nhexes, nboundary,
 //                            format} or {error}
 // embind checks the argument count: pass every argument (undefined or null

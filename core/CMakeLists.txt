@@ -31,3 +31,18 @@ if(ZLIB_FOUND)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/vtu_data.cpp
                               PROPERTIES COMPILE_DEFINITIONS HEXFRAME_HAVE_ZLIB=1)
 endif()
+
+# Exodus II (.exo, .e) through Debian's libexodusii-dev: optional, built when
+# found; without it those files are refused with a message saying so.
+if(NOT EMSCRIPTEN)
+  find_path(EXODUS_INCLUDE_DIR exodusII.h)
+  find_library(EXODUS_LIBRARY NAMES exoIIv2c exodus)
+endif()
+if(EXODUS_INCLUDE_DIR AND EXODUS_LIBRARY)
+  message(STATUS "hexframe: Exodus II support with ${EXODUS_LIBRARY}")
+  target_link_libraries(hexframe_core PUBLIC ${EXODUS_LIBRARY})
+  target_include_directories(hexframe_core PRIVATE ${EXODUS_INCLUDE_DIR})
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/read_exodus.cpp
+                              ${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/write_exodus.cpp
+                              PROPERTIES COMPILE_DEFINITIONS HEXFRAME_HAVE_EXODUS=1)
+endif()

@@ -11,6 +11,7 @@ packages=(
   cmake g++ make ccache pkg-config          # native build
   libeigen3-dev libgtest-dev                # core and its tests
   zlib1g-dev                                # compressed VTU (optional in the build)
+  libexodusii-dev                           # Exodus II .exo/.e (optional in the build)
   libgmsh-dev gmsh python3-gmsh             # gmsh_plugin, test meshes
   emscripten node-acorn                     # wasm/
   chromium                                  # the browser end-to-end test

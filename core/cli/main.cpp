@@ -24,7 +24,7 @@ const char* const kMainHelp =
     "  perturb IN -o OUT    move interior vertices at random (the paper's test protocol)\n"
     "\n"
     "formats: Gmsh .msh (2.2, 4.0 read, 4.1; ASCII and binary), MEDIT .mesh, legacy VTK .vtk\n"
-    "         (ASCII and BINARY), VTK XML .vtu, Abaqus .inp\n"
+    "         (ASCII and BINARY), VTK XML .vtu, Abaqus .inp, Exodus II .exo/.e\n"
     "exit codes: 0 success, 2 bad input or usage, 3 inverted hexes remain, 130 interrupted\n"
     "\n"
     "'hexframe COMMAND --help' describes a command; 'hexframe --version' prints the version.\n";

@@ -1,11 +1,13 @@
 #include "hexframe/io/by_extension.h"
 
 #include "hexframe/io/file_io.h"
+#include "hexframe/io/read_exodus.h"
 #include "hexframe/io/read_inp.h"
 #include "hexframe/io/read_medit.h"
 #include "hexframe/io/read_msh.h"
 #include "hexframe/io/read_vtk.h"
 #include "hexframe/io/read_vtu.h"
+#include "hexframe/io/write_exodus.h"
 #include "hexframe/io/write_inp.h"
 #include "hexframe/io/write_medit.h"
 #include "hexframe/io/write_msh.h"
@@ -22,6 +24,7 @@ Format format_of_name(const std::string& name) {
   if (ext == "vtk") return Format::Vtk;
   if (ext == "vtu") return Format::Vtu;
   if (ext == "inp") return Format::Inp;
+  if (ext == "exo" || ext == "e") return Format::Exodus;
   return Format::Unknown;
 }
 
@@ -32,6 +35,7 @@ const char* format_name(Format format) {
     case Format::Vtk: return "VTK legacy";
     case Format::Vtu: return "VTK XML (VTU)";
     case Format::Inp: return "Abaqus";
+    case Format::Exodus: return "Exodus II";
     default: return "unknown";
   }
 }
@@ -43,6 +47,7 @@ HexMesh read_by_format(Format format, const std::string& bytes, const std::strin
     case Format::Vtk: return read_vtk(bytes, name);
     case Format::Vtu: return read_vtu(bytes, name);
     case Format::Inp: return read_inp(bytes, name);
+    case Format::Exodus: return read_exodus(bytes, name);
     default:
       throw Error(name + ": unknown mesh format (expected .msh, .mesh, .vtk, .vtu or .inp)");
   }
@@ -60,6 +65,7 @@ std::string write_by_format(Format format, const HexMesh& mesh, int msh_version,
     case Format::Vtk: return write_vtk(mesh, binary);
     case Format::Vtu: return write_vtu(mesh, binary);
     case Format::Inp: return write_inp(mesh, binary);
+    case Format::Exodus: return write_exodus(mesh);
     default:
       throw Error("unknown output format (expected .msh, .mesh, .vtk, .vtu or .inp)");
   }

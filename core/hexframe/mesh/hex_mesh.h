@@ -25,7 +25,7 @@
 
 namespace hexframe {
 
-enum class Format { Unknown, Msh, Medit, Vtk, Vtu, Inp };
+enum class Format { Unknown, Msh, Medit, Vtk, Vtu, Inp, Exodus };
 
 // Where a vertex's coordinates sit in the source bytes, so they can be
 // overwritten in place. For text: [offset, offset + length) holds "x y z"

@@ -337,7 +337,7 @@ class BadInputHandmade : public BadInput {
 };
 
 TEST_F(BadInputHandmade, EmptyFilesDirectoriesMissingFiles) {
-  for (const std::string ext : {".msh", ".mesh", ".vtk", ".vtu", ".inp"}) {
+  for (const std::string ext : {".msh", ".mesh", ".vtk", ".vtu", ".inp", ".exo"}) {
     expect_refused_bytes("empty" + ext, "", false);
     expect_refused_bytes("blank" + ext, "\n\n   \n", false);
     fs::create_directory(dir_->file("folder" + ext));

@@ -1,6 +1,6 @@
 // `hexframe convert` between every pair of formats and variants (MSH 4.1
 // text and binary, MSH 2.2, MEDIT, legacy VTK ASCII and BINARY, VTU base64
-// and ascii, Abaqus), and `optimize` in each: the same hexes and coordinates
+// and ascii, Abaqus, Exodus II when built), and `optimize` in each: the same hexes and coordinates
 // come out of every path, and every format optimizes to the same result.
 #include <gtest/gtest.h>
 
@@ -9,19 +9,29 @@
 #include <vector>
 
 #include "cli_support.h"
+#include "hexframe/io/read_exodus.h"
 
 using namespace hexframe::test;
 
 namespace {
 
 // Output name suffix and the convert flags that make that variant.
-const std::vector<std::pair<std::string, std::string>> kTargets = {
+// Exodus II joins when the build has it.
+const std::vector<std::pair<std::string, std::string>> kAll = {
     {"41.msh", "--msh-version 41 --ascii"}, {"41b.msh", "--msh-version 41 --binary"},
     {"22.msh", "--msh-version 22 --ascii"}, {".mesh", ""},
     {"a.vtk", "--ascii"},                   {"b.vtk", "--binary"},
     {"b.vtu", "--binary"},                  {"a.vtu", "--ascii"},
-    {".inp", ""},
+    {".inp", ""},                           {".exo", ""},
 };
+
+std::vector<std::pair<std::string, std::string>> targets() {
+  std::vector<std::pair<std::string, std::string>> t;
+  for (const auto& x : kAll)
+    if (x.first != ".exo" || hexframe::have_exodus()) t.push_back(x);
+  return t;
+}
+const std::vector<std::pair<std::string, std::string>> kTargets = targets();
 
 TEST(CliConvertFormats, EveryPairKeepsHexesAndCoordinates) {
   TempDir dir;

@@ -1,0 +1,132 @@
+#include "hexframe/io/read_exodus.h"
+
+#include <memory>
+#include <vector>
+
+#include "hexframe/io/exodus_file.h"
+#include "hexframe/io/other_elements.h"
+#include "hexframe/util/error.h"
+
+namespace hexframe {
+
+#ifndef HEXFRAME_HAVE_EXODUS
+
+bool have_exodus() { return false; }
+
+HexMesh read_exodus(const std::string&, const std::string& name) {
+  throw Error(name + ": Exodus II needs a build with libexodusii");
+}
+
+#else
+
+bool have_exodus() { return true; }
+
+namespace {
+
+std::string upper(std::string s) {
+  for (char& c : s)
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  return s;
+}
+
+bool is_hex8(const std::string& type, int npe) {
+  return npe == 8 && (type.rfind("HEX", 0) == 0);
+}
+
+bool is_3d(const std::string& type) {
+  for (const char* p : {"HEX", "TETRA", "TET", "WEDGE", "PYRAMID", "PYRA", "NFACED"})
+    if (type.rfind(p, 0) == 0) return true;
+  return false;
+}
+
+}  // namespace
+
+HexMesh read_exodus(const std::string& bytes, const std::string& name) {
+  ExodusFile f(bytes, name, /*write=*/false);
+  const int id = f.id();
+  char title[MAX_LINE_LENGTH + 1] = {0};
+  int ndim = 0, nnodes = 0, nelem = 0, nblk = 0, nns = 0, nss = 0;
+  f.check(ex_get_init(id, title, &ndim, &nnodes, &nelem, &nblk, &nns, &nss), "reading the header");
+  if (ndim != 3) throw Error(name + ": an Exodus II file of dimension " + std::to_string(ndim) + " (3 needed)");
+  if (nnodes < 0 || nblk < 0 || nns < 0 || nelem < 0) throw Error(name + ": negative counts in the Exodus II header");
+  if (static_cast<std::size_t>(nnodes) > bytes.size()) throw Error(name + ": more nodes declared than the file can hold");
+  HexMesh mesh;
+  std::vector<double> x(nnodes), y(nnodes), z(nnodes);
+  f.check(ex_get_coord(id, x.data(), y.data(), z.data()), "reading the coordinates");
+  auto src = std::make_shared<SourceFile>();
+  src->path = name;
+  src->format = Format::Exodus;
+  src->bytes = bytes;
+  src->binary = true;
+  for (int v = 0; v < nnodes; ++v) {
+    const Eigen::Vector3d p(x[v], y[v], z[v]);
+    if (!p.allFinite()) throw Error(name + ": node " + std::to_string(v + 1) + " has a non-finite coordinate");
+    mesh.points.push_back(p);
+    src->coord_spans.push_back({static_cast<std::size_t>(v), 0});
+  }
+  std::vector<std::uint8_t> locked(nnodes, 0);
+  bool any_locked = false;
+  OtherElements others;
+  std::vector<int> ids(nblk);
+  if (nblk > 0) f.check(ex_get_elem_blk_ids(id, ids.data()), "reading the element block ids");
+  for (int b = 0; b < nblk; ++b) {
+    char type[MAX_STR_LENGTH + 1] = {0};
+    int n = 0, npe = 0, nattr = 0;
+    f.check(ex_get_elem_block(id, ids[b], type, &n, &npe, &nattr), "reading element block " + std::to_string(ids[b]));
+    if (n < 0 || npe < 0 || (npe > 0 && static_cast<std::size_t>(n) > bytes.size() / npe))
+      throw Error(name + ": element block " + std::to_string(ids[b]) + " declares more elements than the file can hold");
+    const std::string t = upper(type);
+    std::vector<int> conn(static_cast<std::size_t>(n) * npe);
+    if (!conn.empty()) f.check(ex_get_elem_conn(id, ids[b], conn.data()), "reading element block " + std::to_string(ids[b]));
+    for (int c : conn)
+      if (c < 1 || c > nnodes)
+        throw Error(name + ": element block " + std::to_string(ids[b]) + " refers to node " + std::to_string(c) +
+                    ", but there are " + std::to_string(nnodes) + " nodes (1-based)");
+    const bool hex = is_hex8(t, npe);
+    for (int e = 0; e < n; ++e) {
+      if (hex) {
+        std::array<int, 8> h;
+        for (int lv = 0; lv < 8; ++lv) h[lv] = conn[static_cast<std::size_t>(e) * 8 + lv] - 1;
+        mesh.hexes.push_back(h);
+        mesh.hex_tags.push_back(ids[b]);
+      } else {
+        others.add(t);
+        if (is_3d(t))
+          for (int k = 0; k < npe; ++k) {
+            locked[conn[static_cast<std::size_t>(e) * npe + k] - 1] = 1;
+            any_locked = true;
+          }
+      }
+    }
+  }
+  if (nns > 0) {
+    std::vector<int> ns_ids(nns);
+    f.check(ex_get_node_set_ids(id, ns_ids.data()), "reading the node set ids");
+    std::vector<std::vector<char>> buf(nns, std::vector<char>(MAX_STR_LENGTH + 1, 0));
+    std::vector<char*> names(nns);
+    for (int s = 0; s < nns; ++s) names[s] = buf[s].data();
+    f.check(ex_get_names(id, EX_NODE_SET, names.data()), "reading the node set names");
+    for (int s = 0; s < nns; ++s) {
+      if (upper(names[s]) != "FIXED") continue;
+      int n = 0, ndf = 0;
+      f.check(ex_get_node_set_param(id, ns_ids[s], &n, &ndf), "reading node set " + std::to_string(ns_ids[s]));
+      if (n < 0 || n > nnodes * 4 + 16) throw Error(name + ": node set \"fixed\" declares " + std::to_string(n) + " nodes");
+      std::vector<int> list(n);
+      if (n > 0) f.check(ex_get_node_set(id, ns_ids[s], list.data()), "reading node set \"fixed\"");
+      for (int v : list) {
+        if (v < 1 || v > nnodes) throw Error(name + ": node set \"fixed\" refers to node " + std::to_string(v));
+        locked[v - 1] = 1;
+        any_locked = true;
+      }
+    }
+  }
+  if (any_locked) mesh.locked = std::move(locked);
+  src->points = mesh.points;
+  others.store(*src);
+  mesh.source = std::move(src);
+  return mesh;
+}
+
+#endif
+
+}  // namespace hexframe

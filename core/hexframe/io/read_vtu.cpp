@@ -288,6 +288,7 @@ class VtuReader {
         const XmlAttr* format = t.attr("format");
         a.format = format ? format->value : std::string_view("ascii");
         a.ncomp = int_attr(t, "NumberOfComponents", 1);
+        if (a.ncomp > (1 << 20)) throw err(t.begin, "NumberOfComponents " + std::to_string(a.ncomp) + " is too large");
         if (a.format == "appended") {
           a.has_offset = true;
           a.offset = static_cast<unsigned long long>(int_attr(t, "offset", 0, true));
@@ -503,11 +504,12 @@ class VtuReader {
     return t.is_signed ? static_cast<double>(static_cast<long long>(u)) : static_cast<double>(u);
   }
 
+  // Divides rather than multiplies: a count near 2^61 times 8 would wrap
+  // around to the payload size (a fuzzer found one).
   void check_size(const Array& a, const std::string& p, long long count, const VtuType& t) {
-    if (static_cast<unsigned long long>(p.size()) != static_cast<unsigned long long>(count) * t.size)
+    if (count < 0 || p.size() % t.size != 0 || static_cast<unsigned long long>(count) != p.size() / t.size)
       throw Error(where(a) + ": holds " + std::to_string(p.size()) + " bytes, " +
-                  std::to_string(count) + " values of " + std::string(a.type) + " need " +
-                  std::to_string(count * t.size));
+                  std::to_string(count) + " values of " + std::string(a.type) + " are declared");
   }
 
   template <class Fn>

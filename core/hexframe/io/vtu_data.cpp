@@ -138,10 +138,12 @@ std::string vtu_block_decode(std::string_view block, const VtuBlockFormat& f, co
       throw Error(where + ": compressed block " + std::to_string(i) + " runs past the end of the data");
     total += csize[i];
   }
-  if (nblocks > 0 && (bs == 0 || last > bs)) throw Error(where + ": bad compressed block sizes");
+  if (nblocks > 0 && (bs == 0 || last > bs || bs > (std::uint64_t{1} << 40) ||
+                      nblocks - 1 > (std::uint64_t{1} << 62) / bs))
+    throw Error(where + ": bad compressed block sizes");
   // Decompressed size bound: zlib cannot expand by more than ~1032x.
   const std::uint64_t out_size = nblocks == 0 ? 0 : (nblocks - 1) * bs + (last ? last : bs);
-  if (nblocks > 0 && (bs > (std::uint64_t{1} << 40) || out_size / 1100 > total + 1))
+  if (nblocks > 0 && out_size / 1100 > total + 1)
     throw Error(where + ": compressed blocks declare " + std::to_string(out_size) +
                 " bytes, more than their " + std::to_string(total) + " bytes can inflate to");
   std::string out;
@@ -154,6 +156,7 @@ std::string vtu_block_decode(std::string_view block, const VtuBlockFormat& f, co
   std::size_t o = 0;
   for (std::size_t i = 0; i < nblocks; ++i) {
     const std::uint64_t expect = (i + 1 == nblocks && last) ? last : bs;
+    if (expect > out.size() - o) throw Error(where + ": bad compressed block sizes");
     uLongf got = static_cast<uLongf>(expect);
     const int rc = uncompress(reinterpret_cast<Bytef*>(&out[o]), &got,
                               reinterpret_cast<const Bytef*>(block.data() + at), static_cast<uLong>(csize[i]));

@@ -20,7 +20,10 @@ next to the repository), this script
      1.0000000000000002) to -1, which is hexframe's convention: a collapsed
      hex is the worst element, not a perfect one;
   4. runs `hexframe quality --json FILE` and compares hexes and vertices
-     exactly, min_sj and avg_sj to --tol (default 1e-9, absolute);
+     exactly, min_sj and avg_sj to --tol (default 1e-9, absolute), and
+     max_condition to VTK's largest hex condition number (relative --tol;
+     both infinite when a hex has an inverted frame) and min_edge_ratio to
+     a numpy computation (absolute --tol);
   5. prints one table row per file and exits 1 if any file mismatches or
      fails (2 on bad usage). The inverted counts (SJ <= 0) of both sides are
      printed for information; a difference there (values within rounding of
@@ -187,7 +190,9 @@ READERS = {".mesh": read_medit, ".vtk": read_vtk, ".msh": read_msh}
 # --- Verdict through VTK
 
 
-def vtk_scaled_jacobians(points, hexes):
+def vtk_hex_quality(points, hexes, measure):
+    """Per-hex values of one vtkMeshQuality hex measure ("ScaledJacobian",
+    "EdgeRatio", "Condition")."""
     grid = vtkUnstructuredGrid()
     vpts = vtkPoints()
     vpts.SetDataTypeToDouble()
@@ -202,13 +207,38 @@ def vtk_scaled_jacobians(points, hexes):
     grid.SetCells(VTK_HEXAHEDRON, cells)
     q = vtkMeshQuality()
     q.SetInputData(grid)
-    q.SetHexQualityMeasureToScaledJacobian()
+    getattr(q, "SetHexQualityMeasureTo" + measure)()
     q.Update()
-    sj = vtk_to_numpy(q.GetOutput().GetCellData().GetArray("Quality")).astype(np.float64)
+    return vtk_to_numpy(q.GetOutput().GetCellData().GetArray("Quality")).astype(np.float64)
+
+
+def vtk_scaled_jacobians(points, hexes):
+    sj = vtk_hex_quality(points, hexes, "ScaledJacobian")
     # VERDICT_DBL_MAX (1e30 in VTK's Verdict) flags a zero-length edge or
     # axis. Not "> 1": a perfect box can come out as 1.0000000000000002.
     degenerate = sj > 1.5
     return np.where(degenerate, -1.0, sj), degenerate
+
+
+HEX_EDGES = ((0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
+             (0, 4), (1, 5), (2, 6), (3, 7))
+
+
+def min_edge_ratio(points, hexes):
+    """Lowest shortest/longest edge over the hexes, in numpy. Not VTK's: the
+    EdgeRatio of python3-vtk9's Verdict disagrees with its own definition on
+    hexes whose vertical edges are the extremes (hanger_stresstest_out)."""
+    p = points[hexes]
+    lengths = np.stack([np.linalg.norm(p[:, b] - p[:, a], axis=1) for a, b in HEX_EDGES], axis=1)
+    hi = lengths.max(axis=1)
+    return float(np.where(hi > 0, lengths.min(axis=1) / np.where(hi > 0, hi, 1), 0).min())
+
+
+def vtk_max_condition(points, hexes):
+    """VTK's largest hex condition number; infinity when any hex has a
+    frame with det <= 0 (Verdict's 1e30 there)."""
+    c = vtk_hex_quality(points, hexes, "Condition")
+    return float("inf") if (c > 1e29).any() else float(c.max())
 
 
 def run_cli(cli, path):
@@ -260,6 +290,8 @@ def main():
             ndegenerate = int(degenerate.sum())
             vmin, vmean = float(sj.min()), float(sj.mean())
             vinv = int((sj <= 0).sum())
+            vratio = min_edge_ratio(points, hexes)
+            vcond = vtk_max_condition(points, hexes)
         except Exception as e:  # a reader or VTK failed on this file
             print("%-40s FAIL (independent side): %s" % (name, e))
             failures += 1
@@ -286,6 +318,12 @@ def main():
             problems.append("min_sj %r vs %r" % (hmin, vmin))
         if not dmean <= args.tol:
             problems.append("avg_sj %r vs %r" % (hmean, vmean))
+        hratio, hcond = got.get("min_edge_ratio"), got.get("max_condition")
+        if not (isinstance(hratio, (int, float)) and abs(hratio - vratio) <= args.tol):
+            problems.append("min_edge_ratio %r vs %r" % (hratio, vratio))
+        hcond = float("inf") if hcond is None else hcond
+        if not (hcond == vcond or abs(hcond - vcond) <= args.tol * max(1.0, vcond)):
+            problems.append("max_condition %r vs %r" % (hcond, vcond))
         hinv = got.get("inverted")
         mark = "" if hinv == vinv else " *"
         line = row + " %9.1e %9.1e %4d %d/%s%s" % (dmin, dmean, ndegenerate, vinv, hinv, mark)

@@ -223,6 +223,9 @@ val summary_object(const QualitySummary& q) {
   out.set("inverted", q.inverted);
   out.set("below_0_2", q.below_0_2);
   out.set("below_0_5", q.below_0_5);
+  out.set("min_edge_ratio", q.min_edge_ratio);
+  out.set("collapsed", q.collapsed);
+  out.set("max_condition", q.max_condition);  // Infinity when a frame is inverted
   val hist = val::array();
   for (int i = 0; i < 20; ++i) hist.set(i, q.histogram[i]);
   out.set("histogram", hist);

@@ -15,10 +15,15 @@ const char* const kQualityHelp =
     "frames and the centre frame) of every hex, summarized: counts, min, mean,\n"
     "hexes inverted (SJ <= 0), below 0.2 and 0.5, a histogram, the worst hexes\n"
     "(1-based, in file order). A hex with a zero-length edge counts as -1.\n"
+    "Since the SJ cannot see an edge shrinking towards zero, it also prints the\n"
+    "lowest edge ratio (shortest / longest edge of a hex; the reciprocal of\n"
+    "Verdict's), the hexes collapsed below 1e-3, and Verdict's largest hex\n"
+    "condition number (inf when a frame is inverted).\n"
     "\n"
     "  --json     one JSON object on stdout: hexes, vertices, min_sj, avg_sj,\n"
-    "             inverted, below_0_2, below_0_5, histogram (20 bins of 0.1 from -1),\n"
-    "             worst\n"
+    "             inverted, below_0_2, below_0_5, min_edge_ratio, collapsed,\n"
+    "             max_condition (null when infinite), histogram (20 bins of 0.1\n"
+    "             from -1), worst\n"
     "  --worst N  how many worst hexes to list (default 10)\n";
 
 int cmd_quality(const std::vector<std::string>& argv) {

@@ -1,6 +1,7 @@
 #include "quality_table.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace hexframe::cli {
@@ -40,6 +41,16 @@ std::string quality_table(const std::vector<std::pair<std::string, QualitySummar
   row("inverted (<= 0)", count(&QualitySummary::inverted));
   row("below 0.2", count(&QualitySummary::below_0_2));
   row("below 0.5", count(&QualitySummary::below_0_5));
+  row("min edge ratio", [&](const QualitySummary& q) {
+    std::snprintf(buf, sizeof buf, "%12.3g", q.min_edge_ratio);
+    return std::string(buf);
+  });
+  row("collapsed (< 1e-3)", count(&QualitySummary::collapsed));
+  row("max condition", [&](const QualitySummary& q) {
+    if (!std::isfinite(q.max_condition)) return std::string("         inf");
+    std::snprintf(buf, sizeof buf, "%12.4g", q.max_condition);
+    return std::string(buf);
+  });
   return out;
 }
 

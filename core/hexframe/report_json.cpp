@@ -25,10 +25,18 @@ std::string histogram(const std::array<int, 20>& h) {
   return out + "]";
 }
 
+// The edge and condition figures; an infinite condition number (a frame
+// with det <= 0) is null, as JSON has no infinity.
+std::string edge_fields(double min_edge_ratio, int collapsed, double max_condition) {
+  return ",\"min_edge_ratio\":" + num(min_edge_ratio) + ",\"collapsed\":" +
+         std::to_string(collapsed) + ",\"max_condition\":" + num(max_condition);
+}
+
 std::string summary(const QualitySummary& q) {
   return "{\"min_sj\":" + num(q.min_sj) + ",\"avg_sj\":" + num(q.mean_sj) +
          ",\"inverted\":" + std::to_string(q.inverted) + ",\"below_0_2\":" +
          std::to_string(q.below_0_2) + ",\"below_0_5\":" + std::to_string(q.below_0_5) +
+         edge_fields(q.min_edge_ratio, q.collapsed, q.max_condition) +
          ",\"histogram\":" + histogram(q.histogram) + "}";
 }
 
@@ -61,6 +69,7 @@ std::string quality_json(const QualityStats& s) {
          ",\"min_sj\":" + num(s.min_sj) + ",\"avg_sj\":" + num(s.mean_sj) +
          ",\"inverted\":" + std::to_string(s.inverted) + ",\"below_0_2\":" +
          std::to_string(s.below_0_2) + ",\"below_0_5\":" + std::to_string(s.below_0_5) +
+         edge_fields(s.min_edge_ratio, s.collapsed, s.max_condition) +
          ",\"histogram_bin_width\":0.1,\"histogram_low\":-1,\"histogram\":" +
          histogram(s.histogram) + ",\"worst\":" + worst + "}";
 }

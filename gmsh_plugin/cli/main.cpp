@@ -135,8 +135,8 @@ std::size_t count_hexes() {
 }
 
 void print_row(const char* name, const hexframe::QualitySummary& q) {
-  std::printf("  %-8s %9.4f %9.4f %9d %9d %9d\n", name, q.min_sj, q.mean_sj, q.inverted, q.below_0_2,
-              q.below_0_5);
+  std::printf("  %-8s %9.4f %9.4f %9d %9d %9d %10.3g %9d\n", name, q.min_sj, q.mean_sj, q.inverted,
+              q.below_0_2, q.below_0_5, q.min_edge_ratio, q.collapsed);
 }
 
 int run(const Args& a) {
@@ -201,7 +201,8 @@ int run(const Args& a) {
                 info.interior, info.fixed,
                 info.discrete ? ", no CAD: mesh reference" : "");
     if (generate != "none") std::printf("  generated (%s) in %.2f s\n", generate.c_str(), seconds_generate);
-    std::printf("  %-8s %9s %9s %9s %9s %9s\n", "", "min SJ", "mean SJ", "inverted", "SJ<0.2", "SJ<0.5");
+    std::printf("  %-8s %9s %9s %9s %9s %9s %10s %9s\n", "", "min SJ", "mean SJ", "inverted", "SJ<0.2",
+                "SJ<0.5", "edge ratio", "collapsed");
     print_row("before", report.input);
     print_row("after", report.output);
     for (const auto& s : report.stages)

@@ -33,6 +33,47 @@ double hex_scaled_jacobian(const std::array<Eigen::Vector3d, 8>& p) {
   return std::max(-1.0, std::min(1.0, sj));
 }
 
+double hex_edge_ratio(const std::array<Eigen::Vector3d, 8>& p) {
+  // Edge vectors scaled by their largest coordinate, so the squared lengths
+  // neither overflow nor underflow anywhere in the double range.
+  std::array<Eigen::Vector3d, 12> e;
+  double s = 0;
+  for (int le = 0; le < 12; ++le) {
+    e[le] = p[kHexEdges[le][1]] - p[kHexEdges[le][0]];
+    s = std::max(s, e[le].cwiseAbs().maxCoeff());
+  }
+  if (!(s > 0) || !std::isfinite(s)) return 0.0;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (const Eigen::Vector3d& d : e) {
+    const double l = (d / s).squaredNorm();
+    lo = std::min(lo, l);
+    hi = std::max(hi, l);
+  }
+  return std::sqrt(lo / hi);
+}
+
+double hex_condition(const std::array<Eigen::Vector3d, 8>& p) {
+  double worst = 0;
+  for (int f = 0; f < 9; ++f) {
+    Eigen::Vector3d a, b, c;
+    hex_frame_columns(p, f, a, b, c);
+    // |A^-1|_F = |adj A|_F / det, and adj A's rows are the columns' cross
+    // products. The columns are scaled by the frame's largest coordinate
+    // first, so the products neither overflow nor underflow.
+    const double s = std::max({a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff()});
+    if (!(s > 0) || !std::isfinite(s)) return std::numeric_limits<double>::infinity();
+    a /= s;
+    b /= s;
+    c /= s;
+    const double det = a.dot(b.cross(c));
+    if (!(det > 0)) return std::numeric_limits<double>::infinity();
+    const double frob = a.squaredNorm() + b.squaredNorm() + c.squaredNorm();
+    const double adj = b.cross(c).squaredNorm() + c.cross(a).squaredNorm() + a.cross(b).squaredNorm();
+    worst = std::max(worst, std::sqrt(frob * adj) / det / 3.0);
+  }
+  return worst;
+}
+
 double hex_scaled_jacobian(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points, int h) {
   std::array<Eigen::Vector3d, 8> c;
   for (int lv = 0; lv < 8; ++lv) c[lv] = points[mesh.hexes[h][lv]];
@@ -45,13 +86,27 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
   s.nhexes = mesh.nhexes();
   s.nverts = mesh.nverts();
   s.sj.resize(s.nhexes);
-  // Per-hex SJ in parallel ranges (each value depends on its hex alone), then
-  // a serial reduction in hex order: results do not depend on the thread count.
+  // Per-hex measures in parallel ranges (each value depends on its hex
+  // alone), the SJ sum then serially in hex order; minima, maxima and counts
+  // are exact in any order: results do not depend on the thread count.
   WorkerPool pool(worker_count(s.nhexes, threads));
-  pool.run(s.nhexes, (s.nhexes + pool.size() - 1) / pool.size(), [&](int, int begin, int end) {
-    for (int h = begin; h < end; ++h) s.sj[h] = hex_scaled_jacobian(mesh, points, h);
+  std::vector<double> ratio_lo(pool.size(), 1.0), cond_hi(pool.size(), 0.0);
+  std::vector<int> ncollapsed(pool.size(), 0);
+  pool.run(s.nhexes, (s.nhexes + pool.size() - 1) / pool.size(), [&](int w, int begin, int end) {
+    std::array<Eigen::Vector3d, 8> c;
+    for (int h = begin; h < end; ++h) {
+      for (int lv = 0; lv < 8; ++lv) c[lv] = points[mesh.hexes[h][lv]];
+      s.sj[h] = hex_scaled_jacobian(c);
+      const double r = hex_edge_ratio(c);
+      ratio_lo[w] = std::min(ratio_lo[w], r);
+      if (r < kCollapsedEdgeRatio) ++ncollapsed[w];
+      cond_hi[w] = std::max(cond_hi[w], hex_condition(c));
+    }
   });
   if (s.nhexes == 0) return s;
+  s.min_edge_ratio = *std::min_element(ratio_lo.begin(), ratio_lo.end());
+  s.max_condition = *std::max_element(cond_hi.begin(), cond_hi.end());
+  s.collapsed = std::accumulate(ncollapsed.begin(), ncollapsed.end(), 0);
   s.min_sj = 1.0;
   double sum = 0;
   for (double q : s.sj) {

@@ -7,6 +7,16 @@
 // returns -1 (Verdict returns +DBL_MAX there, which would call a collapsed
 // element perfect). Cost: constant.
 //
+// hex_edge_ratio(corners): shortest over longest of the 12 edges, in [0, 1]
+// (Verdict's hex edge ratio is its reciprocal). The scaled Jacobian
+// normalizes every edge and cannot see one shrinking towards zero; this
+// can. All edges of length zero give 0. Cost: constant.
+//
+// hex_condition(corners): Verdict's hex condition number: the largest, over
+// the same 9 frames as the SJ, of |A|_F |A^-1|_F / 3 for the frame's matrix
+// A = [a b c]. 1 for a cube; +infinity when a frame's determinant is <= 0
+// (Verdict returns its DBL_MAX there). Cost: constant.
+//
 // quality_stats(mesh): per-hex SJ and summary figures, see QualityStats. An
 // empty mesh gives min = mean = 0 and nhexes = 0. Cost O(n), on up to
 // `threads` threads (one per 20 000 hexes).
@@ -25,6 +35,13 @@
 namespace hexframe {
 
 double hex_scaled_jacobian(const std::array<Eigen::Vector3d, 8>& corners);
+double hex_edge_ratio(const std::array<Eigen::Vector3d, 8>& corners);
+double hex_condition(const std::array<Eigen::Vector3d, 8>& corners);
+
+// A hex whose edge ratio is below this counts as collapsed: an edge shorter
+// than a thousandth of the longest one, which no solver wants and which the
+// scaled Jacobian scores as if it were fine.
+inline constexpr double kCollapsedEdgeRatio = 1e-3;
 
 // Frame f of hex_scaled_jacobian, before the minimum: f = 0 the centre frame,
 // f = 1 + lv the corner frame of lv. det[a, b, c] / (|a| |b| |c|), or -1 with
@@ -72,6 +89,9 @@ struct QualityStats {
   int inverted = 0;   // SJ <= 0 (inverted or degenerate)
   int below_0_2 = 0;  // SJ < 0.2
   int below_0_5 = 0;  // SJ < 0.5
+  double min_edge_ratio = 0;  // lowest hex_edge_ratio
+  int collapsed = 0;          // hexes with hex_edge_ratio < kCollapsedEdgeRatio
+  double max_condition = 0;   // largest hex_condition (+infinity if any frame inverts)
   // histogram[i] counts hexes with SJ in [-1 + i*0.1, -1 + (i+1)*0.1); the
   // last bin includes 1.
   std::array<int, 20> histogram{};

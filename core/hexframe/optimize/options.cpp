@@ -9,6 +9,9 @@ QualitySummary summarize(const QualityStats& s) {
   q.inverted = s.inverted;
   q.below_0_2 = s.below_0_2;
   q.below_0_5 = s.below_0_5;
+  q.min_edge_ratio = s.min_edge_ratio;
+  q.collapsed = s.collapsed;
+  q.max_condition = s.max_condition;
   q.histogram = s.histogram;
   return q;
 }

@@ -116,6 +116,9 @@ struct QualitySummary {
   int inverted = 0;
   int below_0_2 = 0;
   int below_0_5 = 0;
+  double min_edge_ratio = 0;  // QualityStats' fields of the same names
+  int collapsed = 0;
+  double max_condition = 0;
   std::array<int, 20> histogram{};
 };
 QualitySummary summarize(const QualityStats& stats);

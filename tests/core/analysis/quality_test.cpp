@@ -91,3 +91,59 @@ TEST(QualityStats, EmptyMeshHasNoHexes) {
   EXPECT_EQ(s.nhexes, 0);
   EXPECT_EQ(s.inverted, 0);
 }
+
+// A box of sides 1, 2, 4: edge ratio 1/4; each frame is diag(1, 2, 4) (the
+// centre frame's columns are 4x that), whose Frobenius condition number is
+// sqrt(1 + 4 + 16) sqrt(1 + 1/4 + 1/16) / 3 = sqrt(21 * 21/16) / 3 = 7/4.
+TEST(EdgeRatioAndCondition, BoxMatchesHandValues) {
+  auto c = unit_cube();
+  for (auto& p : c) p = Vector3d(p.x(), 2 * p.y(), 4 * p.z());
+  EXPECT_NEAR(hexframe::hex_edge_ratio(c), 0.25, 1e-15);
+  EXPECT_NEAR(hexframe::hex_condition(c), 1.75, 1e-14);
+  EXPECT_NEAR(hexframe::hex_condition(unit_cube()), 1.0, 1e-15);
+  for (double scale : {1e-200, 1e200}) {
+    auto d = c;
+    for (auto& p : d) p *= scale;
+    EXPECT_NEAR(hexframe::hex_edge_ratio(d), 0.25, 1e-15) << scale;
+  }
+}
+
+// The blind spot the edge ratio is for: a hex with its top face squeezed
+// flat along x keeps a positive SJ while its x edges there vanish.
+TEST(EdgeRatioAndCondition, SeeAnEdgeTheScaledJacobianDoesNot) {
+  auto c = unit_cube();
+  c[5].x() = c[4].x() + 1e-9;
+  c[6].x() = c[7].x() + 1e-9;
+  EXPECT_GT(hex_scaled_jacobian(c), 0.0);
+  EXPECT_LT(hexframe::hex_edge_ratio(c), 1e-8);
+  EXPECT_GT(hexframe::hex_condition(c), 1e7);
+}
+
+TEST(EdgeRatioAndCondition, InvertedFrameHasInfiniteCondition) {
+  auto c = unit_cube();
+  c[6] = Vector3d(0.2, 0.2, 0.2);
+  EXPECT_TRUE(std::isinf(hexframe::hex_condition(c)));
+  for (auto& p : c) p = 1e200 * p;  // no overflow at the top of the range
+  EXPECT_TRUE(std::isinf(hexframe::hex_condition(c)));
+  EXPECT_NEAR(hexframe::hex_condition([] {
+                auto u = unit_cube();
+                for (auto& p : u) p *= 1e-200;
+                return u;
+              }()),
+              1.0, 1e-12);
+}
+
+TEST(QualityStats, CountsCollapsedHexesAndTheirRatio) {
+  auto mesh = hexframe::test::make_grid(2, 1, 1);
+  // Squeeze hex 1's far x edges (x = 2) onto x = 1 + 1e-6, keeping it valid.
+  for (int v = 0; v < mesh.nverts(); ++v)
+    if (mesh.points[v].x() > 1.5) mesh.points[v].x() = 1 + 1e-6;
+  const auto s = hexframe::quality_stats(mesh);
+  EXPECT_EQ(s.collapsed, 1);
+  EXPECT_NEAR(s.min_edge_ratio, 1e-6, 1e-12);
+  EXPECT_GT(s.max_condition, 1e5);
+  const auto grid = hexframe::quality_stats(hexframe::test::make_grid(2, 2, 2));
+  EXPECT_EQ(grid.collapsed, 0);
+  EXPECT_DOUBLE_EQ(grid.min_edge_ratio, 1.0);
+  EXPECT_NEAR(grid.max_condition, 1.0, 1e-15);
+}

@@ -321,7 +321,7 @@ def main():
         hratio, hcond = got.get("min_edge_ratio"), got.get("max_condition")
         if not (isinstance(hratio, (int, float)) and abs(hratio - vratio) <= args.tol):
             problems.append("min_edge_ratio %r vs %r" % (hratio, vratio))
-        hcond = float("inf") if hcond is None else hcond
+        hcond = float("inf") if hcond == 1e30 else hcond  # hexframe's JSON for infinity
         if not (hcond == vcond or abs(hcond - vcond) <= args.tol * max(1.0, vcond)):
             problems.append("max_condition %r vs %r" % (hcond, vcond))
         hinv = got.get("inverted")

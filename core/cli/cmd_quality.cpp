@@ -22,7 +22,7 @@ const char* const kQualityHelp =
     "\n"
     "  --json     one JSON object on stdout: hexes, vertices, min_sj, avg_sj,\n"
     "             inverted, below_0_2, below_0_5, min_edge_ratio, collapsed,\n"
-    "             max_condition (null when infinite), histogram (20 bins of 0.1\n"
+    "             max_condition (1e30 when infinite), histogram (20 bins of 0.1\n"
     "             from -1), worst\n"
     "  --worst N  how many worst hexes to list (default 10)\n";
 

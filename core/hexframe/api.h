@@ -47,8 +47,10 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
 // Optimizes `mesh.points` in place with `options`. `surface` and `classes`
 // let a front end supply its own boundary (Gmsh's CAD); null means the core
 // classifies the boundary itself and uses the input boundary as reference.
-// Never worse: if the result has a lower min SJ or more inverted hexes than
-// the input, the input positions are kept and Report::kept_input is set.
+// Never worse: if the result is worse than the input by
+// optimize/quality_order.h (more collapsed hexes, more inverted, or as many
+// inverted and a lower min SJ) or its boundary leaves the bound, the input
+// positions are kept and Report::kept_input is set.
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
                 const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
 // The same with the mesh's topology from read_mesh, so that it is not built

@@ -1,5 +1,6 @@
 // report_json and quality_json (declared in api.h): hand-written JSON, since
 // the core takes no dependency beyond Eigen.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -25,11 +26,12 @@ std::string histogram(const std::array<int, 20>& h) {
   return out + "]";
 }
 
-// The edge and condition figures; an infinite condition number (a frame
-// with det <= 0) is null, as JSON has no infinity.
+// The edge and condition figures. JSON has no infinity: an infinite
+// condition number (a frame with det <= 0) is written as Verdict's 1e30,
+// and null stays what it is everywhere here, a sign of NaN.
 std::string edge_fields(double min_edge_ratio, int collapsed, double max_condition) {
   return ",\"min_edge_ratio\":" + num(min_edge_ratio) + ",\"collapsed\":" +
-         std::to_string(collapsed) + ",\"max_condition\":" + num(max_condition);
+         std::to_string(collapsed) + ",\"max_condition\":" + num(std::min(max_condition, 1e30));
 }
 
 std::string summary(const QualitySummary& q) {

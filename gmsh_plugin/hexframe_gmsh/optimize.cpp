@@ -5,6 +5,7 @@
 #include <chrono>
 #include <sstream>
 
+#include "hexframe/optimize/quality_order.h"
 #include "hexframe_gmsh/cad_surface.h"
 #include "hexframe_gmsh/gmsh_call.h"
 #include "hexframe_gmsh/model_mesh.h"
@@ -52,10 +53,6 @@ class QuietGmsh {
  private:
   double verbosity_ = -1;
 };
-
-bool worse(const QualityStats& out, const QualityStats& in) {
-  return out.inverted > in.inverted || out.min_sj < in.min_sj - 1e-12;
-}
 
 }  // namespace
 
@@ -127,10 +124,12 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   report.nhexes = mm.mesh.nhexes();
   report.nverts = mm.mesh.nverts();
   report.input = summarize(input_stats);
-  if (worse(output_stats, input_stats)) {
+  // The core's rule (quality_order.h) on the nodes as written onto the CAD:
+  // fewer inverted wins over a higher minimum.
+  if (worse_than(output_stats, input_stats)) {
     report.kept_input = true;
     report.output = report.input;
-    report.message = "kept the input: the result on the CAD was not better";
+    report.message = "kept the input: the result on the CAD was worse than the input";
     updates.clear();
   } else {
     report.output = summarize(output_stats);

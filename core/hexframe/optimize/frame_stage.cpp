@@ -162,10 +162,13 @@ class FrameSystem {
   // Vertex positions from solved unknowns z (see frame_stage.h, step 3);
   // `p` holds the current positions on entry.
   void rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p);
-  // Step control: where a hex valid in `cur` is inverted in `next`, its
-  // vertices' steps are halved (then undone) until no valid hex inverts.
-  // Returns how many vertices had their step cut.
-  int limit_steps(const std::vector<Vector3d>& cur, std::vector<Vector3d>& next) const;
+  // Step control: where a hex valid in `cur` is inverted in `next`, or its
+  // edge ratio falls below min(its ratio in `cur`, Options::min_edge_ratio),
+  // its vertices' steps are halved (then undone) until none is. Returns how
+  // many vertices had their step cut; *ratio_cuts, when given, receives how
+  // many hexes broke the edge-ratio bound before any cut.
+  int limit_steps(const std::vector<Vector3d>& cur, std::vector<Vector3d>& next,
+                  int* ratio_cuts = nullptr) const;
 
  private:
   // The endpoint of frame vector (h, lf) in h's local nodes.
@@ -923,21 +926,43 @@ void FrameSystem::rebuild(const Eigen::VectorXd& z, std::vector<Vector3d>& p) {
   }
 }
 
-int FrameSystem::limit_steps(const std::vector<Vector3d>& cur,
-                             std::vector<Vector3d>& next) const {
+int FrameSystem::limit_steps(const std::vector<Vector3d>& cur, std::vector<Vector3d>& next,
+                             int* ratio_cuts) const {
   const HexMesh& mesh = in_.mesh;
   const HexTopology& topo = in_.topo;
   const int nv = mesh.nverts();
-  std::vector<double> sj_cur(nh_), sj_next(nh_);
+  const double ratio_floor = in_.options.min_edge_ratio;
+  std::vector<double> sj_cur(nh_), sj_next(nh_), ratio_bound(nh_);
+  auto corners = [&](const std::vector<Vector3d>& p, int h) {
+    std::array<Vector3d, 8> c;
+    for (int lv = 0; lv < 8; ++lv) c[lv] = p[mesh.hexes[h][lv]];
+    return c;
+  };
+  // A hex is cut back when it was valid and inverts, or when its edge ratio
+  // falls below min(its current ratio, Options::min_edge_ratio).
+  auto violates = [&](int h) {
+    const auto c = corners(next, h);
+    sj_next[h] = hex_scaled_jacobian(c);
+    if (sj_cur[h] > 0 && sj_next[h] <= 0) return 1;
+    return hex_edge_ratio(c) < ratio_bound[h] ? 2 : 0;
+  };
+  std::vector<int> kind(nh_, 0);
   pool_->run(nh_, kHexRange, [&](int, int b, int e) {
     for (int h = b; h < e; ++h) {
-      sj_cur[h] = hex_scaled_jacobian(mesh, cur, h);
-      sj_next[h] = hex_scaled_jacobian(mesh, next, h);
+      const auto c = corners(cur, h);
+      sj_cur[h] = hex_scaled_jacobian(c);
+      ratio_bound[h] = std::min(hex_edge_ratio(c), ratio_floor);
+      kind[h] = violates(h);
     }
   });
   std::vector<int> bad;
+  int nratio = 0;
   for (int h = 0; h < nh_; ++h)
-    if (sj_cur[h] > 0 && sj_next[h] <= 0) bad.push_back(h);
+    if (kind[h]) {
+      bad.push_back(h);
+      if (kind[h] == 2) ++nratio;
+    }
+  if (ratio_cuts) *ratio_cuts = nratio;
   const std::vector<Vector3d> target = next;
   std::vector<double> step(nv, 1.0);
   std::vector<int> stamp(nh_, -1), vstamp(nv, -1);
@@ -962,8 +987,7 @@ int FrameSystem::limit_steps(const std::vector<Vector3d>& cur,
         const int h = topo.vert_hexes[k];
         if (stamp[h] == round) continue;
         stamp[h] = round;
-        sj_next[h] = hex_scaled_jacobian(mesh, next, h);
-        if (sj_cur[h] > 0 && sj_next[h] <= 0) bad.push_back(h);
+        if (violates(h)) bad.push_back(h);
       }
     if (touched.empty()) break;
   }
@@ -1027,14 +1051,18 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     sys.rebuild(z, next);
     if (sys.stopped()) break;
     QualityStats stats = quality_stats(in.mesh, next, 0, in.options.threads);
-    if (in.options.frame_step_control && stats.inverted > 0) {
+    if (in.options.frame_step_control) {
       // The controlled step wins only when it is better: on heavily
       // perturbed meshes, untangling may pass through inverting valid hexes.
+      // Where it also undid collapsing edges, it wins unless it leaves more
+      // hexes inverted: a higher min SJ bought by a collapsing edge is no gain.
       std::vector<Vector3d> controlled = next;
-      const int cut = sys.limit_steps(points, controlled);
+      int ratio_cuts = 0;
+      const int cut = sys.limit_steps(points, controlled, &ratio_cuts);
       if (cut > 0) {
         QualityStats cs = quality_stats(in.mesh, controlled, 0, in.options.threads);
-        if (better(cs.inverted, cs.min_sj, stats.inverted, stats.min_sj)) {
+        if (ratio_cuts > 0 ? cs.inverted <= stats.inverted
+                           : better(cs.inverted, cs.min_sj, stats.inverted, stats.min_sj)) {
           next.swap(controlled);
           stats = std::move(cs);
           cut_total += cut;

@@ -85,6 +85,12 @@ struct Options {
   // docs/UNTANGLE_POLISH.md.
   int polish_mean_sweeps = 1;
 
+  // No polish or untangle move takes a hex's edge ratio (shortest / longest
+  // edge) below this; a hex already below it may not fall further. The
+  // scaled Jacobian cannot see a collapsing edge, so without this bound
+  // raising the SJ could shrink edges towards zero. 0 turns the bound off.
+  double min_edge_ratio = 0.1;
+
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.
   double max_boundary_deviation = 0.005;

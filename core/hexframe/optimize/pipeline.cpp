@@ -11,6 +11,7 @@
 #include "hexframe/analysis/topology.h"
 #include "hexframe/optimize/frame_stage.h"
 #include "hexframe/optimize/polish_stage.h"
+#include "hexframe/optimize/quality_order.h"
 #include "hexframe/optimize/stage.h"
 #include "hexframe/optimize/untangle_stage.h"
 #include "hexframe/util/cores.h"
@@ -109,15 +110,16 @@ double regular_share(const HexTopology& topo) {
   return interior > 0 ? static_cast<double>(regular) / interior : 1.0;
 }
 
-// Fewer inverted hexes, then a higher minimum SJ.
-bool worse(const QualityStats& a, const QualityStats& b) {
-  return a.inverted > b.inverted || (a.inverted == b.inverted && a.min_sj < b.min_sj);
-}
-
 std::string fmt(const char* format, double a, double b = 0) {
   char buf[128];
   std::snprintf(buf, sizeof buf, format, a, b);
   return buf;
+}
+
+// "min SJ 0.123, 4 inverted[, 2 collapsed]" for messages.
+std::string describe(const QualityStats& q) {
+  return "min SJ " + fmt("%.3f", q.min_sj) + ", " + std::to_string(q.inverted) + " inverted" +
+         (q.collapsed ? ", " + std::to_string(q.collapsed) + " collapsed" : "");
 }
 
 }  // namespace
@@ -233,9 +235,8 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
       if (bound >= 0 && dev > bound)
         rollback = "rolled back: boundary deviation " + fmt("%.3g", dev * rel) + " > bound " +
                    fmt("%.3g", options.max_boundary_deviation);
-      else if (worse(after, current))
-        rollback = "rolled back: worse than its input (min SJ " + fmt("%.3f", after.min_sj) +
-                   ", " + std::to_string(after.inverted) + " inverted)";
+      else if (worse_than(after, current))
+        rollback = "rolled back: worse than its input (" + describe(after) + ")";
       if (!rollback.empty()) {
         points = before;
         sr.note += (sr.note.empty() ? "" : "; ") + rollback;
@@ -249,21 +250,17 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     report.stages.push_back(sr);
   }
 
-  // Never worse than the input.
+  // Never worse than the input (quality_order.h).
   const QualityStats& final_stats = current;
-  const bool lower = final_stats.min_sj < input_stats.min_sj;
-  const bool more = final_stats.inverted > input_stats.inverted;
   const bool off = bound >= 0 && current_dev > bound;
-  if (lower || more || off) {
+  if (off || worse_than(final_stats, input_stats)) {
     points = input;
     report.kept_input = true;
     report.output = report.input;
     report.boundary_deviation = 0;
-    report.message = "kept the input: the result (min SJ " + fmt("%.3f", final_stats.min_sj) +
-                     ", " + std::to_string(final_stats.inverted) + " inverted" +
+    report.message = "kept the input: the result (" + describe(final_stats) +
                      (off ? ", boundary deviation " + fmt("%.3g", current_dev * rel) : "") +
-                     ") was worse than the input (min SJ " + fmt("%.3f", input_stats.min_sj) +
-                     ", " + std::to_string(input_stats.inverted) + " inverted)";
+                     ") was worse than the input (" + describe(input_stats) + ")";
   } else {
     report.output = summarize(final_stats);
     report.boundary_deviation = current_dev * rel;
@@ -271,8 +268,10 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     report.message = std::string(changed ? "optimized" : "unchanged") + ": min SJ " +
                      fmt("%.3f -> %.3f", input_stats.min_sj, final_stats.min_sj) +
                      ", inverted " + std::to_string(input_stats.inverted) + " -> " +
-                     std::to_string(final_stats.inverted) + ", boundary deviation " +
-                     fmt("%.2g", report.boundary_deviation) + " of the diagonal";
+                     std::to_string(final_stats.inverted) + ", min edge ratio " +
+                     fmt("%.2g -> %.2g", input_stats.min_edge_ratio, final_stats.min_edge_ratio) +
+                     ", boundary deviation " + fmt("%.2g", report.boundary_deviation) +
+                     " of the diagonal";
   }
   report.cancelled = cancelled;
   if (cancelled) report.message += " (stopped early: cancelled or time limit)";

@@ -16,9 +16,12 @@
 // meshes: 6% regular) it is skipped with the note "not run: ...", because
 // there it was rolled back every time (t5_subdiv 156k, flange 107k/295k/949k)
 // and cost 13-57% of the run. Either way the guard below still rolls back a
-// stage that makes the mesh worse. Never worse: if the result
-// has a lower min SJ or more inverted hexes than the input, or a boundary
-// vertex beyond max_boundary_deviation, the input is kept (kept_input).
+// stage that makes the mesh worse. Never worse: if the result is worse than
+// the input by quality_order.h (more collapsed hexes, more inverted, or as
+// many inverted and a lower min SJ), or has a boundary vertex beyond
+// max_boundary_deviation, the input is kept (kept_input). A result with
+// fewer inverted hexes and no more collapsed ones is returned even when its
+// min SJ is lower.
 #pragma once
 
 #include <Eigen/Core>

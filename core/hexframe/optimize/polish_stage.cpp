@@ -160,6 +160,48 @@ struct HexFrames {
   }
 };
 
+// The edge-ratio guard of one incident hex during a visit of its corner lv.
+// The nine edges that do not use lv stay as they are; only the three that
+// do are measured per trial. Squared lengths are in units of the vertex's
+// edge length (so they neither overflow nor underflow at any scale).
+struct EdgeBound {
+  double fixed_lo = 0, fixed_hi = 0;  // squared lengths, edges without lv
+  double floor = 0;                   // quantized ratio a trial may not go below
+};
+
+// Squared length of each edge of p, in units of `size`, split by whether the
+// edge uses corner lv.
+inline EdgeBound edge_bound(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                            double ratio_floor) {
+  EdgeBound e;
+  e.fixed_lo = std::numeric_limits<double>::infinity();
+  double lo = e.fixed_lo, hi = 0;
+  for (const auto& ed : kHexEdges) {
+    const double l = ((p[ed[1]] - p[ed[0]]) / size).squaredNorm();
+    lo = std::min(lo, l);
+    hi = std::max(hi, l);
+    if (ed[0] == lv || ed[1] == lv) continue;
+    e.fixed_lo = std::min(e.fixed_lo, l);
+    e.fixed_hi = std::max(e.fixed_hi, l);
+  }
+  const double now = hi > 0 ? std::sqrt(lo / hi) : 0.0;
+  e.floor = quantize(std::min(now, ratio_floor));
+  return e;
+}
+
+// Whether moving corner lv of p (already moved in p) keeps the hex's edge
+// ratio at or above the bound's floor.
+inline bool edge_ratio_ok(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                          const EdgeBound& e) {
+  double lo = e.fixed_lo, hi = e.fixed_hi;
+  for (int k : kHexCornerFrame[lv]) {  // lv's three neighbours
+    const double l = ((p[k] - p[lv]) / size).squaredNorm();
+    lo = std::min(lo, l);
+    hi = std::max(hi, l);
+  }
+  return hi > 0 && quantize(std::sqrt(lo / hi)) >= e.floor;
+}
+
 struct Polisher {
   // Inputs.
   const StageInput& in;
@@ -195,6 +237,11 @@ struct Polisher {
   // The global minimum SJ when the stage started: the tie tolerance may not
   // take any hex below it (so the stage never returns a lower minimum).
   double floor_sj = -1.0;
+  // Options::min_edge_ratio: no move takes an incident hex's edge ratio
+  // below min(its ratio before the move, this). The SJ cannot see an edge
+  // shrinking towards zero, and without this bound polish raised the SJ by
+  // collapsing edges (issue 23: ratios of 1e-8 at SJ 0.2).
+  double ratio_floor = 0.1;
   // Hexes with SJ below this level (rounded: quantize) are "bad": the larger
   // of polish_sj_threshold and the global minimum + kBand. It only rises.
   double bad_level = 0.3;
@@ -221,6 +268,7 @@ struct Polisher {
     std::vector<Term> terms;
     std::vector<std::array<Eigen::Vector3d, 8>> pts;  // incident hexes' corners
     std::vector<HexFrames> frames;                   // their frames
+    std::vector<EdgeBound> edges;                    // their edge-ratio bounds
     std::vector<double> nsj, old_sj, qs;
     std::vector<int> order;  // incident hexes by their SJ, lowest first
     std::vector<int> requeue;        // hexes whose vertices go into the next round
@@ -351,6 +399,7 @@ struct Polisher {
     // use v stay as they are during the visit.
     s.pts.resize(ninc);
     s.frames.resize(ninc);
+    s.edges.resize(ninc);
     s.nsj.resize(ninc);
     s.old_sj.resize(ninc);
     s.order.resize(ninc);
@@ -359,6 +408,7 @@ struct Polisher {
       const int h = in.topo.vert_hexes[b + i];
       s.pts[i] = corners(h);
       s.old_sj[i] = sj[h];
+      s.edges[i] = edge_bound(s.pts[i], in.topo.vert_hex_corner[b + i], vert_size[v], ratio_floor);
       HexFrames& fr = s.frames[i];
       fr.deg = 0;
       const unsigned uses = kVarFrames.uses[in.topo.vert_hex_corner[b + i]];
@@ -430,6 +480,7 @@ struct Polisher {
           s.nsj[i] = fr.sj();
           m1 = std::min(m1, s.nsj[i]);
           if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
+          if (!edge_ratio_ok(p, lv, vert_size[v], s.edges[i])) ok = false;
           if (mean_mode) {
             if (s.nsj[i] < std::min(sj[h], mean_floor)) ok = false;
           } else if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) {
@@ -496,6 +547,7 @@ struct Polisher {
     ventity = in.classes.vert_entity;
     if (static_cast<int>(ventity.size()) != nv) ventity.assign(nv, -1);
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
+    ratio_floor = in.options.min_edge_ratio;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
     pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
     vert_size = vertex_mean_edge_length(mesh, in.topo, x, *pool);

@@ -338,6 +338,9 @@ TEST(PolishStage, RaisesAnUntangledPublishedMesh) {
   const BoundaryClasses classes = classify_boundary(mesh, topo, BoundaryOptions{});
   const auto surface = make_mesh_surface(mesh, mesh.points, topo, classes);
   Options options;
+  // Every vertex keeps its class here (released vertices leave their curve
+  // or surface by design: their own tests cover that).
+  options.polish_release = false;
   StageInput in{mesh, topo, classes, *surface, mesh.points, options, 1.0, {}};
   auto points = mesh.points;
   make_untangle_stage()->run(in, points);

@@ -202,6 +202,28 @@ inline bool edge_ratio_ok(const std::array<Eigen::Vector3d, 8>& p, int lv, doubl
   return hi > 0 && quantize(std::sqrt(lo / hi)) >= e.floor;
 }
 
+// The hex's edge ratio with corner lv at p[lv], and its gradient in p[lv]:
+// r = sqrt(lo / hi) of the squared lengths (units of `size`), where only the
+// extremes among lv's three edges move.
+inline double edge_ratio_grad(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                              const EdgeBound& e, Eigen::Vector3d& g) {
+  double lo = e.fixed_lo, hi = e.fixed_hi;
+  int klo = -1, khi = -1;
+  for (int k : kHexCornerFrame[lv]) {
+    const double l = ((p[k] - p[lv]) / size).squaredNorm();
+    if (l < lo) lo = l, klo = k;
+    if (l > hi) hi = l, khi = k;
+  }
+  g.setZero();
+  if (!(hi > 0) || !(lo > 0)) return hi > 0 ? 0.0 : 1.0;
+  const double r = std::sqrt(lo / hi);
+  // dr = r / 2 (dlo / lo - dhi / hi), d|x - p_k|^2 / size^2 = 2 (x - p_k) / size^2.
+  const double u = r / (size * size);
+  if (klo >= 0) g += (u / lo) * (p[lv] - p[klo]);
+  if (khi >= 0) g -= (u / hi) * (p[lv] - p[khi]);
+  return r;
+}
+
 struct Polisher {
   // Inputs.
   const StageInput& in;
@@ -281,6 +303,10 @@ struct Polisher {
 
   bool is_bad(double q) const { return quantize(q) < bad_key; }
 
+  // Weight of the edge ratio in the soft minimum: a hex at the bound counts
+  // as a hex at the bad level.
+  double ratio_weight() const { return bad_level / ratio_floor; }
+
   Eigen::Vector3d snap(const Eigen::Vector3d& p) const {
     if (!(quantum > 0)) return p;
     const Eigen::Vector3d u = (p - lattice_origin) / quantum;
@@ -325,6 +351,19 @@ struct Polisher {
         s.terms.push_back(t);
       }
     }
+    // After every frame term (mean_grad reads five per hex from the start),
+    // one edge-ratio term per hex: ratio_weight x its edge ratio, so that
+    // the ascent direction turns away from edges near the bound instead of
+    // running into it (a trial that breaks the bound is refused anyway).
+    if (ratio_floor > 0 && weights)
+      for (int i = b; i < in.topo.vert_hex_start[v + 1]; ++i) {
+        Term t;
+        t.q = ratio_weight() * edge_ratio_grad(s.pts[i - b], in.topo.vert_hex_corner[i], vert_size[v],
+                                             s.edges[i - b], t.g);
+        t.g *= ratio_weight();
+        qmin = std::min(qmin, t.q);
+        s.terms.push_back(t);
+      }
     grad.setZero();
     if (s.terms.empty() || !weights) return 1.0;
     double wsum = 0;
@@ -403,7 +442,7 @@ struct Polisher {
     s.nsj.resize(ninc);
     s.old_sj.resize(ninc);
     s.order.resize(ninc);
-    s.qs.resize(5 * static_cast<size_t>(ninc));
+    s.qs.resize((ratio_floor > 0 ? 6 : 5) * static_cast<size_t>(ninc));
     for (int i = 0; i < ninc; ++i) {
       const int h = in.topo.vert_hexes[b + i];
       s.pts[i] = corners(h);
@@ -481,6 +520,10 @@ struct Polisher {
           m1 = std::min(m1, s.nsj[i]);
           if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
           if (!edge_ratio_ok(p, lv, vert_size[v], s.edges[i])) ok = false;
+          if (ratio_floor > 0) {
+            Eigen::Vector3d unused;
+            s.qs[5 * ninc + i] = ratio_weight() * edge_ratio_grad(p, lv, vert_size[v], s.edges[i], unused);
+          }
           if (mean_mode) {
             if (s.nsj[i] < std::min(sj[h], mean_floor)) ok = false;
           } else if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) {

@@ -6,6 +6,7 @@
 #include "hexframe/io/by_extension.h"
 #include "hexframe/io/file_io.h"
 #include "hexframe/io/write_msh.h"
+#include "hexframe/optimize/option_registry.h"
 #include "hexframe/optimize/pipeline.h"
 
 namespace hexframe {
@@ -56,6 +57,7 @@ void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions
 
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress,
                 const BoundaryClasses* classes, const ReferenceSurface* surface) {
+  validate_options(options);  // the front ends' ranges hold for C++ callers too
   std::vector<Eigen::Vector3d> points = mesh.points;
   Report report = run_pipeline(mesh, points, options, progress, classes, surface);
   mesh.points = std::move(points);
@@ -64,6 +66,7 @@ Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progres
 
 Report optimize_with_topology(HexMesh& mesh, const HexTopology& topology, const Options& options,
                               const ProgressFn& progress) {
+  validate_options(options);
   std::vector<Eigen::Vector3d> points = mesh.points;
   Report report = run_pipeline(mesh, points, options, progress, nullptr, nullptr, &topology);
   mesh.points = std::move(points);

@@ -49,6 +49,8 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
 // classifies the boundary itself and uses the input boundary as reference.
 // Never worse: if the result has a lower min SJ or more inverted hexes than
 // the input, the input positions are kept and Report::kept_input is set.
+// Options outside their ranges (optimize/option_registry.h) throw
+// hexframe::Error before anything moves.
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
                 const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
 // The same with the mesh's topology from read_mesh, so that it is not built

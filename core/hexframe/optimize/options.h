@@ -1,8 +1,8 @@
 // Options and Report: the plain structs every front end fills and reads.
 //
-// One flat set of documented fields (in the spirit of gmsh.h): the CLI's
-// flags, the Gmsh library's arguments, the wasm API and the Python keywords
-// map one to one onto these names. Lengths that are "relative" are fractions
+// One flat set of documented fields (in the spirit of gmsh.h). Front ends
+// reach them by name only through optimize/option_registry.h, which declares
+// each field's user-facing name, type, range and help once. Lengths that are "relative" are fractions
 // of the input's bounding-box diagonal, so results do not depend on scale.
 #pragma once
 
@@ -84,6 +84,10 @@ struct Options {
   // so the global minimum cannot fall (0: off; counted in polish_max_iter).
   // docs/UNTANGLE_POLISH.md.
   int polish_mean_sweeps = 1;
+
+  // No move takes a hex's edge ratio (shortest/longest edge) below this; a
+  // hex already below it may not fall further.
+  double min_edge_ratio = 0.1;
 
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.

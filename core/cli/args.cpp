@@ -7,7 +7,8 @@
 namespace hexframe::cli {
 
 Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
-           const std::set<std::string>& valued, const std::map<char, std::string>& aliases) {
+           const std::set<std::string>& valued, const std::map<char, std::string>& aliases,
+           const std::function<std::string(const std::string&)>& unknown_message) {
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
     if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
@@ -36,6 +37,7 @@ Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& fl
         }
         values_[name] = value;
       } else {
+        if (unknown_message && a.rfind("--", 0) == 0) throw UsageError(unknown_message("--" + name));
         throw UsageError("unknown option '" + a + "'");
       }
     } else {

@@ -5,6 +5,7 @@
 // a usage error (UsageError, exit 2) rather than a silent default.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -21,8 +22,11 @@ class Args {
  public:
   // `flags` take no value (e.g. "json"), `valued` take one; both without "--".
   // Short aliases map one letter to a long name ("o" -> "output").
+  // `unknown_message`, if given, words the error for an unknown long option
+  // (given the name as typed, e.g. "--alpah"), e.g. to suggest close names.
   Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
-       const std::set<std::string>& valued, const std::map<char, std::string>& aliases = {});
+       const std::set<std::string>& valued, const std::map<char, std::string>& aliases = {},
+       const std::function<std::string(const std::string&)>& unknown_message = {});
 
   const std::vector<std::string>& positional() const { return positional_; }
   bool has(const std::string& name) const { return values_.count(name) != 0; }

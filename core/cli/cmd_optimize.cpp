@@ -5,16 +5,24 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "args.h"
 #include "commands.h"
 #include "hexframe/api.h"
 #include "hexframe/io/file_io.h"
+#include "hexframe/optimize/option_registry.h"
 #include "quality_table.h"
 
 namespace hexframe::cli {
 
-const char* const kOptimizeHelp =
+namespace {
+
+// The optimizer options come from the registry (hexframe/optimize/
+// option_registry.h); only the command's own options are listed here.
+const char* const kOptimizeHead =
     "usage: hexframe optimize IN -o OUT [options]\n"
     "\n"
     "Moves vertices (never the connectivity) so that every hex is valid and as well\n"
@@ -25,83 +33,64 @@ const char* const kOptimizeHelp =
     "\n"
     "  -o, --output OUT          output file (.msh, .mesh, .vtk); never the input\n"
     "                            unless --in-place\n"
-    "  --method M                auto (default), frame, untangle or polish; auto\n"
-    "                            skips frame on a valid input whose interior\n"
-    "                            vertices are mostly irregular (not in 8 hexes,\n"
-    "                            e.g. Gmsh tet-subdivision meshes), where it was\n"
-    "                            measured never to help\n"
-    "  --boundary B              features (default: surface vertices slide on the\n"
-    "                            surface, feature vertices along features, corners\n"
-    "                            stay; where the worst hexes stay below SJ 0.3,\n"
-    "                            their corners and features may slide too and\n"
-    "                            their boundary leave the surface within\n"
-    "                            --max-boundary-deviation), corners (every\n"
-    "                            boundary vertex stays, as in the paper), fixed\n"
-    "                            (the boundary never moves)\n"
-    "  --feature-angle DEG       dihedral angle that makes a feature edge (35)\n"
-    "  --alpha A                 conformity weight of features and corners (100)\n"
-    "  --beta B                  conformity weight of surface vertices (100)\n"
-    "  --w-orthogonality W       weight of the frame orthogonality term (1)\n"
-    "  --w-straightness W        weight of the frame straightness term (1)\n"
-    "  --w-align W               weight of the boundary alignment term (1)\n"
-    "  --w-regularization W      pull toward the current centers (1e-3)\n"
-    "  --max-iter N              frame-stage iterations (10)\n"
-    "  --untangle-max-iter N     untangle outer iterations (200)\n"
-    "  --polish-max-iter N       polish rounds (work-queue passes; 100)\n"
-    "  --max-boundary-deviation R  largest boundary move off the input surface, as\n"
-    "                            a fraction of the bounding-box diagonal (0.005;\n"
-    "                            negative: no bound)\n"
-    "  --time-limit S            stop after S seconds (0: none)\n"
-    "  --threads N               worker threads (0: all cores)\n"
     "  --report FILE             write a JSON report (per stage: iterations, time,\n"
     "                            quality, histogram, boundary deviation)\n"
     "  --quiet                   no progress or summary on stderr\n"
     "  --msh-version V, --binary, --ascii   MSH output variant (default: the input's)\n"
     "  --in-place                allow OUT to be IN\n"
     "\n"
+    "Optimizer options (the same names in hexframe-gmsh; as Python and JavaScript\n"
+    "keywords with _ for -, e.g. time_limit):\n"
+    "\n";
+
+const char* const kOptimizeTail =
+    "\n"
     "exit codes: 0 no inverted hex in the output, 3 some remain (the output is still\n"
     "no worse than the input), 2 bad input or usage, 130 interrupted (nothing written)\n";
+
+// The command's own options, besides the registry's.
+const std::set<std::string> kOwnFlags = {"quiet", "binary", "ascii", "in-place"};
+const std::set<std::string> kOwnValued = {"output", "report", "msh-version"};
+
+const std::string& optimize_help() {
+  static const std::string text = kOptimizeHead + options_help() + kOptimizeTail;
+  return text;
+}
+
+}  // namespace
+
+const char* const kOptimizeHelp = optimize_help().c_str();
 
 namespace {
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 
-BoundaryMode boundary_mode(const std::string& s) {
-  if (s == "features") return BoundaryMode::Features;
-  if (s == "corners") return BoundaryMode::Corners;
-  if (s == "fixed") return BoundaryMode::Fixed;
-  throw UsageError("--boundary must be features, corners or fixed");
-}
-
+// Every registry option given, by its name or a deprecated alias, through
+// set_option: one parser and one message per bad value for every front end.
 Options optimizer_options(const Args& a) {
   Options o;
-  o.method = a.get("method", o.method);
-  if (o.method != "auto" && o.method != "frame" && o.method != "untangle" && o.method != "polish")
-    throw UsageError("--method must be auto, frame, untangle or polish");
-  o.boundary.mode = boundary_mode(a.get("boundary", "features"));
-  o.boundary.feature_angle_deg = a.get_double("feature-angle", o.boundary.feature_angle_deg);
-  o.alpha = a.get_double("alpha", o.alpha);
-  o.beta = a.get_double("beta", o.beta);
-  o.w_orthogonality = a.get_double("w-orthogonality", o.w_orthogonality);
-  o.w_straightness = a.get_double("w-straightness", o.w_straightness);
-  o.w_align = a.get_double("w-align", o.w_align);
-  o.w_regularization = a.get_double("w-regularization", o.w_regularization);
-  o.max_iter = a.get_int("max-iter", o.max_iter);
-  o.untangle_max_iter = a.get_int("untangle-max-iter", o.untangle_max_iter);
-  o.polish_max_iter = a.get_int("polish-max-iter", o.polish_max_iter);
-  o.max_boundary_deviation = a.get_double("max-boundary-deviation", o.max_boundary_deviation);
-  o.time_limit_s = a.get_double("time-limit", o.time_limit_s);
-  o.threads = a.get_int("threads", o.threads);
-  if (o.alpha < 0 || o.beta < 0 || o.w_orthogonality < 0 || o.w_straightness < 0 || o.w_align < 0 ||
-      o.w_regularization < 0)
-    throw UsageError("weights must be >= 0");
-  if (o.max_iter < 0 || o.untangle_max_iter < 0 || o.polish_max_iter < 0)
-    throw UsageError("iteration counts must be >= 0");
-  if (o.boundary.feature_angle_deg <= 0 || o.boundary.feature_angle_deg >= 180)
-    throw UsageError("--feature-angle must be in (0, 180)");
-  if (o.threads < 0) throw UsageError("--threads must be >= 0");
+  for (const OptionSpec& spec : option_registry()) {
+    if (a.has(spec.name)) set_option(o, spec.name, a.get(spec.name));
+    for (const char* alias : spec.aliases)
+      if (a.has(alias)) set_option(o, alias, a.get(alias));
+  }
   return o;
+}
+
+std::set<std::string> valued_names() {
+  std::set<std::string> names = kOwnValued;
+  for (const OptionSpec& spec : option_registry()) {
+    names.insert(spec.name);
+    names.insert(spec.aliases.begin(), spec.aliases.end());
+  }
+  return names;
+}
+
+std::string unknown_name(const std::string& name) {
+  std::vector<std::string> own(kOwnFlags.begin(), kOwnFlags.end());
+  own.insert(own.end(), kOwnValued.begin(), kOwnValued.end());
+  return unknown_option_message(name, OptionSpelling::Flag, own);
 }
 
 // Progress on stderr: a bar redrawn in place on a terminal, plain lines
@@ -142,12 +131,7 @@ class ProgressPrinter {
 }  // namespace
 
 int cmd_optimize(const std::vector<std::string>& argv) {
-  Args args(argv, {"quiet", "binary", "ascii", "in-place"},
-            {"output", "method", "boundary", "feature-angle", "alpha", "beta", "w-orthogonality",
-             "w-straightness", "w-align", "w-regularization", "max-iter", "untangle-max-iter",
-             "polish-max-iter", "max-boundary-deviation", "time-limit", "threads", "report",
-             "msh-version"},
-            {{'o', "output"}});
+  Args args(argv, kOwnFlags, valued_names(), {{'o', "output"}}, unknown_name);
   if (args.positional().size() != 1) throw UsageError("expects exactly one input file");
   if (!args.has("output")) throw UsageError("needs an output file: -o OUT");
   const std::string& in = args.positional()[0];

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "hexframe/api.h"
+#include "hexframe/optimize/option_registry.h"
 #include "hexframe_gmsh/optimize.h"
 #include "hexframe_gmsh/option_keys.h"
 
@@ -28,11 +29,14 @@ extern "C" int hexframe_gmsh_optimize_progress(const char* options_json, char** 
                                                hexframe_gmsh_progress_fn progress_fn, void* user) {
   if (report_json) *report_json = nullptr;
   hexframe::Options options;
+  bool unknown_name = false;
   try {
-    for (const auto& [key, value] : hexframe::gmsh::parse_flat_json(options_json ? options_json : ""))
-      hexframe::gmsh::set_option(options, key, value);
+    hexframe::gmsh::set_json_options(options, options_json ? options_json : "", &unknown_name);
   } catch (const std::exception& e) {
-    return fail(report_json, 2, e.what());
+    if (report_json)
+      *report_json = dup("{\"error\":" + hexframe::json_string(e.what()) +
+                         ",\"unknown_option\":" + (unknown_name ? "true" : "false") + "}");
+    return 2;
   }
   try {
     hexframe::ProgressFn progress;
@@ -61,3 +65,8 @@ extern "C" int hexframe_gmsh_optimize(const char* options_json, char** report_js
 extern "C" void hexframe_gmsh_free(char* text) { std::free(text); }
 
 extern "C" const char* hexframe_gmsh_version(void) { return hexframe::version(); }
+
+extern "C" const char* hexframe_gmsh_options(void) {
+  static const std::string json = hexframe::options_json();
+  return json.c_str();
+}

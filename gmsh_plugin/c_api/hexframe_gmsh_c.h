@@ -4,14 +4,17 @@
  * Python module, so it sees the model of the calling process.
  *
  * hexframe_gmsh_optimize(options_json, &report_json):
- *   options_json  a flat JSON object of hexframe::Options fields, e.g.
- *                 {"alpha": 100, "beta": 100, "max_iter": 10, "method": "auto"};
+ *   options_json  a flat JSON object of hexframe's options, keyed by their
+ *                 names in keyword spelling (hexframe/optimize/
+ *                 option_registry.h; hexframe_gmsh_options lists them), e.g.
+ *                 {"alpha": 100, "max_iter": 10, "time_limit": 60};
  *                 NULL or "" means the defaults.
  *   report_json   receives a malloc'ed JSON text to free with
  *                 hexframe_gmsh_free: on success the core's report (hexes,
  *                 input/output quality, stages, kept_input, ...) plus a "gmsh"
  *                 object describing the translation; on failure
- *                 {"error": "one line message"}.
+ *                 {"error": "one line message"}, with "unknown_option":
+ *                 true|false on bad options (an unknown name, or a bad value).
  *   returns       0 on success, 1 on a hexframe or Gmsh error (the model is
  *                 unchanged then), 2 on bad options.
  * Never throws; never leaves Gmsh busy. Not reentrant (one Gmsh). */
@@ -38,6 +41,9 @@ HEXFRAME_GMSH_C_API int hexframe_gmsh_optimize_progress(const char* options_json
                                                         void* user);
 HEXFRAME_GMSH_C_API void hexframe_gmsh_free(char* text);
 HEXFRAME_GMSH_C_API const char* hexframe_gmsh_version(void);
+/* The option registry as a static JSON array (hexframe::options_json): per
+ * option its name, keyword, type, default, range or choices, and help. */
+HEXFRAME_GMSH_C_API const char* hexframe_gmsh_options(void);
 
 #ifdef __cplusplus
 }

@@ -5,8 +5,9 @@
 //                 [--size H] [--save-all] [optimizer options] [--report R.json]
 //                 [--quiet] [--verbose] [--help]
 // IN: .geo, .step/.stp, .brep, .iges/.igs or .msh. Optimizer options are the
-// Options fields with dashes (--alpha 10, --max-iter 5, --method frame,
-// --boundary corners, ...). Prints quality before and after.
+// option registry's (hexframe/optimize/option_registry.h), the same as
+// `hexframe optimize`'s (--alpha 10, --time-limit 60, --method frame, ...).
+// Prints quality before and after.
 // Exit codes: 0 done, 3 done but inverted hexes remain, 2 bad input or a Gmsh
 // error (one line on stderr), 1 internal error.
 #include <gmsh.h>
@@ -21,17 +22,17 @@
 #include <vector>
 
 #include "hexframe/api.h"
+#include "hexframe/optimize/option_registry.h"
 #include "hexframe/util/huge_pages.h"
 #include "hexframe_gmsh/gmsh_call.h"
 #include "hexframe_gmsh/optimize.h"
-#include "hexframe_gmsh/option_keys.h"
 
 namespace {
 
 namespace hg = hexframe::gmsh;
 using hexframe::Error;
 
-const char* kUsage =
+const char* const kUsageHead =
     "usage: hexframe-gmsh IN [-o OUT.msh] [--generate auto|subdivision|transfinite|none]\n"
     "                     [--size H] [--save-all] [optimizer options] [--report R.json]\n"
     "                     [--quiet] [--verbose] [--help]\n"
@@ -40,6 +41,7 @@ const char* kUsage =
     "when asked, optimizes the hexahedra in place keeping every boundary node on its\n"
     "CAD entity, and writes OUT with Gmsh (default: IN's name with .hexframe.msh).\n"
     "\n"
+    "  -o, --output OUT  output file (.msh)\n"
     "  --generate M   auto (default: subdivision unless IN already has hexes),\n"
     "                 subdivision (tets split into hexes, Mesh.SubdivisionAlgorithm=2),\n"
     "                 transfinite (setTransfiniteAutomatic + recombine, 6-sided volumes),\n"
@@ -49,12 +51,18 @@ const char* kUsage =
     "  --report F     write the report (JSON) to F\n"
     "  --quiet        print nothing but errors\n"
     "  --verbose      also print Gmsh's own log\n"
-    "optimizer options (hexframe::Options):\n"
-    "  --method auto|frame|untangle|polish   --boundary features|corners|fixed\n"
-    "  --alpha A --beta B --max-iter N --w-orthogonality W --w-straightness W\n"
-    "  --w-align W --w-regularization W --untangle-max-iter N --polish-max-iter N\n"
-    "  --max-boundary-deviation D --time-limit-s T --threads N\n"
+    "\n"
+    "Optimizer options (the same as hexframe optimize's; in Python keywords with _\n"
+    "for -, e.g. time_limit):\n"
+    "\n";
+
+const char* const kUsageTail =
+    "\n"
     "exit: 0 done, 3 inverted hexes remain, 2 bad input or Gmsh error, 1 internal error\n";
+
+// This command's own options, suggested with the registry's for a typo.
+const std::vector<std::string> kOwnOptions = {"output", "generate", "size", "save-all",
+                                              "report", "quiet", "verbose", "help"};
 
 struct Args {
   std::string in, out, generate = "auto", report;
@@ -98,12 +106,12 @@ Args parse(int argc, char** argv) {
     } else if (arg == "--save-all") {
       a.save_all = true;
     } else if (arg.rfind("--", 0) == 0) {
-      std::string key = arg.substr(2);
-      std::replace(key.begin(), key.end(), '-', '_');
-      const auto& keys = hg::option_keys();
-      if (std::find(keys.begin(), keys.end(), key) == keys.end())
-        throw Error("unknown option " + arg + " (see --help)");
-      hg::set_option(a.options, key, value(i));
+      // A registry option, as --name VALUE or --name=VALUE.
+      const std::size_t eq = arg.find('=');
+      const std::string name = arg.substr(0, eq);
+      if (!hexframe::find_option(name))
+        throw Error(hexframe::unknown_option_message(name, hexframe::OptionSpelling::Flag, kOwnOptions));
+      hexframe::set_option(a.options, name, eq == std::string::npos ? value(i) : arg.substr(eq + 1));
     } else if (!arg.empty() && arg[0] == '-') {
       throw Error("unknown option " + arg + " (see --help)");
     } else if (a.in.empty()) {
@@ -225,7 +233,7 @@ int main(int argc, char** argv) {
   hexframe::set_batch_heap_policy();  // one job per process: util/huge_pages.h
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
-      std::fputs(kUsage, stdout);
+      std::fputs((kUsageHead + hexframe::options_help() + kUsageTail).c_str(), stdout);
       return 0;
     }
   }

@@ -1,17 +1,16 @@
-// Options by name: the one mapping from keyword to hexframe::Options field,
-// shared by the CLI's flags (--alpha 10 -> "alpha"), the C ABI's JSON object
-// and the Python keywords.
+// Options as a flat JSON object, for the C ABI and so the Python keywords.
+// Names and values are hexframe's option registry's
+// (hexframe/optimize/option_registry.h): keys are the option names in
+// keyword spelling ("time_limit"; "-" and "_" are alike), values its texts.
 //
-// set_option(options, key, value): value is the text of a number, a boolean
-//   (true/false/1/0) or a string; keys are the Options field names
-//   (method, boundary = features|corners|fixed, feature_angle_deg,
-//   w_orthogonality, w_straightness, w_align, alpha, beta, w_regularization,
-//   max_iter, untangle_max_iter, polish_max_iter, max_boundary_deviation,
-//   time_limit_s, threads). Throws hexframe::Error naming the key on an
-//   unknown key or a value that does not parse.
 // parse_flat_json(text): a JSON object whose values are numbers, strings,
-//   booleans or null (no nesting), as (key, value text) pairs in order.
-//   Throws hexframe::Error "options: byte N: cause" on malformed text.
+//   booleans or null (no nesting), as (key, value text) pairs in order;
+//   true/false become "1"/"0", null pairs are left out.
+//   Throws hexframe::Error "options:byte N: cause" on malformed text.
+// set_json_options(options, text): parse_flat_json, then the registry's
+//   set_option for each pair (keyword spelling in unknown-name messages).
+//   Throws hexframe::Error; *unknown_name (if given) says whether the
+//   refused pair had an unknown name rather than a bad value.
 // Cost: linear in the text.
 #pragma once
 
@@ -23,11 +22,8 @@
 
 namespace hexframe::gmsh {
 
-void set_option(Options& options, const std::string& key, const std::string& value);
-
 std::vector<std::pair<std::string, std::string>> parse_flat_json(const std::string& text);
 
-// The keys set_option accepts, for --help texts and errors.
-const std::vector<std::string>& option_keys();
+void set_json_options(Options& options, const std::string& text, bool* unknown_name = nullptr);
 
 }  // namespace hexframe::gmsh

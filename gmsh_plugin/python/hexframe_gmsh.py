@@ -11,10 +11,10 @@ Use it in a script that did ``import gmsh`` and meshed a model with hexahedra::
     print(report["input"]["min_sj"], "->", report["output"]["min_sj"])
     gmsh.write("part.msh")
 
-``optimize(progress=None, **options)`` takes the fields of hexframe::Options as keywords
-(method, boundary, alpha, beta, max_iter, w_orthogonality, w_straightness,
-w_align, w_regularization, untangle_max_iter, polish_max_iter,
-max_boundary_deviation, time_limit_s, threads, feature_angle_deg), moves the
+``optimize(progress=None, **options)`` takes hexframe's options as keywords:
+the names of ``hexframe optimize --help`` with ``_`` for ``-`` (alpha,
+max_iter, time_limit, feature_angle, boundary="corners", ...; ``options()``
+lists them with type, default, range and help). It moves the
 nodes of the same in-process Gmsh model with gmsh.model.mesh.setNode (with new
 parametric coordinates, every boundary node on its CAD entity) and returns the
 report as a dict: hexes, vertices, input/output quality (min_sj, avg_sj,
@@ -23,7 +23,9 @@ inverted, below_0_2, below_0_5, histogram), stages, kept_input, and "gmsh"
 given, is called as progress(stage, iteration, max_iter, min_sj, inverted)
 after each optimizer iteration; returning False cancels.
 
-Errors raise HexframeError (bad options: ValueError); the model is unchanged
+Errors raise HexframeError; an unknown keyword raises TypeError and a bad
+value ValueError, with the message every hexframe front end gives (e.g.
+"option --alpha: -5 is out of range [0, inf)"). The model is unchanged
 then. The shared library libhexframe_gmsh_c.so is found next to this file,
 in ../lib, or at $HEXFRAME_GMSH_LIB. It links the same libgmsh.so as Gmsh's
 Python module, so both see one Gmsh.
@@ -33,7 +35,7 @@ import ctypes
 import json
 import os
 
-__all__ = ["optimize", "version", "HexframeError", "library_path"]
+__all__ = ["optimize", "options", "version", "HexframeError", "library_path"]
 
 
 class HexframeError(RuntimeError):
@@ -71,6 +73,8 @@ def _load():
         lib.hexframe_gmsh_free.restype = None
         lib.hexframe_gmsh_version.argtypes = []
         lib.hexframe_gmsh_version.restype = ctypes.c_char_p
+        lib.hexframe_gmsh_options.argtypes = []
+        lib.hexframe_gmsh_options.restype = ctypes.c_char_p
         _lib = lib
     return _lib
 
@@ -78,6 +82,22 @@ def _load():
 def version():
     """hexframe's version string."""
     return _load().hexframe_gmsh_version().decode()
+
+
+def options():
+    """The options optimize() takes, as a list of dicts (name, keyword, group,
+    type, default, min, max, min_open, max_open, choices, aliases, help), in
+    the order of ``hexframe optimize --help``."""
+    return json.loads(_load().hexframe_gmsh_options().decode())
+
+
+def _option_value(value):
+    """A keyword's value for the options JSON. Numbers, strings and booleans
+    pass as they are; anything else goes as its text, so that the core (which
+    checks the name first) refuses it with its own message."""
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
 
 
 def optimize(progress=None, **options):
@@ -90,15 +110,7 @@ def optimize(progress=None, **options):
     re-raised here.
     """
     lib = _load()
-    clean = {}
-    for key, value in options.items():
-        if value is None:
-            continue
-        if isinstance(value, bool):
-            value = int(value)
-        elif not isinstance(value, (int, float, str)):
-            raise ValueError("option %s: expected a number or a string, got %r" % (key, value))
-        clean[key] = value
+    clean = {key: _option_value(value) for key, value in options.items() if value is not None}
     errors = []
 
     def trampoline(stage, iteration, max_iter, min_sj, inverted, _user):
@@ -120,6 +132,8 @@ def optimize(progress=None, **options):
     if errors:
         raise errors[0]
     if code == 2:
+        if report.get("unknown_option"):
+            raise TypeError(report.get("error", "unknown option"))
         raise ValueError(report.get("error", "bad options"))
     if code != 0:
         raise HexframeError(report.get("error", "hexframe_gmsh_optimize failed (%d)" % code))

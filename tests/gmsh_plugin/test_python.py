@@ -89,12 +89,47 @@ class OptimizeInProcess(unittest.TestCase):
 
     def test_bad_options(self):
         box_minus_cylinder(0.6)
-        with self.assertRaises(ValueError):
-            hexframe_gmsh.optimize(no_such_option=1)
-        with self.assertRaises(ValueError):
-            hexframe_gmsh.optimize(method="sideways")
+        before = gmsh.model.mesh.getNodes()[1]
+        # An unknown keyword is a TypeError naming it, whatever its value.
+        with self.assertRaises(TypeError) as ctx:
+            hexframe_gmsh.optimize(volumes=[1])
+        self.assertTrue(str(ctx.exception).startswith('unknown option "volumes" (closest: '),
+                        str(ctx.exception))
+        with self.assertRaises(TypeError) as ctx:
+            hexframe_gmsh.optimize(time_limt=5)
+        self.assertIn("closest: time_limit", str(ctx.exception))
         with self.assertRaises(ValueError):
             hexframe_gmsh.optimize(max_iter=[1, 2])
+        # The same bad values, the same messages as hexframe optimize,
+        # hexframe-gmsh and wasm (the core's option registry).
+        for kwargs, message in [
+                ({"alpha": -5}, "option --alpha: -5 is out of range [0, inf)"),
+                ({"feature_angle": 180}, "option --feature-angle: 180 is out of range (0, 180)"),
+                ({"time_limit": -1}, "option --time-limit: -1 is out of range [0, inf)"),
+                ({"method": "sideways"},
+                 'option --method: expected auto, frame, untangle or polish, got "sideways"'),
+                ({"max_iter": 2.5}, 'option --max-iter: expected an integer, got "2.5"')]:
+            with self.assertRaises(ValueError) as ctx:
+                hexframe_gmsh.optimize(**kwargs)
+            self.assertEqual(str(ctx.exception), message)
+        self.assertEqual(list(gmsh.model.mesh.getNodes()[1]), list(before))
+
+    def test_options_from_the_registry(self):
+        listed = hexframe_gmsh.options()
+        names = [o["keyword"] for o in listed]
+        for keyword in ("alpha", "time_limit", "feature_angle", "min_edge_ratio", "polish_release"):
+            self.assertIn(keyword, names)
+        alpha = next(o for o in listed if o["name"] == "alpha")
+        self.assertEqual((alpha["default"], alpha["min"], alpha["max"]), (100, 0, None))
+        # Every option is taken as a keyword at its default, and the
+        # deprecated spellings still work.
+        box_minus_cylinder(0.6)
+        defaults = {o["keyword"]: o["default"] for o in listed}
+        report = hexframe_gmsh.optimize(**defaults)
+        self.assertGreater(report["hexes"], 0)
+        report = hexframe_gmsh.optimize(method="polish", polish_max_iter=2, time_limit_s=100,
+                                        feature_angle_deg=35)
+        self.assertGreater(report["hexes"], 0)
 
     def test_error_leaves_gmsh_usable(self):
         gmsh.model.add("no_mesh")

@@ -41,8 +41,9 @@ TEST(CliOptions, HelpListsEveryRegistryOptionWithDefaultAndRange) {
     const std::size_t next = r.output.find("\n  --", at + 1);
     const std::string entry = r.output.substr(at, next - at);
     EXPECT_NE(entry.find("default: " + option_default(s)), std::string::npos) << entry;
-    if (s.type == OptionType::Number || s.type == OptionType::Integer)
+    if (s.type == OptionType::Number || s.type == OptionType::Integer) {
       EXPECT_NE(entry.find("range: " + option_range(s)), std::string::npos) << entry;
+    }
   }
 }
 

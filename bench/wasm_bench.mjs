@@ -163,10 +163,10 @@ function make_meshes(sizes) {
 
 // ------------------------------------------------------------------ native
 
+// wasm keywords to CLI flags: the option registry's one rule, _ for -.
 function cli_flags(options) {
-  const names = { feature_angle_deg: 'feature-angle', time_limit_s: 'time-limit' };
   const flags = [];
-  for (const [k, v] of Object.entries(options)) flags.push(`--${names[k] || k.replace(/_/g, '-')}`, String(v));
+  for (const [k, v] of Object.entries(options)) flags.push(`--${k.replace(/_/g, '-')}`, String(v));
   return flags;
 }
 

@@ -56,8 +56,8 @@ OptionSpec with_alias(OptionSpec s, const char* alias) {
 
 const char* const kMethods[] = {"auto", "frame", "untangle", "polish"};
 
-std::vector<OptionSpec> build_registry() {
-  std::vector<OptionSpec> r;
+// The declarations, one function per help group, in help order.
+void add_pipeline_and_boundary(std::vector<OptionSpec>& r) {
   OptionSpec method{"method", "pipeline", OptionType::Choice,
                     "auto: frame, then untangle only if hexes are still inverted, then polish "
                     "(frame is skipped on a valid input whose interior vertices are mostly "
@@ -86,7 +86,9 @@ std::vector<OptionSpec> build_registry() {
       number("feature-angle", "boundary", 0, true, 180, true, HF_NUMBER(boundary.feature_angle_deg),
              "dihedral angle, in degrees, above which a boundary edge is a feature"),
       "feature-angle-deg")));
+}
 
+void add_frame(std::vector<OptionSpec>& r) {
   const char* f = "frame stage";
   r.push_back(basic(integer("max-iter", f, 0, HF_INTEGER(max_iter),
                             "frame-stage iterations (targets, solve, rebuild)")));
@@ -123,7 +125,9 @@ std::vector<OptionSpec> build_registry() {
                      HF_NUMBER(frame_handoff_fraction),
                      "the frame stage stops once at most this fraction of hexes is inverted, "
                      "for the untangler to finish (0: until none is)"));
+}
 
+void add_untangle(std::vector<OptionSpec>& r) {
   const char* u = "untangle stage";
   r.push_back(integer("untangle-max-iter", u, 0, HF_INTEGER(untangle_max_iter),
                       "untangle outer iterations"));
@@ -136,7 +140,9 @@ std::vector<OptionSpec> build_registry() {
   r.push_back(boolean("untangle-rescue", u, HF_BOOL(untangle_rescue),
                       "when inversions remain, release the boundary near them step by step "
                       "(boundary features only)"));
+}
 
+void add_polish(std::vector<OptionSpec>& r) {
   const char* p = "polish stage";
   r.push_back(integer("polish-max-iter", p, 0, HF_INTEGER(polish_max_iter),
                       "polish rounds (work-queue passes)"));
@@ -156,7 +162,9 @@ std::vector<OptionSpec> build_registry() {
                       "(boundary features only)"));
   r.push_back(integer("polish-mean-sweeps", p, 0, HF_INTEGER(polish_mean_sweeps),
                       "sweeps raising the mean SJ after the minimum is secured (0: off)"));
+}
 
+void add_guards(std::vector<OptionSpec>& r) {
   const char* g = "guards";
   r.push_back(number("min-edge-ratio", g, 0, false, 1, true, HF_NUMBER(min_edge_ratio),
                      "no move takes a hex's edge ratio (shortest/longest edge) below this; a "
@@ -170,6 +178,15 @@ std::vector<OptionSpec> build_registry() {
                                "time-limit-s")));
   r.push_back(integer("threads", g, 0, HF_INTEGER(threads),
                       "worker threads (0: all cores); results do not depend on it"));
+}
+
+std::vector<OptionSpec> build_registry() {
+  std::vector<OptionSpec> r;
+  add_pipeline_and_boundary(r);
+  add_frame(r);
+  add_untangle(r);
+  add_polish(r);
+  add_guards(r);
   return r;
 }
 

@@ -21,10 +21,14 @@
 //                            (owning hex per quad)} or {error}
 //   positions(handle)        -> Float64Array of the current points, or {error}
 //   optimize(handle, options, progress) options: undefined or a plain object whose keys
-//                            are Options fields (method, alpha, beta, max_iter,
-//                            boundary: "features"|"corners"|"fixed",
-//                            feature_angle_deg, w_orthogonality, ...); unknown
-//                            keys or wrong types are errors. progress: a JS
+//                            are the option registry's keywords (options()
+//                            lists them: alpha, max_iter, time_limit,
+//                            boundary: "features"|"corners"|"fixed", ...;
+//                            hexframe/optimize/option_registry.h). Values are
+//                            numbers, strings or booleans; an unknown key or a
+//                            bad value is an error with the registry's message
+//                            (the same as every front end's). threads is
+//                            checked, then ignored (always 1 here). progress: a JS
 //                            function or undefined, called with {stage,
 //                            iteration, max_iter, min_sj, inverted}; returning
 //                            exactly false cancels. Moves the mesh's points
@@ -36,6 +40,10 @@
 //                            -> {bytes: Uint8Array} in the input's format
 //                            (lossless: untouched bytes copied) or {error}
 //   release(handle)          frees the mesh -> {ok} or {error}
+//   options()                the option registry (options_json's array): per
+//                            option name, keyword, group, type, default,
+//                            min/max or choices, help; the web form is built
+//                            from it
 //   version()                "0.1.0"
 //
 // Errors: every function catches hexframe::Error, std::bad_alloc and
@@ -56,6 +64,7 @@
 #include "hexframe/analysis/topology.h"
 #include "hexframe/api.h"
 #include "hexframe/io/by_extension.h"
+#include "hexframe/optimize/option_registry.h"
 
 using emscripten::val;
 
@@ -155,66 +164,37 @@ int int_field(const val& value, const std::string& key) {
   return static_cast<int>(x);
 }
 
-std::string string_field(const val& value, const std::string& key) {
-  if (!value.isString()) throw Error("optimize: option '" + key + "' must be a string");
-  return value.as<std::string>();
+// The text set_option reads for a JS value: a number in its shortest
+// round-trip form (so the core sees exactly the double JS holds), a string as
+// it is, a boolean as true/false, anything else as String(value), which the
+// registry then refuses with its usual message.
+std::string option_text(const val& value) {
+  if (value.isNumber()) return format_number(value.as<double>());
+  if (value.isString()) return value.as<std::string>();
+  if (value.isTrue()) return "true";
+  if (value.isFalse()) return "false";
+  return val::global("String")(value).as<std::string>();
 }
 
-// Options from a plain JS object; absent keys keep the core's defaults.
+// Options from a plain JS object through the registry; absent keys (and
+// undefined or null values) keep the core's defaults.
 Options options_of(const val& js) {
   Options o;
-  o.threads = 1;  // no pthreads in this build; results do not depend on it
-  if (js.isUndefined() || js.isNull()) return o;
-  const val keys = val::global("Object").call<val>("keys", js);
-  const int nkeys = keys["length"].as<int>();
-  for (int i = 0; i < nkeys; ++i) {
-    const std::string key = keys[i].as<std::string>();
-    const val value = js[key];
-    if (value.isUndefined()) continue;
-    if (key == "method") {
-      o.method = string_field(value, key);
-      if (o.method != "auto" && o.method != "frame" && o.method != "untangle" &&
-          o.method != "polish")
-        throw Error("optimize: method must be auto, frame, untangle or polish, not '" +
-                    o.method + "'");
-    } else if (key == "boundary") {
-      const std::string mode = string_field(value, key);
-      if (mode == "features") o.boundary.mode = BoundaryMode::Features;
-      else if (mode == "corners") o.boundary.mode = BoundaryMode::Corners;
-      else if (mode == "fixed") o.boundary.mode = BoundaryMode::Fixed;
-      else throw Error("optimize: boundary must be features, corners or fixed, not '" + mode + "'");
-    } else if (key == "feature_angle_deg") {
-      o.boundary.feature_angle_deg = number_field(value, key);
-    } else if (key == "w_orthogonality") {
-      o.w_orthogonality = number_field(value, key);
-    } else if (key == "w_straightness") {
-      o.w_straightness = number_field(value, key);
-    } else if (key == "w_align") {
-      o.w_align = number_field(value, key);
-    } else if (key == "alpha") {
-      o.alpha = number_field(value, key);
-    } else if (key == "beta") {
-      o.beta = number_field(value, key);
-    } else if (key == "w_regularization") {
-      o.w_regularization = number_field(value, key);
-    } else if (key == "max_iter") {
-      o.max_iter = int_field(value, key);
-    } else if (key == "untangle_max_iter") {
-      o.untangle_max_iter = int_field(value, key);
-    } else if (key == "polish_max_iter") {
-      o.polish_max_iter = int_field(value, key);
-    } else if (key == "max_boundary_deviation") {
-      o.max_boundary_deviation = number_field(value, key);
-    } else if (key == "time_limit_s") {
-      o.time_limit_s = number_field(value, key);
-    } else if (key == "threads") {
-      int_field(value, key);  // accepted for symmetry with the CLI; always 1 here
-    } else {
-      throw Error("optimize: unknown option '" + key + "'");
+  if (!js.isUndefined() && !js.isNull()) {
+    const val keys = val::global("Object").call<val>("keys", js);
+    const int nkeys = keys["length"].as<int>();
+    for (int i = 0; i < nkeys; ++i) {
+      const std::string key = keys[i].as<std::string>();
+      const val value = js[key];
+      if (value.isUndefined() || value.isNull()) continue;
+      set_option(o, key, option_text(value), OptionSpelling::Keyword);
     }
   }
+  o.threads = 1;  // no pthreads in this build; results do not depend on it
   return o;
 }
+
+val options_list() { return val::global("JSON").call<val>("parse", options_json()); }
 
 val summary_object(const QualitySummary& q) {
   val out = val::object();
@@ -390,5 +370,6 @@ EMSCRIPTEN_BINDINGS(hexframe) {
   function("perturb", &hexframe::perturb_mesh);
   function("save", &hexframe::save);
   function("release", &hexframe::release);
+  function("options", &hexframe::options_list);
   function("version", &hexframe::version_string);
 }

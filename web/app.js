@@ -28,6 +28,7 @@ const page = {
   view_failed: false,
   download_url: null,
   silent_reload: false,
+  form_built: false,  // the options form, built once from the first worker's registry
 };
 
 function set_state(state) {
@@ -110,6 +111,7 @@ function on_worker_message(msg) {
   switch (msg.type) {
     case 'ready':
       page.worker_ready = true;
+      if (!page.form_built) build_options_form(msg.options);
       $('version').textContent = `version ${msg.version}`;
       set_state(document.body.dataset.state);
       break;
@@ -234,17 +236,68 @@ function clear_result() {
 
 // ---------------------------------------------------------------- options
 
+// The form lists the option registry (hexframe.options(), the same list as
+// `hexframe optimize --help`): basic options in view, the rest under "More
+// options". Field names are the registry's keywords, initial values its
+// defaults; the core checks ranges and its message is shown as it is.
+// threads is left out: this build runs on one thread.
+function build_options_form(options) {
+  const form = $('options');
+  form.textContent = '';
+  const more = document.createElement('details');
+  const summary = document.createElement('summary');
+  summary.textContent = 'More options';
+  more.append(summary);
+  for (const o of options) {
+    if (o.keyword === 'threads') continue;
+    const label = document.createElement('label');
+    label.title = option_title(o);
+    label.append(o.name);
+    let field;
+    if (o.type === 'choice' || o.type === 'bool') {
+      field = document.createElement('select');
+      for (const c of o.type === 'choice' ? o.choices : ['true', 'false']) {
+        const opt = document.createElement('option');
+        opt.value = opt.textContent = c;
+        field.append(opt);
+      }
+      field.value = String(o.default);
+    } else {
+      field = document.createElement('input');
+      field.type = 'number';
+      field.step = o.type === 'integer' ? '1' : 'any';
+      if (o.min !== null && !o.min_open) field.min = String(o.min);
+      if (o.max !== null && !o.max_open) field.max = String(o.max);
+      field.value = String(o.default);
+    }
+    field.name = o.keyword;
+    field.dataset.type = o.type;
+    label.append(field);
+    (o.basic ? form : more).append(label);
+  }
+  form.append(more);
+  page.form_built = true;
+}
+
+function option_title(o) {
+  let range = '';
+  if (o.type === 'number' || o.type === 'integer') {
+    range = `; range ${o.min_open ? '(' : '['}${o.min === null ? '-inf' : o.min}, ` +
+      `${o.max === null ? 'inf' : o.max}${o.max_open || o.max === null ? ')' : ']'}`;
+  }
+  return `${o.help} (default ${o.default}${range})`;
+}
+
 function read_options() {
   const form = $('options');
   const options = {};
   for (const el of form.querySelectorAll('input, select')) {
     if (el.tagName === 'SELECT') {
-      options[el.name] = el.value;
+      options[el.name] = el.dataset.type === 'bool' ? el.value === 'true' : el.value;
       continue;
     }
     const x = Number(el.value);
     if (el.value.trim() === '' || !Number.isFinite(x)) throw new Error(`${el.name} must be a number`);
-    if (el.step === '1' && !Number.isInteger(x)) throw new Error(`${el.name} must be a whole number`);
     options[el.name] = x;
   }
   return options;

@@ -8,7 +8,9 @@
 //       cross-origin isolated, a nonzero Int32 at index 0 cancels at the next
 //       progress callback. Otherwise the page cancels by terminating us.
 // Messages out:
-//   {type: 'ready', version}
+//   {type: 'ready', version, options}  options: the option registry
+//       (hexframe.options(): name, keyword, type, default, range, help), from
+//       which the page builds its form
 //   {type: 'loaded', info, quality, geometry}      typed arrays transferred;
 //       geometry.bounds = {center, radius} of the boundary (surface_arrays.js)
 //   {type: 'progress', stage, iteration, max_iter, min_sj, inverted, seconds}
@@ -57,7 +59,7 @@ function warm_up() {
 const ready = createHexframe().then((module) => {
   hexframe = module;
   try { warm_up(); } catch (e) { /* a warm-up failure only costs speed */ }
-  postMessage({ type: 'ready', version: hexframe.version() });
+  postMessage({ type: 'ready', version: hexframe.version(), options: hexframe.options() });
 }, (e) => {
   postMessage({ type: 'error', during: 'start', fatal: true,
     message: `the WebAssembly module could not start: ${e && e.message ? e.message : String(e)}` });

@@ -120,12 +120,63 @@ test('malformed input gives an error message, never a throw', () => {
   assert.match(hexframe.save(987654, undefined).error, /no mesh/);
   assert.match(hexframe.release(987654).error, /no mesh/);
   const info = load_file(files.box);
-  assert.match(hexframe.optimize(info.handle, { no_such_option: 1 }, null).error, /unknown option 'no_such_option'/);
+  assert.match(hexframe.optimize(info.handle, { no_such_option: 1 }, null).error, /^unknown option "no_such_option" \(closest: /);
   assert.match(hexframe.optimize(info.handle, { method: 'magic' }, null).error, /method/);
   assert.match(hexframe.optimize(info.handle, { alpha: 'big' }, null).error, /alpha/);
   assert.match(hexframe.optimize(info.handle, { max_iter: 2.5 }, null).error, /integer/);
   assert.match(hexframe.save(info.handle, { msh_version: 99 }).error || '', /./);
   hexframe.release(info.handle);
+});
+
+// The option registry (hexframe/optimize/option_registry.h) is the one
+// source of names, ranges and messages: wasm refuses the same bad values
+// as the native CLI with the same words, lists every option, and takes the
+// deprecated keywords.
+test('options come from the registry: same names and messages as the CLI', { skip: !have_cli && 'no native CLI' }, () => {
+  const listed = hexframe.options();
+  const by_keyword = Object.fromEntries(listed.map((o) => [o.keyword, o]));
+  for (const k of ['alpha', 'feature_angle', 'time_limit', 'min_edge_ratio', 'polish_release', 'boundary'])
+    assert.ok(by_keyword[k], `options() lists ${k}`);
+  assert.equal(by_keyword.alpha.default, 100);
+  assert.equal(by_keyword.alpha.min, 0);
+  assert.equal(by_keyword.alpha.max, null);
+  assert.deepEqual(by_keyword.method.choices, ['auto', 'frame', 'untangle', 'polish']);
+  const help = run_cli(['optimize', '--help']).stdout;
+  for (const o of listed) assert.ok(help.includes(`  --${o.name} `), `--help lists --${o.name}`);
+
+  const info = load_file(files.box);
+  const cases = [
+    [{ alpha: -5 }, ['--alpha', '-5']],
+    [{ feature_angle: 180 }, ['--feature-angle', '180']],
+    [{ time_limit: -1 }, ['--time-limit', '-1']],
+    [{ feature_angle_deg: 0 }, ['--feature-angle-deg', '0']],
+    [{ max_iter: 2.5 }, ['--max-iter', '2.5']],
+    [{ polish_release: 'maybe' }, ['--polish-release', 'maybe']],
+    [{ boundary: 'loose' }, ['--boundary', 'loose']],
+  ];
+  for (const [options, flags] of cases) {
+    const mine = hexframe.optimize(info.handle, options, null).error;
+    const native = run_cli(['optimize', files.box, '-o', join(work, 'never.msh'), ...flags]);
+    assert.equal(native.status, 2);
+    assert.equal(`hexframe: ${mine}\n`, native.stderr, JSON.stringify(options));
+  }
+  assert.equal(hexframe.optimize(info.handle, { alpha: -5 }, null).error,
+    'option --alpha: -5 is out of range [0, inf)');
+  assert.equal(hexframe.optimize(info.handle, { time_limit: -1 }, null).error,
+    'option --time-limit: -1 is out of range [0, inf)');
+  // Every option at its default is accepted; the old keywords still work.
+  const defaults = Object.fromEntries(listed.map((o) => [o.keyword, o.default]));
+  assert.equal(hexframe.optimize(info.handle, defaults, null).error, undefined);
+  assert.equal(hexframe.reset(info.handle).error, undefined);
+  assert.equal(hexframe.optimize(info.handle, { time_limit_s: 100, feature_angle_deg: 40, max_iter: 1 }, null).error, undefined);
+  hexframe.release(info.handle);
+  // Fractional values reach the core as the same doubles as the CLI's text
+  // (on a perturbed box, so that they steer the result).
+  const perturbed = join(work, 'box_perturbed_options.msh');
+  assert.equal(run_cli(['perturb', files.box, '-o', perturbed, '--amount', '0.4', '--seed', '5']).status, 0);
+  const r = optimize_both(perturbed, { feature_angle: 50.5, polish_step: 0.3, w_regularization: 0.002 },
+    ['--feature-angle', '50.5', '--polish-step', '0.3', '--w-regularization', '0.002'], 'box_fractional_options');
+  assert.ok(r.identical, `fractional options: files differ (max coordinate difference ${r.diff})`);
 });
 
 test('load and quality agree with an independent computation', () => {

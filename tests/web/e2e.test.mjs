@@ -234,6 +234,30 @@ test('upload a Gmsh mesh, optimize, download: the file checks out independently'
   }
 });
 
+test('the options form is the option registry, and a bad value gets the core\'s message', async () => {
+  const context = await launch();
+  try {
+    const { page, problems } = await open_page(context);
+    const fields = await page.evaluate(() => Object.fromEntries(
+      [...document.querySelectorAll('#options input, #options select')].map((el) => [el.name, el.value])));
+    for (const k of ['method', 'boundary', 'feature_angle', 'alpha', 'time_limit', 'min_edge_ratio', 'polish_release'])
+      assert.ok(k in fields, `the form has ${k}: ${Object.keys(fields)}`);
+    assert.ok(!('threads' in fields), 'no threads field in a one-thread build');
+    assert.equal(fields.alpha, '100');
+    assert.equal(fields.polish_max_iter, '100', 'defaults are the core\'s');
+    await page.setInputFiles('#file', part_msh);
+    await wait_state(page, ['loaded', 'error'], 60000);
+    await page.fill('#options input[name="alpha"]', '-5');
+    await page.click('#optimize');
+    await wait_state(page, ['error', 'done'], 60000);
+    assert.equal(await page.textContent('#message'),
+      'Optimization failed: option --alpha: -5 is out of range [0, inf)');
+    assert.deepEqual(problems, []);
+  } finally {
+    await context.close();
+  }
+});
+
 test('a malformed file gives a readable message and the error state', async () => {
   const context = await launch();
   try {

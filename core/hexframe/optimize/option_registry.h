@@ -31,11 +31,11 @@
 //   option --polish-release: expected true or false, got "maybe"
 //   option --method: expected auto, frame, untangle or polish, got "fast"
 //   option --alpha: -5 is out of range [0, inf)
-//   unknown option "volumes" (closest: --untangle-rings, --threads, --beta)
-// The unknown-name message lists the three closest names (edit distance),
-// in flag or keyword spelling as the front end asks.
-// Cost: set_option is linear in the number of options; nothing allocates
-// beyond the message strings.
+//   unknown option "time_limt" (closest: time_limit, ...two more)
+// The unknown-name message lists the three closest names (edit distance,
+// ties in help order), in flag or keyword spelling as the front end asks.
+// Cost: set_option is linear in the number of options (and, for an unknown
+// name, in the total length of the names).
 #pragma once
 
 #include <string>

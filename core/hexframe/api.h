@@ -51,6 +51,8 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
 // optimize/quality_order.h (more collapsed hexes, more inverted, or as many
 // inverted and a lower min SJ) or its boundary leaves the bound, the input
 // positions are kept and Report::kept_input is set.
+// Options outside their ranges (optimize/option_registry.h) throw
+// hexframe::Error before anything moves.
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
                 const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
 // The same with the mesh's topology from read_mesh, so that it is not built

@@ -8,6 +8,10 @@ For each of the six *_in.mesh / *_out.mesh pairs in a directory (default:
 mesh and exits 1 when
 
   - an output has an inverted hex (SJ <= 0) or kept its tangled input, or
+  - an output has a hex whose edge ratio (shortest/longest edge) is below
+    min(the input's lowest, RATIO_BOUND), or a collapsed hex (ratio < 1e-3)
+    the input did not have: the scaled Jacobian cannot see a collapsing
+    edge, and a minimum bought with one does not count, or
   - its min SJ is not above the published output's, unless the mesh is in
     KNOWN_SHORTFALLS (then the row says "not met (known)" and only validity
     is required; a known shortfall that is met again is reported, so the
@@ -31,6 +35,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+RATIO_BOUND = 0.05
 NAMES = ["block", "block_stresstest", "bunny", "cap", "dragon", "hanger_stresstest"]
 # name -> why hexframe's min SJ is below edge-cone's there (validity is still required).
 KNOWN_SHORTFALLS = {
@@ -55,7 +60,8 @@ def main(argv):
         print("edge_cone_check: %s: not an executable (build it first)" % args.cli, file=sys.stderr)
         return 2
     failures = []
-    print("| mesh | input min SJ / inv. | hexframe min SJ / inv. | edge-cone min SJ | target |")
+    print("| mesh | input min SJ / inv. / edge ratio | hexframe min SJ / inv. / edge ratio |"
+          " edge-cone min SJ / edge ratio | target |")
     print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for name in NAMES:
@@ -75,7 +81,12 @@ def main(argv):
             valid = got["inverted"] == 0
             beats = got["min_sj"] > published["min_sj"]
             known = KNOWN_SHORTFALLS.get(name)
-            if not valid:
+            bound = min(inp["min_edge_ratio"], RATIO_BOUND)
+            if got["min_edge_ratio"] < bound or got["collapsed"] > inp["collapsed"]:
+                verdict = "FAILED: edge ratio %.3g below %.3g (%d collapsed)" % (
+                    got["min_edge_ratio"], bound, got["collapsed"])
+                failures.append(name)
+            elif not valid:
                 verdict = "FAILED: %d inverted remain%s" % (got["inverted"],
                                                             " (kept the input)" if report["kept_input"] else "")
                 failures.append(name)
@@ -86,9 +97,10 @@ def main(argv):
             else:
                 verdict = "FAILED: not above edge-cone"
                 failures.append(name)
-            print("| %s | %.3f / %d | %.3f / %d | %.3f | %s |" % (
-                name, inp["min_sj"], inp["inverted"], got["min_sj"], got["inverted"],
-                published["min_sj"], verdict), flush=True)
+            print("| %s | %.3f / %d / %.3f | %.3f / %d / %.3f | %.3f / %.3f | %s |" % (
+                name, inp["min_sj"], inp["inverted"], inp["min_edge_ratio"], got["min_sj"],
+                got["inverted"], got["min_edge_ratio"], published["min_sj"],
+                published["min_edge_ratio"], verdict), flush=True)
     if failures:
         print("edge_cone_check: failed on %s" % ", ".join(failures), file=sys.stderr)
         return 1

@@ -80,9 +80,20 @@ def fmt(x, digits=3):
     return "-" if x is None else f"{x:.{digits}f}"
 
 
+def cond(q):
+    """Largest condition number; the JSON's 1e30 stands for infinity (an inverted frame)."""
+    c = q.get("max_condition")
+    return "-" if c is None else ("inf" if c >= 1e30 else f"{c:.3g}")
+
+
+def edges(q):
+    """Lowest edge ratio (shortest/longest edge), collapsed hexes (< 1e-3), max condition."""
+    return f"{q['min_edge_ratio']:.3g} / {q['collapsed']} / {cond(q)}"
+
+
 def markdown(rows):
-    lines = ["| mesh | hexes | input min / mean SJ | inv. | hexframe min / mean SJ | inv. | bnd. dev. | time s | stages (iterations) | edge-cone min / mean | Laplacian min / mean (inv.) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| mesh | hexes | input min / mean SJ | inv. | input edge ratio / coll. / cond. | hexframe min / mean SJ | inv. | hexframe edge ratio / coll. / cond. | bnd. dev. | time s | stages (iterations) | edge-cone min / mean, edge ratio / cond. | Laplacian min / mean (inv.), edge ratio |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         i, h = r["input"], r["hexframe"]
         o = h["output"]
@@ -90,11 +101,11 @@ def markdown(rows):
         ec = r.get("edge_cone")
         lap = r.get("laplacian")
         lines.append(
-            f"| {r['mesh']} | {i['hexes']} | {fmt(i['min_sj'])} / {fmt(i['avg_sj'])} | {i['inverted']} | "
-            f"{fmt(o['min_sj'])} / {fmt(o['avg_sj'])} | {o['inverted']} | {h['boundary_deviation']:.2e} | "
+            f"| {r['mesh']} | {i['hexes']} | {fmt(i['min_sj'])} / {fmt(i['avg_sj'])} | {i['inverted']} | {edges(i)} | "
+            f"{fmt(o['min_sj'])} / {fmt(o['avg_sj'])} | {o['inverted']} | {edges(o)} | {h['boundary_deviation']:.2e} | "
             f"{h['seconds']:.2f} | {stages or '-'}{' (kept input)' if h['kept_input'] else ''} | "
-            f"{(fmt(ec['min_sj']) + ' / ' + fmt(ec['avg_sj'])) if ec else ''} | "
-            f"{(fmt(lap['min_sj']) + ' / ' + fmt(lap['avg_sj']) + ' (' + str(lap['inverted']) + ')') if lap else 'n/a'} |")
+            f"{(fmt(ec['min_sj']) + ' / ' + fmt(ec['avg_sj']) + ', ' + format(ec['min_edge_ratio'], '.3g') + ' / ' + cond(ec)) if ec else ''} | "
+            f"{(fmt(lap['min_sj']) + ' / ' + fmt(lap['avg_sj']) + ' (' + str(lap['inverted']) + '), ' + format(lap['min_edge_ratio'], '.3g')) if lap else 'n/a'} |")
     return "\n".join(lines)
 
 
@@ -122,9 +133,15 @@ def targets(rows, held, total):
     ec_rows = [r for r in rows if "edge_cone" in r]
     for r in ec_rows:
         h = r["hexframe"]
-        met = h["output"]["min_sj"] >= r["edge_cone"]["min_sj"] and h["boundary_deviation"] <= 0.005
-        lines.append(f"- {r['mesh']}: min SJ {h['output']['min_sj']:.3f} vs edge-cone {r['edge_cone']['min_sj']:.3f}, "
+        o = h["output"]
+        ratio_ok = o["min_edge_ratio"] >= min(r["input"]["min_edge_ratio"], 0.05) and o["collapsed"] == 0
+        met = o["min_sj"] >= r["edge_cone"]["min_sj"] and h["boundary_deviation"] <= 0.005 and ratio_ok
+        lines.append(f"- {r['mesh']}: min SJ {o['min_sj']:.3f} vs edge-cone {r['edge_cone']['min_sj']:.3f}, "
+                     f"edge ratio {o['min_edge_ratio']:.3f} (bound {min(r['input']['min_edge_ratio'], 0.05):.3f}), "
                      f"deviation {h['boundary_deviation']:.2e}: **{'met' if met else 'not met'}**.")
+    coll = [r["mesh"] for r in rows if r["hexframe"]["output"]["collapsed"] > r["input"]["collapsed"]]
+    lines.append(f"- No collapsed hex (edge ratio < 1e-3) that the input did not have: **{'met' if not coll else 'not met'}**"
+                 + ("" if not coll else f" ({', '.join(coll)})") + ".")
     lines.append(f"- The paper's claim (frame stage alone, <= 2 iterations, makes perturbed valid meshes inversion-free): "
                  f"holds for **{held} of {total}** perturbed copies that the noise left with inverted hexes.")
     slow = [r for r in rows if r["input"]["hexes"] <= 12000 and r["hexframe"]["seconds"] > 5]

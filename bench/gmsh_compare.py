@@ -127,19 +127,26 @@ def run_case(cli, tmp, name, size):
                              for s in report["stages"]], "gmsh": report["gmsh"]}}
 
 
+def cond(q):
+    c = q["max_condition"]
+    return "inf" if c >= 1e30 else "%.3g" % c  # 1e30: the JSON's infinity (an inverted frame)
+
+
 def q_cells(q):
-    return "%.3f | %.3f | %d | %d" % (q["min_sj"], q["avg_sj"], q["inverted"], q["below_0_2"])
+    return "%.3f | %.3f | %d | %d | %.3g / %d / %s" % (
+        q["min_sj"], q["avg_sj"], q["inverted"], q["below_0_2"], q["min_edge_ratio"], q["collapsed"],
+        cond(q))
 
 
 def table(results):
-    lines = ["| part | hexes | Gmsh generation (s) | input min / mean SJ | Relocate3D s | min SJ | mean SJ | inv. | <0.2 | "
-             "hexframe s | min SJ | mean SJ | inv. | <0.2 | on CAD (rel.) |",
-             "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| part | hexes | Gmsh generation (s) | input min / mean SJ, edge ratio / cond. | Relocate3D s | min SJ | mean SJ | inv. | <0.2 | edge ratio / coll. / cond. | "
+             "hexframe s | min SJ | mean SJ | inv. | <0.2 | edge ratio / coll. / cond. | on CAD (rel.) |",
+             "|---|---:|---:|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---|---:|"]
     for r in results:
-        rel, hf = r["relocate3d"], r["hexframe"]
-        lines.append("| %s | %d | %.2f | %.3f / %.3f | %.2f | %s | %.2f | %s | %.1e |" % (
-            r["part"], r["hexes"], r["generate_s"], r["input"]["min_sj"], r["input"]["avg_sj"],
-            rel["seconds"], q_cells(rel["quality"]), hf["seconds"], q_cells(hf["quality"]),
+        rel, hf, inp = r["relocate3d"], r["hexframe"], r["input"]
+        lines.append("| %s | %d | %.2f | %.3f / %.3f, %.3g / %s | %.2f | %s | %.2f | %s | %.1e |" % (
+            r["part"], r["hexes"], r["generate_s"], inp["min_sj"], inp["avg_sj"], inp["min_edge_ratio"],
+            cond(inp), rel["seconds"], q_cells(rel["quality"]), hf["seconds"], q_cells(hf["quality"]),
             hf["on_cad"]))
     lines.append("")
     lines.append("Targets (per row: met / rows):")
@@ -150,6 +157,9 @@ def table(results):
     lines.append("- zero inverted: " + count(lambda r: r["hexframe"]["quality"]["inverted"] == 0))
     lines.append("- min SJ at least twice Relocate3D's: " + count(
         lambda r: r["hexframe"]["quality"]["min_sj"] >= 2 * r["relocate3d"]["quality"]["min_sj"]))
+    lines.append("- no hex below min(input's edge ratio, 0.05), none collapsed (< 1e-3): " + count(
+        lambda r: r["hexframe"]["quality"]["min_edge_ratio"] >= min(r["input"]["min_edge_ratio"], 0.05)
+        and r["hexframe"]["quality"]["collapsed"] == 0))
     lines.append("- mean SJ at least 0.6: " + count(lambda r: r["hexframe"]["quality"]["avg_sj"] >= 0.6))
     lines.append("- nodes on the CAD (below 1e-9 of the diagonal): " + count(lambda r: r["hexframe"]["on_cad"] < 1e-9))
     lines.append("- hexframe's time at most Gmsh's generation time: " + count(

@@ -93,7 +93,11 @@ std::string report_json(const Report& r) {
   o << "],\"boundary_deviation\":" << num(r.boundary_deviation) << ",\"seconds\":" << num(r.seconds)
     << ",\"kept_input\":" << (r.kept_input ? "true" : "false")
     << ",\"cancelled\":" << (r.cancelled ? "true" : "false")
-    << ",\"folded_hexes\":" << r.folded_hexes << ",\"message\":" << str(r.message)
+    << ",\"folded_hexes\":" << r.folded_hexes << ",\"remaining_inverted\":[";
+  for (size_t i = 0; i < r.remaining_inverted.size(); ++i)
+    o << (i ? "," : "") << "{\"hex\":" << r.remaining_inverted[i].hex + 1 << ",\"reason\":"
+      << str(inverted_reason_name(r.remaining_inverted[i].reason)) << "}";
+  o << "],\"message\":" << str(r.message)
     << "}";
   return o.str();
 }

@@ -16,4 +16,14 @@ QualitySummary summarize(const QualityStats& s) {
   return q;
 }
 
+const char* inverted_reason_name(InvertedReason reason) {
+  switch (reason) {
+    case InvertedReason::Pinned: return "pinned";
+    case InvertedReason::Folded: return "folded";
+    case InvertedReason::AtBound: return "at the boundary bound";
+    case InvertedReason::NotReached: return "not reached";
+  }
+  return "not reached";
+}
+
 }  // namespace hexframe

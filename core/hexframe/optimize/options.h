@@ -143,6 +143,17 @@ struct StageReport {
   double solver_seconds = 0;
 };
 
+// Why a hex is still inverted (optimize/explain_inverted.h): a frame whose
+// vertices cannot move, two faces on one surface patch, a boundary vertex
+// held at the deviation bound, or none of these (the stages stopped first).
+enum class InvertedReason { Pinned, Folded, AtBound, NotReached };
+struct InvertedHex {
+  int hex = 0;  // 0-based
+  InvertedReason reason = InvertedReason::NotReached;
+};
+// "pinned", "folded", "at the boundary bound", "not reached".
+const char* inverted_reason_name(InvertedReason reason);
+
 struct Report {
   int nhexes = 0;
   int nverts = 0;
@@ -156,6 +167,8 @@ struct Report {
   // Hexes with two boundary faces on one surface patch (analysis/folded_hexes.h):
   // none can be valid while its nodes stay on the surface.
   int folded_hexes = 0;
+  // Each hex of the output still inverted, with its reason, ascending.
+  std::vector<InvertedHex> remaining_inverted;
   std::string message;               // one line for the user
 };
 

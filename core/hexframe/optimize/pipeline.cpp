@@ -9,6 +9,7 @@
 #include "hexframe/analysis/folded_hexes.h"
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/topology.h"
+#include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/frame_stage.h"
 #include "hexframe/optimize/polish_stage.h"
 #include "hexframe/optimize/quality_order.h"
@@ -63,17 +64,19 @@ class DeviationMeter {
   double measure(const std::vector<Vector3d>& p, WorkerPool& pool) const {
     std::vector<double> worst(pool.size(), 0.0);
     pool.run(static_cast<int>(p.size()), kChunk, [&](int w, int b, int e) {
-      for (int v = b; v < e; ++v) {
-        if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) continue;
-        double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
-        for (int patch : vert_patches_[v]) {
-          const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
-          d = d < 0 ? dp : std::min(d, dp);
-        }
-        worst[w] = std::max(worst[w], d);
-      }
+      for (int v = b; v < e; ++v) worst[w] = std::max(worst[w], vertex(v, p));
     });
     return *std::max_element(worst.begin(), worst.end());
+  }
+  // The distance of vertex v at p[v]; 0 for an interior or unmoved vertex.
+  double vertex(int v, const std::vector<Vector3d>& p) const {
+    if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) return 0.0;
+    double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
+    for (int patch : vert_patches_[v]) {
+      const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
+      d = d < 0 ? dp : std::min(d, dp);
+    }
+    return d;
   }
 
  private:
@@ -120,6 +123,33 @@ std::string fmt(const char* format, double a, double b = 0) {
 std::string describe(const QualityStats& q) {
   return "min SJ " + fmt("%.3f", q.min_sj) + ", " + std::to_string(q.inverted) + " inverted" +
          (q.collapsed ? ", " + std::to_string(q.collapsed) + " collapsed" : "");
+}
+
+// Report::remaining_inverted for `points` (their stats in `q`), and a
+// message clause saying whether more boundary room could help.
+void explain_remaining(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
+                       const std::vector<Vector3d>& points, const QualityStats& q,
+                       const Options& stage_options, const DeviationMeter& meter, double bound,
+                       Report& report) {
+  const bool corners_move = stage_options.boundary.mode == BoundaryMode::Features &&
+                            (stage_options.polish_release || stage_options.untangle_rescue);
+  std::vector<double> dev(points.size(), 0.0);
+  for (int h = 0; h < mesh.nhexes(); ++h)
+    if (q.sj[h] <= 0)
+      for (int v : mesh.hexes[h]) dev[v] = meter.vertex(v, points);
+  report.remaining_inverted =
+      explain_inverted(mesh, topo, classes, points, q.sj, corners_move, dev, bound);
+  int n[4] = {0, 0, 0, 0};
+  for (const InvertedHex& e : report.remaining_inverted) ++n[static_cast<int>(e.reason)];
+  std::string why;
+  auto add = [&](int count, const std::string& text) {
+    if (count) why += (why.empty() ? "" : ", ") + std::to_string(count) + " " + text;
+  };
+  add(n[0], "with a frame whose vertices cannot move under --boundary");
+  add(n[1], "folded on a surface patch");
+  add(n[2], "held by --max-boundary-deviation (more room may help)");
+  add(n[3], "not reached before the stages stopped");
+  report.message += "; still inverted: " + why;
 }
 
 }  // namespace
@@ -275,17 +305,20 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   }
   report.cancelled = cancelled;
   if (cancelled) report.message += " (stopped early: cancelled or time limit)";
-  // Folded hexes explain a low result: remaining inversions, or a minimum
-  // held by one of them (the Gmsh bracket of docs/BENCHMARKS.md ends valid
-  // at min SJ 0.013, on its four folded hexes, with every node on the CAD).
+  // Remaining inversions are explained hex by hex; a valid result whose
+  // minimum is held by a folded hex says so (the Gmsh bracket of
+  // docs/BENCHMARKS.md ends valid at min SJ 0.013, on its four folded hexes,
+  // with every node on the CAD).
   const QualityStats& returned = report.kept_input ? input_stats : final_stats;
   const bool folded_min = std::any_of(folded.begin(), folded.end(),
                                       [&](int h) { return returned.sj[h] <= returned.min_sj; });
-  if (report.folded_hexes > 0 && (report.output.inverted > 0 || folded_min))
+  if (returned.inverted > 0)
+    explain_remaining(mesh, topo, classes, points, returned, stage_options, meter, bound, report);
+  else if (folded_min)
     report.message += "; " + std::to_string(report.folded_hexes) +
                       " hexes are folded on the surface (two faces on one patch): while their "
-                      "nodes stay on it their SJ is about 0 at best (0 on a flat patch)" +
-                      (report.output.inverted > 0 ? "" : ", and the lowest SJ is one of theirs");
+                      "nodes stay on it their SJ is about 0 at best (0 on a flat patch), and the "
+                      "lowest SJ is one of theirs";
   report.seconds = seconds_since(t0);
   return report;
 }

@@ -1,5 +1,5 @@
 // The pipeline's report counts hexes folded on a surface patch (two boundary
-// faces on one patch) and says so when inverted hexes remain or when the
+// faces on one patch), explains each hex left inverted, and says so when the
 // lowest SJ is a folded hex's: here with the boundary fixed
 // (BoundaryMode::Fixed), so nothing can unfold them.
 #include <gtest/gtest.h>
@@ -36,12 +36,27 @@ Report run_fixed(const HexMesh& mesh) {
   return run_pipeline(mesh, points, options, nullptr, nullptr, nullptr);
 }
 
+// With the boundary fixed, the folded hex and its neighbour (which shares
+// the swung vertex (1, 0, 1)) have only pinned vertices in their inverted
+// frames: that reason comes first, per hex and in the message.
 TEST(PipelineFolded, ReportCountsFoldedHexesAndSaysWhy) {
   const Report r = run_fixed(folded_row());
   EXPECT_EQ(r.folded_hexes, 1);
-  EXPECT_GT(r.output.inverted, 0);
-  EXPECT_NE(r.message.find("1 hexes are folded on the surface"), std::string::npos) << r.message;
-  EXPECT_NE(report_json(r).find("\"folded_hexes\":1"), std::string::npos);
+  EXPECT_EQ(r.output.inverted, 2);
+  ASSERT_EQ(r.remaining_inverted.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(r.remaining_inverted[i].hex, i);
+    EXPECT_EQ(r.remaining_inverted[i].reason, InvertedReason::Pinned);
+  }
+  EXPECT_NE(r.message.find("still inverted: 2 with a frame whose vertices cannot move"),
+            std::string::npos)
+      << r.message;
+  const std::string json = report_json(r);
+  EXPECT_NE(json.find("\"folded_hexes\":1"), std::string::npos);
+  EXPECT_NE(json.find("\"remaining_inverted\":[{\"hex\":1,\"reason\":\"pinned\"},"
+                      "{\"hex\":2,\"reason\":\"pinned\"}]"),
+            std::string::npos)
+      << json;
 }
 
 TEST(PipelineFolded, SaysSoWhenAFoldedHexHoldsTheMinimum) {

@@ -30,7 +30,7 @@ struct WriteOptions {
 // in messages (the wasm and test path). Validates the mesh (validate_mesh and
 // build_topology's manifold check) before returning. When `topology` is not
 // null it receives that topology, so that optimize need not build it again
-// (1.1 s CPU at 949k hexes).
+// (building it is one of the larger serial phases of a run).
 HexMesh read_mesh(const std::string& path, HexTopology* topology = nullptr);
 HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
                         HexTopology* topology = nullptr);

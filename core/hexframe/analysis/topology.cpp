@@ -10,10 +10,11 @@ namespace hexframe {
 // Both functions pair up equal keys by a counting sort on the smallest vertex
 // (one bucket per vertex, O(n) and cache-friendly), then a sort of each small
 // bucket (a vertex is the smallest of a bounded number of faces
-// and edges). This replaced a comparison sort of all 6n face keys and 12n
-// edge pairs, about 3x slower at 1M hexes (docs/SCALING.md). The results are
-// the same as the sorted order: buckets ascending, entries within a bucket
-// ascending by the remaining vertices, then by face id (hex, lf).
+// and edges), instead of an O(n log n) comparison sort of all 6n face keys
+// and 12n edge pairs, which was several times slower on large meshes. The
+// results are the same as the sorted order: buckets ascending, entries
+// within a bucket ascending by the remaining vertices, then by face id
+// (hex, lf).
 
 namespace {
 

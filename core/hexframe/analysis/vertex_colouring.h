@@ -27,8 +27,8 @@
 // other colours are left to run_colour. On a pool of two or more threads,
 // and from kMinOverlap vertices on, colour 0 runs while the colouring goes
 // on: a vertex's colour is final once assigned, so its visit may start at
-// once, and the colouring (serial, a random walk through per-hex masks:
-// 0.4 s of polish's 12 s at 1M hexes) no longer leaves the other core idle.
+// once, and the colouring (serial, a random walk through per-hex masks)
+// no longer leaves the other core idle.
 // The bodies must not touch the topology's masks (they never do: they
 // move vertices). Same classes, same visits as colouring then run_colour.
 #pragma once

@@ -23,8 +23,8 @@ void validate_mesh(const HexMesh& mesh, const std::string& name) {
   };
   // Hexes bucketed by their smallest vertex (a counting sort, O(n)): two
   // hexes with the same vertex set share that bucket, and buckets hold a
-  // handful of hexes. A global sort of the sorted vertex lists took 0.25 s
-  // of the CLI's 1.4 s read-and-write at 949k hexes.
+  // handful of hexes. A global O(n log n) sort of the sorted vertex lists
+  // was a visible share of reading and writing a large mesh.
   std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
   for (int h = 0; h < nh; ++h) {
     for (int v : mesh.hexes[h])

@@ -32,8 +32,9 @@ constexpr double kChiStart = 0.1;
 // before a pass gives up. The boundary rescue's last level (the boundary may
 // leave the surface) gets its whole budget instead: its pass restarts the
 // barrier at a large eps, which first inverts many more hexes before it
-// untangles (dragon_in: 62 inverted -> about 300 -> 1 in 80 iterations),
-// and 20 iterations without a new best gave up while it was converging.
+// untangles (several times the count it started from, for tens of outer
+// iterations), and kPatience iterations without a new best would give up
+// while it is still converging.
 constexpr int kPatience = 20;
 // A vertex that moves less than this (times its edge length) does not wake
 // its neighbours.

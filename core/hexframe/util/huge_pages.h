@@ -4,8 +4,8 @@
 // [p, p + n) with transparent huge pages when they are first touched (Linux
 // madvise MADV_HUGEPAGE; a no-op elsewhere, in wasm, and for n < 4 MB). Fresh
 // memory is the main cost of reading a big binary file: each first touch of a
-// 4 kB page is a page fault (about 2.6 ms per MB on this machine, against
-// 0.06 ms per MB for a memcpy), and 2 MB pages take 512 times fewer faults.
+// 4 kB page is a page fault (far dearer per byte than copying it), and 2 MB
+// pages take 512 times fewer faults.
 // Advice only: failure is ignored, the contents and the results never change.
 // reserve_huge(v, n): v.reserve(n), then that advice on the storage; call it
 // before the first write into a large buffer (the file's bytes, node and
@@ -18,14 +18,12 @@
 //   served blocks above 32 MB with fresh mmaps and unmapped them on free,
 //   so each large array of a run (file buffer, topology, copies of the
 //   points, output bytes) was faulted in and zeroed again page by page.
-//   Measured on the 949k-hex flange: system time 0.9-1.2 -> 0.6-0.7 s, wall
-//   0.6-1.0 s lower in three interleaved pairs, peak RSS +3 MB.
+//   Keeping freed memory costs a few MB of peak RSS.
 // - The first kHugeHeap bytes of the heap are reserved (address space only)
-//   and advised for huge pages: a 4 kB first touch costs about 10 us in
-//   this VM, and polish's random reads over hundreds of MB miss the TLB
-//   less on 2 MB pages. Measured at 949k hexes: page faults 103k -> 1k,
-//   wall 14.2-14.7 -> 12.3-13.4 s, user time about 1.3 s lower; at 107k,
-//   2.2 -> 1.95 s. Untouched pages cost nothing; a run that outgrows the
+//   and advised for huge pages: a 4 kB first touch is a page fault, and
+//   polish's random reads over hundreds of MB miss the TLB less on 2 MB
+//   pages (bench/results/experiments.md has what each of the two saved).
+//   Untouched pages cost nothing; a run that outgrows the
 //   reserve gets ordinary pages beyond it. No reserve when the address
 //   space or data size is capped (ulimit -v, -d: it would count against
 //   the cap).

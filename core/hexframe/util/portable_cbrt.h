@@ -3,14 +3,13 @@
 // platform and compiler (no FMA contraction: the builds do not enable FMA).
 //
 // Why: std::cbrt is the C library's, and glibc's and musl's (the wasm build)
-// differ in the last bit for about half of all inputs (measured on 200k
-// random doubles). The untangle barrier calls it for every frame, and a
+// differ in the last bit for a large share of inputs. The untangle barrier
+// calls it for every frame, and a
 // last-bit difference there grew into different untangle iteration counts
 // between the native and the wasm build (issue 5: the same output bitwise).
 //
 // Input: any double. Output: cbrt(x) within 1 ulp of the correctly rounded
-// cube root (on 2M random doubles: 89% exact, the rest 1 ulp off; glibc's
-// std::cbrt was exact on 45%); +-0, +-inf and NaN are returned as given.
+// cube root; +-0, +-inf and NaN are returned as given.
 // Never throws. Cost: three divisions, about as fast as glibc's cbrt.
 #pragma once
 

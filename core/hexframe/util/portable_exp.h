@@ -5,8 +5,8 @@
 //
 // Why: glibc picks FMA variants of exp and log on CPUs that have FMA, and
 // those differ from its plain ones (musl, the wasm build's C library, is yet
-// another implementation) in the last bit for some arguments: measured here,
-// 13,948 of 20M exp values on [-80, 0] and 344 of 20M log values on [1, 50].
+// another implementation) in the last bit for some arguments
+// (bench/results/experiments.md has the counts).
 // Polish's soft minimum calls them for every frame of every trial step and
 // its accept tests see those bits, so native and wasm output agreed only as
 // long as no such argument steered a decision (the wasm test pinned glibc's
@@ -21,14 +21,12 @@
 // by its odd series to s^21 (|s| < 0.172, truncation below 1e-17), plus
 // e ln2 in two parts.
 // Accuracy: within 2 ulp of the correctly rounded value over the ranges
-// tested (tests/core/util/portable_exp_test.cpp); on 1M random arguments in
-// polish's ranges, exp on [-80, 0] 76% and log on [1, 50] 95% exact.
+// tested (tests/core/util/portable_exp_test.cpp).
 // Special values as the C library: exp(-inf) = 0, exp(+inf) = +inf,
 // overflow +inf, underflow 0 or a subnormal; log(0) = -inf, log(x < 0) =
 // NaN, log(+inf) = +inf; NaN gives NaN. Never throws. Cost: a table lookup
 // and about 8 multiply-adds (exp), one division and about 12 multiply-adds
-// (log); polish on flange_100k, one thread, took 5-8% longer than with
-// glibc's exp and log (three runs each, load 1).
+// (log): somewhat dearer than glibc's, a price paid for identical bits.
 #pragma once
 
 #include <cmath>

@@ -1089,8 +1089,7 @@ StageResult FrameStage::run(const StageInput& in, std::vector<Vector3d>& points)
     }
     if (stats.inverted == 0) break;
     // Few enough left for the untangler's local passes: each further
-    // iteration here costs a whole-mesh solve (at a million hexes, six
-    // iterations took 6 inverted hexes to 0 in 54 s).
+    // iteration here costs a whole-mesh solve for a handful of hexes.
     if (stats.inverted <= std::floor(in.options.frame_handoff_fraction * in.mesh.nhexes())) {
       handed_off = true;
       break;

@@ -61,8 +61,8 @@ void add_pipeline_and_boundary(std::vector<OptionSpec>& r) {
   OptionSpec method{"method", "pipeline", OptionType::Choice,
                     "auto: frame, then untangle only if hexes are still inverted, then polish "
                     "(frame is skipped on a valid input whose interior vertices are mostly "
-                    "irregular, e.g. Gmsh tet-subdivision meshes, where it was measured never to "
-                    "help); or one stage alone",
+                    "irregular, e.g. Gmsh tet-subdivision meshes, where it does not help); or one "
+                    "stage alone",
                     0, 0, false, false, {"auto", "frame", "untangle", "polish"}, {}};
   method.get_choice = [](const Options& o) {
     for (int i = 0; i < 4; ++i)

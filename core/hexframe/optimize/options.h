@@ -42,7 +42,7 @@ struct Options {
   double frame_solver_tolerance = 1e-5;  // CG relative residual of each frame solve
   // Rebuild: weight of the paper's "vertex = mean of its hexes' centers"
   // (plus the current, smoothed offset from it) against fitting the new hex
-  // centers to the solved ones (measured: 10 beats 0.02 and 1).
+  // centers to the solved ones (bench/results/experiments.md).
   double frame_rebuild_weight = 10.0;
   // Membrane stiffness of boundary-vertex displacements along boundary
   // edges (damps the tangential modes the face centers do not see).

@@ -7,15 +7,14 @@
 //         kept them), and the Report describes every stage.
 // Order for method "auto": frame; untangle only if hexes are still inverted;
 // polish. A single method runs that stage alone.
-// Auto policy for the frame stage (measured, docs/FRAME_ENERGY.md "Auto
-// policy"): it always runs on an input with an inverted hex (the paper's
-// method is the core of untangling). On an input with no inverted hex it runs
-// only when at least half of the interior vertices have 8 hexes (a
-// structured or block mesh, where it can regularize: 1000hex-block 0.126 ->
-// 0.998 with it, 0.641 without); on an irregular mesh (Gmsh tet-subdivision
-// meshes: 6% regular) it is skipped with the note "not run: ...", because
-// there it was rolled back every time (t5_subdiv 156k, flange 107k/295k/949k)
-// and cost 13-57% of the run. Either way the guard below still rolls back a
+// Auto policy for the frame stage (docs/FRAME_ENERGY.md "Auto policy"): it
+// always runs on an input with an inverted hex (the paper's method is the
+// core of untangling). On an input with no inverted hex it runs only when at
+// least half of the interior vertices have 8 hexes (a structured or block
+// mesh, where it can regularize); on an irregular mesh (Gmsh tet-subdivision
+// meshes are mostly irregular) it is skipped with the note "not run: ...",
+// because there its straight frame lines do not exist and it only costs
+// time (bench/results/experiments.md). Either way the guard below still rolls back a
 // stage that makes the mesh worse. Never worse: if the result is worse than
 // the input by quality_order.h (more collapsed hexes, more inverted, or as
 // many inverted and a lower min SJ), or has a boundary vertex beyond

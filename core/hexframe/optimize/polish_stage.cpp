@@ -34,8 +34,8 @@ constexpr int kStepsPerVisit = 3;
 // the failing last step of every visit was most of the trial cost).
 constexpr int kHalvingsAfterMove = 2;
 // A stuck vertex revisited because a neighbour moved tries this many: its
-// full search already failed (measured: flange_100k min 0.3972 -> 0.3994,
-// t5_subdiv 0.3633 -> 0.3657 than with 12, at 5-14% more CPU).
+// full search already failed, and the room a neighbour made is usually
+// found within a few halvings (bench/results/experiments.md).
 constexpr int kHalvingsWhenStuck = 3;
 // Halvings of the mean phase's trial steps (a move that needs a tinier step
 // gains little mean).
@@ -61,20 +61,17 @@ constexpr double kTieTol = 1e-13;
 constexpr int kPatience = 3;
 // Release rounds (see PolishStage::run) and which hexes count as the worst:
 // SJ within this margin of the global minimum. The worst hexes change as
-// they rise and each release reaches the new ones; on the meshes measured
-// the sequence ended by itself (nothing left to release) within 16 rounds,
-// and 4 (the earlier limit) left dragon_in at 0.094 instead of 0.312.
+// they rise and each release reaches the new ones, so the limit is set well
+// above the sequences seen (which end by themselves, nothing left to
+// release), and a short limit stops a long one half way.
 constexpr int kReleaseRounds = 32;
 constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
 // The bad level follows the minimum this far above it. Every round revisits
 // the vertices of every hex in the band, so its cost follows the number of
 // hexes there, which is large on Gmsh subdivision meshes (SJ crowds at
-// 0.4-0.5). Measured (docs/SCALING.md): 0.02 instead of 0.05 made polish
-// 2.4x cheaper on flange_100k (min 0.3994 -> 0.3937), 1.7x on 300k and 1M
-// (min +0.003 and -0.003), and moved the min SJ of the 42 dataset meshes
-// and flange_100k by -0.025..+0.17 (sum +0.08; 7 down by more than 0.003,
-// 1 up).
+// 0.4-0.5): a narrow band keeps polish cheap there at a small cost in
+// minimum (bench/results/experiments.md).
 constexpr double kBand = 0.02;
 
 // Items (vertices or hexes) per range of polish's plain loops on the pool:
@@ -82,9 +79,9 @@ constexpr double kBand = 0.02;
 constexpr int kKeyChunk = 4096;
 
 // std::round, inline: libm's is a call, and polish rounds three coordinates
-// per trial (snap) and every hex's SJ in its per-round scans (0.9% of its
-// instructions on flange_100k). For |y| < 2^52 the truncation is exact, and
-// so is y - t; bit for bit std::round on 62M values, ties and zeros included.
+// per trial (snap) and every hex's SJ in its per-round scans. For |y| < 2^52
+// the truncation is exact, and so is y - t: the same value as std::round,
+// ties and zeros included (checked bit for bit on many millions of values).
 double round_half_away(double y) {
   if (!(std::abs(y) < 4503599627370496.0)) return std::round(y);
   double t = static_cast<double>(static_cast<long long>(y));
@@ -250,9 +247,9 @@ struct Polisher {
   // Trial positions are rounded to a lattice of spacing `quantum` (a tiny
   // fraction of the input diagonal) anchored at the input's lowest corner.
   // Polish is a greedy accept/reject search: without the lattice, round-off
-  // (the same mesh at another scale is rounded differently) grew by ~30x per
-  // sweep through the normalized gradient directions until some accept test
-  // flipped, and results differed by several % of an edge across scales.
+  // (the same mesh at another scale is rounded differently) grows through
+  // the normalized gradient directions until some accept test flips, and
+  // results then differ by a visible fraction of an edge across scales.
   // On the lattice the visited positions are the same at every scale.
   Eigen::Vector3d lattice_origin = Eigen::Vector3d::Zero();
   double quantum = 0;
@@ -757,7 +754,7 @@ struct Polisher {
     colour_running_first(ordered, in.topo, hex_colours, classes, *pool, visit);
     // Within an independent colour the visiting order does not change the
     // result; in vertex order the corners gathered by consecutive visits lie
-    // close in memory (measured at 949k: 4-5% less CPU). The crowded colour
+    // close in memory, which saves cache misses. The crowded colour
     // is visited one vertex after the other and keeps its order.
     const int nsorted = std::min(classes.count(), static_cast<int>(kCrowdedColour));
     if (nsorted > 1)
@@ -896,9 +893,9 @@ class PolishStage : public Stage {
       off_surface += m;
       if (m > 0) return true;
       // Nothing left to release: sharpen the soft minimum once, so the
-      // trials follow the worst frame more closely (beta 100 raised cap_in's
-      // minimum from 0.085 to 0.103 but, used from the start, lowered the
-      // mean and block_in's minimum).
+      // trials follow the worst frame more closely; only at the end, since a
+      // sharp soft minimum from the start lowers the mean and some minima
+      // (bench/results/experiments.md).
       if (p.beta < kSharpBeta) {
         p.beta = kSharpBeta;
         sharpened = true;

@@ -51,12 +51,31 @@ inline void hex_frame_columns(const std::array<Eigen::Vector3d, 8>& p, int f, Ei
 inline double hex_frame_sj(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
   Eigen::Vector3d a, b, c;
   hex_frame_columns(p, f, a, b, c);
-  const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
-  // Verdict's threshold for a zero-length edge.
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) {
-    degenerate = true;
-    return -1.0;
+  double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+  // Scale invariance over the whole double range, the rule of
+  // util/sj_columns.h written out here: with every squared norm in
+  // [2^-300, 2^300] the plain formula (unchanged, bit for bit); otherwise
+  // each column is first scaled by the power of two that brings its largest
+  // component into [1, 2) (exact: ilogb and scalbn round nothing), so that
+  // la * lb * lc neither overflows nor underflows. Only an exactly zero
+  // column is degenerate; inf or NaN gives NaN (hex_scaled_jacobian: -1).
+  constexpr double lo = 0x1p-300, hi = 0x1p300;
+  if (!(la >= lo && la <= hi && lb >= lo && lb <= hi && lc >= lo && lc <= hi)) {
+    for (Eigen::Vector3d* v : {&a, &b, &c}) {
+      const double x = std::abs((*v)[0]), y = std::abs((*v)[1]), z = std::abs((*v)[2]);
+      const double m = x > y ? (x > z ? x : z) : (y > z ? y : z);
+      if (!std::isfinite(m) || !std::isfinite((*v)[0] + (*v)[1] + (*v)[2]))
+        return std::numeric_limits<double>::quiet_NaN();
+      if (m == 0) {
+        degenerate = true;
+        return -1.0;
+      }
+      const int e = std::ilogb(m);
+      for (int i = 0; i < 3; ++i) (*v)[i] = std::scalbn((*v)[i], -e);
+    }
+    la = a.squaredNorm();
+    lb = b.squaredNorm();
+    lc = c.squaredNorm();
   }
   return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
 }

@@ -1,5 +1,7 @@
 #include "hexframe/optimize/hex_jacobian.h"
 
+#include "hexframe/util/sj_columns.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -61,11 +63,37 @@ Eigen::Matrix3d hex_frame_matrix(const std::array<Eigen::Vector3d, 8>& p, int k)
   return m;
 }
 
-double frame_scaled_det(const Eigen::Matrix3d& m) {
-  const double la = m.col(0).squaredNorm(), lb = m.col(1).squaredNorm(),
-               lc = m.col(2).squaredNorm();
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) return -1.0;
+namespace {
+
+// m with each column scaled as util/sj_columns.h says when its squared norms
+// are out of range; e[j] the exponent of column j (0 when unscaled).
+// Returns false for a zero column; a non-finite column gives NaN entries.
+bool sj_scaled(Eigen::Matrix3d& m, double& la, double& lb, double& lc, int e[3]) {
+  e[0] = e[1] = e[2] = 0;
+  la = m.col(0).squaredNorm();
+  lb = m.col(1).squaredNorm();
+  lc = m.col(2).squaredNorm();
+  if (sj_norms_in_range(la, lb, lc)) return true;
+  for (int j = 0; j < 3; ++j) {
+    Eigen::Vector3d v = m.col(j);
+    const SjColumn r = sj_normalize_column(v, e[j]);
+    if (r == SjColumn::Zero) return false;
+    if (r == SjColumn::NonFinite) v.setConstant(std::numeric_limits<double>::quiet_NaN());
+    m.col(j) = v;
+  }
+  la = m.col(0).squaredNorm();
+  lb = m.col(1).squaredNorm();
+  lc = m.col(2).squaredNorm();
+  return true;
+}
+
+}  // namespace
+
+double frame_scaled_det(const Eigen::Matrix3d& m_in) {
+  Eigen::Matrix3d m = m_in;
+  double la, lb, lc;
+  int e[3];
+  if (!sj_scaled(m, la, lb, lc, e)) return -1.0;
   return m.determinant() / std::sqrt(la * lb * lc);
 }
 
@@ -77,11 +105,11 @@ Eigen::Matrix3d cofactor(const Eigen::Matrix3d& m) {
   return c;
 }
 
-bool frame_scaled_det_gradient(const Eigen::Matrix3d& m, double& q, Eigen::Matrix3d& dq_dm) {
-  const double la = m.col(0).squaredNorm(), lb = m.col(1).squaredNorm(),
-               lc = m.col(2).squaredNorm();
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) return false;
+bool frame_scaled_det_gradient(const Eigen::Matrix3d& m_in, double& q, Eigen::Matrix3d& dq_dm) {
+  Eigen::Matrix3d m = m_in;
+  double la, lb, lc;
+  int e[3];
+  if (!sj_scaled(m, la, lb, lc, e)) return false;
   const double inv = 1.0 / std::sqrt(la * lb * lc);
   const Eigen::Matrix3d cof = cofactor(m);
   q = m.col(0).dot(cof.col(0)) * inv;
@@ -89,6 +117,10 @@ bool frame_scaled_det_gradient(const Eigen::Matrix3d& m, double& q, Eigen::Matri
   dq_dm.col(0) = cof.col(0) * inv - (q / la) * m.col(0);
   dq_dm.col(1) = cof.col(1) * inv - (q / lb) * m.col(1);
   dq_dm.col(2) = cof.col(2) * inv - (q / lc) * m.col(2);
+  // back to the unscaled columns: dq/dcol = 2^-e dq/d(scaled col)
+  for (int j = 0; j < 3; ++j)
+    if (e[j] != 0)
+      for (int i = 0; i < 3; ++i) dq_dm(i, j) = std::scalbn(dq_dm(i, j), -e[j]);
   return true;
 }
 

@@ -17,6 +17,7 @@
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/portable_exp.h"
+#include "hexframe/util/sj_columns.h"
 #include "hexframe/util/parallel_sort.h"
 #include "hexframe/util/worker_pool.h"
 
@@ -127,17 +128,35 @@ inline bool frame_grad(const std::array<Eigen::Vector3d, 8>& p, int f, int lv, d
   Eigen::Vector3d c0, c1, c2;
   hex_frame_columns(p, f, c0, c1, c2);
   const int k = f - 1;  // the corner frame's corner; -1 for the centre frame
-  const double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) return false;
+  double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
+  // Out of range (util/sj_columns.h): columns scaled by powers of two, their
+  // derivatives scaled back below; degenerate only for a zero column, as in
+  // hex_frame_sj.
+  int e[3] = {0, 0, 0};
+  if (!sj_norms_in_range(la, lb, lc)) {
+    Eigen::Vector3d* col[3] = {&c0, &c1, &c2};
+    for (int j = 0; j < 3; ++j) {
+      const SjColumn r = sj_normalize_column(*col[j], e[j]);
+      if (r == SjColumn::Zero) return false;
+      if (r == SjColumn::NonFinite) col[j]->setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    la = c0.squaredNorm();
+    lb = c1.squaredNorm();
+    lc = c2.squaredNorm();
+  }
   const double inv = 1.0 / std::sqrt(la * lb * lc);
   const Eigen::Vector3d x12 = c1.cross(c2);
   q = c0.dot(x12) * inv;
   // Only the columns v is in: a corner frame of another corner has v in one
   // column (the other two derivatives are not needed).
-  auto d0 = [&] { return Eigen::Vector3d(x12 * inv - (q / la) * c0); };
-  auto d1 = [&] { return Eigen::Vector3d(c2.cross(c0) * inv - (q / lb) * c1); };
-  auto d2 = [&] { return Eigen::Vector3d(c0.cross(c1) * inv - (q / lc) * c2); };
+  auto back = [](Eigen::Vector3d d, int ej) {
+    if (ej != 0)
+      for (int i = 0; i < 3; ++i) d[i] = std::scalbn(d[i], -ej);
+    return d;
+  };
+  auto d0 = [&] { return back(x12 * inv - (q / la) * c0, e[0]); };
+  auto d1 = [&] { return back(c2.cross(c0) * inv - (q / lb) * c1, e[1]); };
+  auto d2 = [&] { return back(c0.cross(c1) * inv - (q / lc) * c2, e[2]); };
   if (k < 0) {
     g = kRef[lv][0] * d0() + kRef[lv][1] * d1() + kRef[lv][2] * d2();
   } else {

@@ -9,8 +9,10 @@
 #include "args.h"
 #include "commands.h"
 #include "hexframe/api.h"
-#include "hexframe/io/file_io.h"
+#include "hexframe/analysis/mirrored_hexes.h"
+#include "outputs.h"
 #include "quality_table.h"
+#include "signals.h"
 
 namespace hexframe::cli {
 
@@ -64,8 +66,15 @@ const char* const kOptimizeHelp =
 
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted = true; }
+// A mirrored mesh (mirrored_hexes.h) is refused: "untangling" it would move
+// every vertex, the boundary too, while the fix is a relabel.
+void refuse_mirrored(const HexMesh& mesh, const std::string& in) {
+  if (!mesh_is_mirrored(mesh)) return;
+  throw Error(in + ": a mirrored mesh: " + std::to_string(mirrored_hexes(mesh)) + " of " +
+              std::to_string(mesh.nhexes()) +
+              " hexes are inverted only because their vertices are listed in the mirror order; "
+              "'hexframe convert --reorient IN OUT' renumbers them without moving a vertex");
+}
 
 BoundaryMode boundary_mode(const std::string& s) {
   if (s == "features") return BoundaryMode::Features;
@@ -110,7 +119,6 @@ class ProgressPrinter {
  public:
   explicit ProgressPrinter(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0) {}
   bool operator()(const Progress& p) {
-    if (g_interrupted) return false;
     if (quiet_) return true;
     const auto now = std::chrono::steady_clock::now();
     const bool due = now - last_ > std::chrono::milliseconds(tty_ ? 100 : 500) || p.stage != stage_;
@@ -154,33 +162,26 @@ int cmd_optimize(const std::vector<std::string>& argv) {
   const std::string out = args.get("output");
   const Options options = optimizer_options(args);
   const WriteOptions w = write_options(args);
-  check_not_input(in, out, args.has("in-place"));
+  check_outputs(in, out, args.get("report"), args.has("in-place"));  // before any work
   const bool quiet = args.has("quiet");
 
+  set_phase("reading " + in);
   HexTopology topology;  // built once, by read_mesh's manifold check
   HexMesh mesh = read_mesh(in, &topology);
-  if (mesh.nhexes() == 0) throw Error(in + ": no 8-node hexahedra to optimize");
+  check_elements_carried(mesh, out, false);
+  refuse_mirrored(mesh, in);
   if (!quiet) std::fprintf(stderr, "%s: %d hexes, %d vertices\n", in.c_str(), mesh.nhexes(), mesh.nverts());
   ProgressPrinter printer(quiet);
-  std::signal(SIGINT, on_sigint);
-  std::signal(SIGTERM, on_sigint);
+  set_phase("optimizing " + in);
+  // SIGINT/SIGTERM/SIGHUP end the run at once with 130 until the outputs
+  // are renamed into place (signals.h); after that the run ends normally.
   const Report report =
       optimize_with_topology(mesh, topology, options, [&](const Progress& p) { return printer(p); });
   printer.finish();
-  if (g_interrupted) {
-    std::fprintf(stderr, "hexframe: interrupted; nothing written\n");
-    return 130;
-  }
-  // The handlers stay through the write: an interrupt there lets the write
-  // finish (it is atomic and short) instead of leaving its temporary behind.
-  write_mesh(mesh, out, w);
-  if (args.has("report")) write_file_atomic(args.get("report"), report_json(report) + "\n");
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-  if (g_interrupted) {
-    std::fprintf(stderr, "hexframe: interrupted while writing; %s is complete\n", out.c_str());
-    return 130;
-  }
+  write_outputs(mesh, out, w, args.get("report"), args.has("report") ? report_json(report) + "\n" : "");
+  if (late_signal() != 0)
+    std::fprintf(stderr, "hexframe: signal %d arrived after %s was written; the run completed\n", late_signal(),
+                 out.c_str());
   if (!quiet) {
     std::fprintf(stderr, "%s", quality_table({{"input", report.input}, {"output", report.output}}).c_str());
     std::fprintf(stderr, "  %-18s%24.3g\n", "boundary deviation", report.boundary_deviation);

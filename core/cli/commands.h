@@ -1,7 +1,8 @@
 // The hexframe subcommands. Each takes the arguments after its name and
-// returns the process exit code: 0 success, 2 bad input or usage, 3 (optimize)
-// inverted hexes remain, 130 interrupted. Each throws UsageError / Error for
-// main() to print as one line.
+// returns the process exit code: 0 success, 2 bad input, usage or an output
+// that cannot be written, 3 (optimize) inverted hexes remain; main() maps
+// std::bad_alloc to 4 and signals.h exits 130 (docs/RELIABILITY.md). Each
+// throws UsageError / Error for main() to print as one line.
 #pragma once
 
 #include <string>

@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "hexframe/api.h"
 #include "hexframe/util/huge_pages.h"
+#include "signals.h"
 
 namespace {
 
@@ -24,15 +25,35 @@ const char* const kMainHelp =
     "  perturb IN -o OUT    move interior vertices at random (the paper's test protocol)\n"
     "\n"
     "formats: Gmsh .msh (2.2, 4.0 read, 4.1; ASCII and binary), MEDIT .mesh, legacy VTK .vtk\n"
-    "exit codes: 0 success, 2 bad input or usage, 3 inverted hexes remain, 130 interrupted\n"
+    "exit codes: 0 success, 2 bad input, usage or an output that cannot be written, 3 inverted\n"
+    "hexes remain, 4 out of memory, 130 interrupted (nothing written); see docs/RELIABILITY.md\n"
     "\n"
     "'hexframe COMMAND --help' describes a command; 'hexframe --version' prints the version.\n";
+
+// `text` with every run of more than 1000 non-blank characters cut to its
+// first 80 and "...": messages echo arguments and input, which may be
+// megabytes long (the readers cut what they quote to 40; paths and
+// ordinary values are far shorter than 1000).
+std::string cut_long_words(const std::string& text) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    std::size_t j = i;
+    while (j < text.size() && text[j] != ' ') ++j;
+    if (j - i > 1000) out.append(text, i, 80).append("...");
+    else out.append(text, i, j - i);
+    if (j < text.size()) out += ' ';
+    i = j + 1;
+  }
+  return out;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace hexframe::cli;
   hexframe::set_batch_heap_policy();  // util/huge_pages.h
+  install_signal_handlers();          // signals.h: no temporary left, 130 = nothing written
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty()) {
     std::fputs(kMainHelp, stderr);
@@ -70,19 +91,22 @@ int main(int argc, char** argv) {
     try {
       return c.run(rest);
     } catch (const UsageError& e) {
-      std::fprintf(stderr, "hexframe %s: %s (see 'hexframe %s --help')\n", c.name, e.what(), c.name);
+      std::fprintf(stderr, "hexframe %s: %s (see 'hexframe %s --help')\n", c.name,
+                   cut_long_words(e.what()).c_str(), c.name);
       return 2;
     } catch (const hexframe::Error& e) {
-      std::fprintf(stderr, "hexframe: %s\n", e.what());
+      std::fprintf(stderr, "hexframe: %s\n", cut_long_words(e.what()).c_str());
       return 2;
     } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "hexframe: out of memory\n");
-      return 2;
+      // the AtomicFile destructors have removed any temporary by now
+      std::fprintf(stderr, "hexframe: out of memory while %s\n", phase().c_str());
+      return kExitOutOfMemory;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "hexframe: %s\n", e.what());
       return 2;
     }
   }
-  std::fprintf(stderr, "hexframe: unknown command '%s' (see 'hexframe --help')\n", args[0].c_str());
+  std::fprintf(stderr, "hexframe: unknown command '%s' (see 'hexframe --help')\n",
+               cut_long_words(args[0]).c_str());
   return 2;
 }

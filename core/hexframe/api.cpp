@@ -1,5 +1,6 @@
 #include "hexframe/api.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "hexframe/analysis/topology.h"
@@ -17,6 +18,9 @@ template <class Bytes>
 HexMesh read_checked(Bytes&& bytes, const std::string& name, HexTopology* topology) {
   const Format format = format_of_name(name);
   HexMesh mesh = read_by_format(format, std::forward<Bytes>(bytes), name);
+  // One rule for every format (the readers themselves accept a file without
+  // hexes, e.g. to read its other elements in tests).
+  if (mesh.hexes.empty()) throw Error("no hexahedra in " + name + " (hexframe works on 8-node hexahedra)");
   validate_mesh(mesh, name);
   HexTopology topo = build_topology(mesh, name);  // refuses non-manifold meshes
   if (topology) *topology = std::move(topo);
@@ -44,14 +48,18 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
   return write_by_format(format, mesh, options.msh_version, options.binary);
 }
 
+void write_mesh_to(const HexMesh& mesh, const std::string& name, const WriteOptions& options,
+                   const ByteSink& sink) {
+  if (format_of_name(name) == Format::Msh)  // streamed: a binary source is not copied in memory first
+    return write_msh_to(mesh, options.msh_version, options.binary, sink);
+  const std::string bytes = write_mesh_bytes(mesh, name, options);
+  constexpr std::size_t kPiece = std::size_t{1} << 20;
+  for (std::size_t at = 0; at < bytes.size(); at += kPiece)
+    sink(bytes.data() + at, std::min(kPiece, bytes.size() - at));
+}
+
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options) {
-  if (format_of_name(path) == Format::Msh) {  // streamed: a binary source is not copied in memory first
-    write_file_atomic_from(path, [&](const ByteSink& sink) {
-      write_msh_to(mesh, options.msh_version, options.binary, sink);
-    });
-    return;
-  }
-  write_file_atomic(path, write_mesh_bytes(mesh, path, options));
+  write_file_atomic_from(path, [&](const ByteSink& sink) { write_mesh_to(mesh, path, options, sink); });
 }
 
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress,

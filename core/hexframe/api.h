@@ -12,6 +12,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
+#include "hexframe/io/file_io.h"
 #include "hexframe/mesh/hex_mesh.h"
 #include "hexframe/optimize/options.h"
 #include "hexframe/util/error.h"
@@ -43,6 +44,12 @@ HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
 std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
                              const WriteOptions& options = {});
+// The bytes write_mesh would write to a file named `name`, handed to `sink`
+// in consecutive pieces (MSH streamed from the source, other formats in
+// pieces of at most 1 MB), for a front end that writes them itself, e.g. to
+// an io/atomic_file.h AtomicFile committed together with other outputs.
+void write_mesh_to(const HexMesh& mesh, const std::string& name, const WriteOptions& options,
+                   const ByteSink& sink);
 
 // Optimizes `mesh.points` in place with `options`. `surface` and `classes`
 // let a front end supply its own boundary (Gmsh's CAD); null means the core

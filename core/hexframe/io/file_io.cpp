@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <random>
 
+#include "hexframe/io/atomic_file.h"
 #include "hexframe/util/error.h"
 #include "hexframe/util/huge_pages.h"
 
@@ -50,38 +50,9 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
 }
 
 void write_file_atomic_from(const std::string& path, const std::function<void(const ByteSink&)>& produce) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  std::error_code ec;
-  if (fs::is_directory(target, ec)) throw Error(path + ": is a directory");
-  std::random_device rd;
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.filename().string() + ".hexframe-" + std::to_string(rd()) + ".tmp");
-  FILE* f = std::fopen(tmp.string().c_str(), "wb");
-  if (!f) throw Error(path + ": cannot write: " + std::strerror(errno));
-  bool ok = true;
-  try {
-    produce([&](const char* data, std::size_t n) { ok = ok && std::fwrite(data, 1, n, f) == n; });
-  } catch (...) {
-    std::fclose(f);
-    fs::remove(tmp, ec);
-    throw;
-  }
-  ok = (std::fflush(f) == 0) && ok;
-#ifndef _WIN32
-  ok = (fsync(fileno(f)) == 0 || errno == EINVAL) && ok;
-#endif
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) {
-    const int err = errno;
-    fs::remove(tmp, ec);
-    throw Error(path + ": write failed: " + std::strerror(err));
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(path + ": cannot rename the temporary file into place");
-  }
+  AtomicFile file(path);  // removes its temporary on any exception before commit
+  produce([&](const char* data, std::size_t n) { file.write(data, n); });
+  file.commit();
 }
 
 std::string file_extension(const std::string& path) {

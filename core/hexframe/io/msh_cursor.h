@@ -160,11 +160,23 @@ class MshCursor {
 
   // Refuses `count` items of at least `min_bytes` each when the rest of the
   // file is too short to hold them.
+  // In a binary section, a count that would fit when read in the other
+  // byte order (as 8 or as 4 bytes) is reported as a byte-order mismatch,
+  // the usual cause (a file whose data do not match its endianness flag).
   void check_count(std::uint64_t count, std::size_t min_bytes, const char* what) const {
     if (min_bytes == 0) min_bytes = 1;
-    if (count > remaining() / min_bytes)
-      fail(std::string("declared ") + what + " count " + std::to_string(count) +
-           " exceeds what the remaining " + std::to_string(remaining()) + " bytes can hold");
+    if (count <= remaining() / min_bytes) return;
+    if (binary_) {
+      const std::uint64_t s64 = swap64(count);
+      const std::uint64_t s32 = count <= 0xffffffffu ? swap32(static_cast<std::uint32_t>(count)) : count;
+      const std::uint64_t other = s64 <= remaining() / min_bytes ? s64 : s32;
+      if (other <= remaining() / min_bytes)
+        fail(std::string("the file's byte order does not match its endianness flag: declared ") + what +
+             " count " + std::to_string(count) + " exceeds the remaining " + std::to_string(remaining()) +
+             " bytes, and read in the other byte order it is " + std::to_string(other));
+    }
+    fail(std::string("declared ") + what + " count " + std::to_string(count) +
+         " exceeds what the remaining " + std::to_string(remaining()) + " bytes can hold");
   }
 
   // Binary reads in the file's byte order.
@@ -255,6 +267,7 @@ class MshCursor {
     std::string s(tok.substr(0, 40));
     for (char& c : s)
       if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+    if (tok.size() > 40) s += "...";
     return "'" + s + "'";
   }
 

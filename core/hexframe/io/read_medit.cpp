@@ -4,6 +4,7 @@
 #include <memory>
 #include <string_view>
 
+#include "hexframe/io/element_loss.h"
 #include "hexframe/io/text_scan.h"
 #include "hexframe/util/error.h"
 
@@ -69,15 +70,23 @@ class MeditReader {
       } else if (equals_lower(kw.text, "quadrilaterals") || equals_lower(kw.text, "quads")) {
         read_elements<4>(kw, "Quadrilaterals", &mesh_.quads, &mesh_.quad_tags);
       } else if (const ElementSection* s = locking_section(kw.text)) {
-        read_locking(kw, *s);
+        note_other_element(*src, std::string(kw.text), read_locking(kw, *s));
       } else {
-        // A section hexframe does not use: skip its numbers.
+        // A section hexframe does not use: skip its numbers. Its first
+        // number, when it has numbers, is taken as its record count for
+        // SourceFile::other_elements (what another format would drop).
+        const std::string_view first = scan_.peek().text;
+        if (looks_numeric(first)) {
+          std::size_t count = 0;
+          for (char c : first.substr(0, 12)) count = c >= '0' && c <= '9' ? count * 10 + (c - '0') : count;
+          note_other_element(*src, std::string(kw.text.substr(0, 40)), count);
+        }
         while (looks_numeric(scan_.peek().text)) scan_.next();
       }
     }
 
     if (!have_vertices_) throw scan_.error(scan_.line(), "no Vertices section before the end of the file");
-    if (!have_hexes_) throw scan_.error(scan_.line(), "no Hexahedra section before the end of the file");
+    if (!have_hexes_) throw Error("no hexahedra in " + name_ + " (no Hexahedra section)");
     if (!lock_.empty()) {
       mesh_.locked.assign(mesh_.points.size(), 0);
       for (int v : lock_) mesh_.locked[v] = 1;
@@ -154,7 +163,7 @@ class MeditReader {
     }
   }
 
-  void read_locking(const TextToken& kw, const ElementSection& s) {
+  int read_locking(const TextToken& kw, const ElementSection& s) {
     const std::string section(kw.text);
     if (!have_vertices_) throw scan_.error(kw.line, section + " before Vertices");
     const int n = read_count(section.c_str(), s.nodes + 1);
@@ -162,6 +171,7 @@ class MeditReader {
       for (int k = 0; k < s.nodes; ++k) lock_.push_back(read_index(section.c_str(), e));
       read_reference();
     }
+    return n;
   }
 
   TextScan scan_;

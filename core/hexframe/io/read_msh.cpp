@@ -19,6 +19,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "hexframe/io/element_loss.h"
 #include "hexframe/io/msh_cursor.h"
 #include "hexframe/io/msh_model.h"
 #include "hexframe/util/byte_order.h"
@@ -28,6 +29,23 @@
 namespace hexframe {
 
 namespace {
+
+// A section name as a message quotes it: cut to 80 characters (a name may
+// be megabytes long in a damaged file).
+std::string shown(const std::string& name) { return name.size() <= 80 ? name : name.substr(0, 80) + "..."; }
+
+// What an element type is called in a message about elements a conversion drops.
+std::string msh_kind(int type) {
+  switch (type) {
+    case 1: return "lines";
+    case 2: return "triangles";
+    case 4: return "tetrahedra";
+    case 6: return "prisms";
+    case 7: return "pyramids";
+    case 15: return "points";
+    default: return "elements of Gmsh type " + std::to_string(type);
+  }
+}
 
 // 2.2 files list an element once per physical group it belongs to: which
 // (element tag, hex or quad) pairs were already taken. A byte per tag when
@@ -87,9 +105,9 @@ class Reader {
         cur_.fail_at(section_pos_, section_line_, "expected a section header ($Name), found " + MshCursor::describe(head));
       const std::string name(head.substr(1));
       if (!have_format && name != "MeshFormat")
-        cur_.fail_at(section_pos_, section_line_, "missing $MeshFormat: the file starts with $" + name);
+        cur_.fail_at(section_pos_, section_line_, "missing $MeshFormat: the file starts with $" + shown(name));
       if (name.compare(0, 3, "End") == 0)
-        cur_.fail_at(section_pos_, section_line_, "$" + name + " without its section");
+        cur_.fail_at(section_pos_, section_line_, "$" + shown(name) + " without its section");
       if (name == "MeshFormat") {
         if (have_format) cur_.fail_at(section_pos_, section_line_, "second $MeshFormat");
         read_format();
@@ -485,6 +503,10 @@ class Reader {
 
   int checked_type(int type, std::size_t at, long line) {
     const int nn = msh_type_nodes(type);
+    if (nn < 0 && cur_.binary() && msh_type_nodes(static_cast<int>(MshCursor::swap32(static_cast<std::uint32_t>(type)))) > 0)
+      cur_.fail_at(at, line, "the file's byte order does not match its endianness flag: element type " +
+                                 std::to_string(type) + " is unknown, and read in the other byte order it is " +
+                                 std::to_string(MshCursor::swap32(static_cast<std::uint32_t>(type))));
     if (nn < 0) cur_.fail_at(at, line, "unknown element type " + std::to_string(type));
     return nn;
   }
@@ -775,7 +797,7 @@ class Reader {
     while (true) {
       at = bytes_.find(end, at);
       if (at == std::string::npos)
-        cur_.fail_at(section_pos_, section_line_, "section $" + name + " has no " + end);
+        cur_.fail_at(section_pos_, section_line_, "section $" + shown(name) + " has no $End" + shown(name));
       const bool line_start = at == body || bytes_[at - 1] == '\n';
       const std::size_t after = at + end.size();
       const bool line_end = after == bytes_.size() || bytes_[after] == '\n' || bytes_[after] == '\r' ||
@@ -889,6 +911,9 @@ class Reader {
     reserve_huge(src->points, points_.size());
     src->points.assign(points_.begin(), points_.end());
     src->model = model_;
+    for (const auto& sec : model_->elements)
+      for (const auto& blk : sec)
+        if (blk.type != 5 && blk.type != 3) note_other_element(*src, msh_kind(blk.type), blk.size());
     mesh.points = std::move(points_);
     mesh.source = std::move(src);
     return mesh;

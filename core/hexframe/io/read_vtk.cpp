@@ -1,10 +1,12 @@
 #include "hexframe/io/read_vtk.h"
 
 #include <climits>
+#include <map>
 #include <memory>
 #include <string_view>
 #include <vector>
 
+#include "hexframe/io/element_loss.h"
 #include "hexframe/io/text_scan.h"
 #include "hexframe/util/error.h"
 
@@ -69,6 +71,20 @@ int vtk_cell_nodes(long long type) {
     default:
       if (type >= 68 && type <= 81) return kVariable;  // Lagrange and Bezier cells
       return kUnknown;
+  }
+}
+
+// What a cell type is called in a message about cells a conversion drops.
+std::string vtk_kind(long long type) {
+  switch (type) {
+    case 1: return "vertices";
+    case 3: return "lines";
+    case 5: return "triangles";
+    case 10: return "tetrahedra";
+    case 13: return "wedges";
+    case 14: return "pyramids";
+    case 42: return "polyhedra";
+    default: return "cells of VTK type " + std::to_string(type);
   }
 }
 
@@ -314,6 +330,7 @@ class VtkReader {
       throw scan_.error(t.line, "CELL_TYPES count " + std::to_string(n) + " does not match the " +
                                     std::to_string(ncells_) + " cells");
     scan_.check_count_fits(n, 1, t.line, "CELL_TYPES");
+    std::map<long long, std::size_t> others;  // cells of other types, for SourceFile::other_elements
     for (long long c = 0; c < n; ++c) {
       const TextToken tt = scan_.next();
       const long long type = scan_.parse_int(tt, "a cell type");
@@ -339,8 +356,10 @@ class VtkReader {
         mesh_.quads.push_back(quad);
         mesh_.quad_tags.push_back(0);
       } else if (type == 42) {
+        ++others[type];
         lock_polyhedron(c, begin, end);
       } else {
+        ++others[type];
         const bool lock = vtk_cell_is_other_3d(type);
         for (std::size_t i = begin; i < end; ++i) {
           check_point(conn_[i], c);
@@ -348,6 +367,7 @@ class VtkReader {
         }
       }
     }
+    for (const auto& [type, count] : others) note_other_element(*src_, vtk_kind(type), count);
     have_types_ = true;
     conn_.clear();
     conn_.shrink_to_fit();

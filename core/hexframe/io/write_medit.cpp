@@ -51,7 +51,8 @@ std::string write_clean(const HexMesh& mesh) {
 }  // namespace
 
 std::string write_medit(const HexMesh& mesh) {
-  if (mesh.source && mesh.source->format == Format::Medit && !mesh.source->binary)
+  if (mesh.source && mesh.source->format == Format::Medit && !mesh.source->binary &&
+      !mesh.source->hexes_relabeled)
     return patch_coordinates(mesh);
   return write_clean(mesh);
 }

@@ -72,7 +72,7 @@ bool patches_binary_source(const HexMesh& mesh, int version, int binary, const S
   if (version != 0 && version != 22 && version != 40 && version != 41)
     throw Error("write_msh: unsupported MSH version " + std::to_string(version) + " (22, 40 or 41)");
   const SourceFile* src = msh_source(mesh);
-  if (src == nullptr || !src->binary) return false;
+  if (src == nullptr || !src->binary || src->hexes_relabeled) return false;
   const int src_version = src->msh_version_major * 10 + src->msh_version_minor;
   if ((version == 0 ? src_version : version) != src_version || binary == 0) return false;
   *out = src;
@@ -102,7 +102,7 @@ std::string write_msh(const HexMesh& mesh, int version, int binary) {
   const int out_version = version == 0 ? src_version : version;
   const bool out_binary = binary < 0 ? (from_source && src->binary) : binary != 0;
   if (from_source) {
-    if (out_version == src_version && out_binary == src->binary)
+    if (out_version == src_version && out_binary == src->binary && !src->hexes_relabeled)
       return patch_coordinates(mesh);  // text (binary sources are patched above)
     const auto& model = *static_cast<const MshModel*>(src->model.get());
     if (msh_elements_in_source(model)) {

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hexframe {
@@ -50,6 +51,14 @@ struct SourceFile {
   // Format-specific parsed model (e.g. MshModel), for writers that re-emit
   // another version or mode of the same format. May be null.
   std::shared_ptr<const void> model;
+  // Element records of kinds HexMesh does not hold (all but 8-node hexes
+  // and 4-node quads), per kind in order of first appearance, e.g.
+  // {"tetrahedra", 12}: what a writer of another format would drop
+  // (io/element_loss.h). MEDIT sections hexframe skips count here too.
+  std::vector<std::pair<std::string, std::size_t>> other_elements;
+  // The hexes' local order was changed after reading (reorient_hexes), so a
+  // writer must not copy the source's element records.
+  bool hexes_relabeled = false;
 };
 
 struct HexMesh {

@@ -33,4 +33,9 @@ inline constexpr std::array<std::array<int, 2>, 12> kHexEdges = {{
 inline constexpr std::array<std::array<int, 3>, 8> kHexCornerFrame = {{
     {1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}}};
 
+// kMirrorOrder: the mirror local order (the reference cube reflected in the
+// plane x = y: 1 <-> 3, 5 <-> 7). A hex listed as kMirrorOrder of a valid
+// hex is inverted at every frame; io/reorient_hexes.h undoes it.
+inline constexpr std::array<int, 8> kMirrorOrder = {0, 3, 2, 1, 4, 7, 6, 5};
+
 }  // namespace hexframe

@@ -18,6 +18,7 @@
 #include <iostream>
 #include <regex>
 #include <string>
+#include <tuple>
 
 #include "cli_support.h"
 
@@ -306,11 +307,11 @@ TEST_F(BadInputHandmade, EmptyFilesDirectoriesMissingFiles) {
 
 TEST_F(BadInputHandmade, StructurallyInvalidMeshes) {
   const Grid g = grid(1);
-  // no hexes at all: MEDIT refuses a file without a Hexahedra section
+  // no hexes at all: a MEDIT file without a Hexahedra section
   expect_refused_bytes("tets-only.mesh",
                        "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
-                       "Tetrahedra\n1\n1 2 3 4 0\nEnd\n");
-  // a valid file with no 8-node hex: quality and convert report it, optimize refuses
+                       "Tetrahedra\n1\n1 2 3 4 0\nEnd\n", false);
+  // a valid file with no 8-node hex: refused by every command, one rule
   for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
            {"zero-hexes.mesh", medit(g.pts, {})},
            {"tets-only.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
@@ -322,14 +323,7 @@ TEST_F(BadInputHandmade, StructurallyInvalidMeshes) {
     ++cases_;
     const std::string path = dir_->file(name);
     write_text(path, text);
-    const Quality q = quality(path);
-    EXPECT_EQ(q.code, 0) << q.json;
-    EXPECT_EQ(q.hexes, 0);
-    const std::string out = dir_->file("opt-" + name);
-    const CliResult o = cli("optimize --quiet " + quoted(path) + " -o " + quoted(out));
-    EXPECT_EQ(o.code, 2) << o.output;
-    expect_one_line(o.output, path, false, "no 8-node hexahedra");
-    EXPECT_FALSE(fs::exists(out));
+    expect_refused(path, false, false, "no hexahedra in " + path);
   }
   // a hex with a repeated vertex, an index out of range, duplicate hexes
   auto h = g.hexes;
@@ -405,14 +399,24 @@ TEST_F(AwkwardMeshes, DegenerateInvertedDuplicateAndUnreferenced) {
   for (auto& p : g3.pts) p[2] *= 0;
   expect_never_worse("flat-grid.mesh", medit(g3.pts, g3.hexes));
 
-  // inverted everywhere: a mirrored grid keeps its connectivity
+  // inverted everywhere the same way (a mirrored grid, a mirrored single
+  // hex): optimize refuses it, naming the fix, and writes nothing
   Grid mirror = grid(3);
   for (auto& p : mirror.pts) p[0] = -p[0];
-  expect_never_worse("mirrored.mesh", medit(mirror.pts, mirror.hexes));
-  expect_never_worse("mirrored-fixed.mesh", medit(mirror.pts, mirror.hexes), "--boundary fixed");
   Grid single = grid(1);
   for (auto& p : single.pts) p[2] = -p[2];
-  expect_never_worse("mirrored-one.mesh", medit(single.pts, single.hexes));
+  for (const auto& [name, text, flags] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"mirrored.mesh", medit(mirror.pts, mirror.hexes), ""},
+           {"mirrored-fixed.mesh", medit(mirror.pts, mirror.hexes), "--boundary fixed "},
+           {"mirrored-one.mesh", medit(single.pts, single.hexes), ""}}) {
+    ++cases_;
+    const std::string path = dir_->file(name), out = dir_->file("out-" + name);
+    write_text(path, text);
+    const CliResult o = cli("optimize --quiet " + flags + quoted(path) + " -o " + quoted(out));
+    EXPECT_EQ(o.code, 2) << o.output;
+    expect_one_line(o.output, path, false, "mirrored");
+    EXPECT_FALSE(fs::exists(out));
+  }
 
   // unreferenced nodes, far away and coincident with used ones: kept as read
   Grid u = grid(2);

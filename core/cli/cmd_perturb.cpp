@@ -2,6 +2,8 @@
 #include "args.h"
 #include "commands.h"
 #include "hexframe/api.h"
+#include "outputs.h"
+#include "signals.h"
 
 namespace hexframe::cli {
 
@@ -28,10 +30,12 @@ int cmd_perturb(const std::vector<std::string>& argv) {
   const int seed = args.get_int("seed", 1);
   const WriteOptions w = write_options(args);
   const std::string& in = args.positional()[0];
-  check_not_input(in, args.get("output"), args.has("in-place"));
+  check_outputs(in, args.get("output"), "", args.has("in-place"));
+  set_phase("reading " + in);
   HexMesh mesh = read_mesh(in);
+  check_elements_carried(mesh, args.get("output"), false);
   perturb(mesh, amount, static_cast<unsigned>(seed));
-  write_mesh(mesh, args.get("output"), w);
+  write_outputs(mesh, args.get("output"), w);
   return 0;
 }
 

@@ -206,9 +206,13 @@ TEST_F(BadInput, HugeDeclaredCountsAreRefusedBeforeAllocating) {
   expect_refused_bytes("big-vertices.mesh", replaced(mesh, "Vertices\n27\n", "Vertices\n5000000\n"), true, true);
   const std::string vtk = source("box.vtk");
   expect_refused_bytes("huge-points.vtk", replaced(vtk, "POINTS 27 ", "POINTS " + e15 + " "), true, true);
-  expect_refused_bytes("huge-cells.vtk", replaced(vtk, "CELLS 8 72", "CELLS " + e15 + " 72"), true, true);
-  expect_refused_bytes("huge-cellsize.vtk", replaced(vtk, "CELLS 8 72", "CELLS 8 " + e15), true, true);
-  expect_refused_bytes("huge-types.vtk", replaced(vtk, "CELL_TYPES 8", "CELL_TYPES " + e15), true, true);
+  // the box's 8 hexes and its 4 boundary quads (the VTK writer carries quads)
+  const std::string ncells = std::to_string(8 + 4), nsize = std::to_string(8 * 9 + 4 * 5);
+  expect_refused_bytes("huge-cells.vtk", replaced(vtk, "CELLS " + ncells + " " + nsize, "CELLS " + e15 + " " + nsize),
+                       true, true);
+  expect_refused_bytes("huge-cellsize.vtk", replaced(vtk, "CELLS " + ncells + " " + nsize, "CELLS " + ncells + " " + e15),
+                       true, true);
+  expect_refused_bytes("huge-types.vtk", replaced(vtk, "CELL_TYPES " + ncells, "CELL_TYPES " + e15), true, true);
 }
 
 TEST_F(BadInput, NonNumericFields) {
@@ -228,7 +232,7 @@ TEST_F(BadInput, NonNumericFields) {
   const std::string vtk = source("box.vtk");
   expect_refused_bytes("word-coord.vtk", replaced(vtk, "\n0 0 0\n", "\n0 0 zz\n"));
   expect_refused_bytes("word-count.vtk", replaced(vtk, "POINTS 27 ", "POINTS abc "));
-  expect_refused_bytes("word-type.vtk", replaced(vtk, "CELL_TYPES 8\n12", "CELL_TYPES 8\nhex"));
+  expect_refused_bytes("word-type.vtk", replaced(vtk, "CELL_TYPES 12\n12", "CELL_TYPES 12\nhex"));
 }
 
 TEST_F(BadInput, NanAndInfCoordinates) {

@@ -26,7 +26,8 @@ struct WriteOptions {
   int binary = -1;
 };
 
-// Reads a mesh; the format comes from the extension (.msh, .mesh, .vtk).
+// Reads a mesh; the format comes from the extension (.msh, .mesh, .vtk). A
+// file without 8-node hexahedra is refused ("no hexahedra in NAME").
 // `read_mesh_bytes` takes the file's bytes and a name used for the format and
 // in messages (the wasm and test path). Validates the mesh (validate_mesh and
 // build_topology's manifold check) before returning. When `topology` is not

@@ -3,6 +3,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "hexframe/analysis/mirrored_hexes.h"
 #include "hexframe/api.h"
 #include "quality_table.h"
 
@@ -42,6 +43,10 @@ int cmd_quality(const std::vector<std::string>& argv) {
     for (int h : stats.worst) std::printf(" %d (%.4f)", h + 1, stats.sj[h]);
     std::printf("\n");
   }
+  if (stats.inverted > 0 && mesh_is_mirrored(mesh))
+    std::printf("note: a mirrored mesh: %d of %d hexes are inverted only because their vertices are listed in\n"
+                "the mirror order; 'hexframe convert --reorient %s OUT' renumbers them without moving a vertex\n",
+                mirrored_hexes(mesh), mesh.nhexes(), path.c_str());
   return 0;
 }
 

@@ -435,6 +435,10 @@ TEST(CliInputs, MirroredMeshIsDiagnosedAndReorientFixesIt) {
     EXPECT_NE(r.output.find("mirrored"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("--reorient"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
+    // quality says so too (its text, not its JSON)
+    const CliResult ql = cli("quality " + quoted(src));
+    EXPECT_EQ(ql.code, 0);
+    EXPECT_NE(ql.output.find("mirrored"), std::string::npos) << ql.output;
     // the fix: a connectivity relabel inside each hex, no vertex moves
     const std::string fixed = dir.file("fixed." + ext);
     const CliResult c = cli("convert --reorient " + quoted(src) + " " + quoted(fixed));

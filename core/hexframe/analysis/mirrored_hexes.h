@@ -6,7 +6,7 @@
 // at least kMirroredFraction of its hexes count: then the file follows the
 // other handedness (or was mirrored without renumbering), and optimizing it
 // would move every vertex, boundary included, to "untangle" hexes whose
-// geometry is fine; io/reorient_hexes.h is the fix. Cost: two SJ
+// geometry is fine; io/reorient_hexes.h is the fix. Cost: up to two SJ
 // evaluations per hex, one thread.
 #pragma once
 
@@ -21,8 +21,8 @@ namespace hexframe {
 inline constexpr double kMirroredFraction = 0.9;
 
 int mirrored_hexes(const HexMesh& mesh);
-inline bool mesh_is_mirrored(const HexMesh& mesh) {
-  return mesh.nhexes() > 0 && mirrored_hexes(mesh) >= kMirroredFraction * mesh.nhexes();
-}
+// Stops as soon as more than 1 - kMirroredFraction of the hexes do not
+// count, so a valid mesh costs a tenth of a pass.
+bool mesh_is_mirrored(const HexMesh& mesh);
 
 }  // namespace hexframe

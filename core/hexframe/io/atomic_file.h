@@ -48,7 +48,6 @@ class AtomicFile {
   std::string path_, tmp_;
   std::FILE* file_ = nullptr;
   int slot_ = -1;
-  bool ok_ = true;
   bool committed_ = false;
 };
 

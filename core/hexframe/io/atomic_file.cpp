@@ -40,20 +40,21 @@ int claim_slot(const std::string& tmp) {
   return -1;
 }
 
-std::string temporary_beside(const std::filesystem::path& target) {
+std::string temporary_beside(const std::filesystem::path& target, bool probe) {
   std::random_device rd;
   const std::uint64_t r = (std::uint64_t{rd()} << 32) ^ rd();
-  return (target.parent_path() / ("." + target.filename().string() + ".hexframe-" + std::to_string(r) + ".tmp"))
+  return (target.parent_path() / ("." + target.filename().string() + (probe ? ".hexframe-probe-" : ".hexframe-") +
+                                     std::to_string(r) + ".tmp"))
       .string();
 }
 
 }  // namespace
 
-AtomicFile::AtomicFile(const std::string& path) : path_(path) {
+AtomicFile::AtomicFile(const std::string& path, bool probe) : path_(path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(fs::path(path), ec)) throw Error(path + ": is a directory");
-  tmp_ = temporary_beside(fs::path(path));
+  tmp_ = temporary_beside(fs::path(path), probe);
   slot_ = claim_slot(tmp_);  // registered before it exists: a signal from now on removes it
   if (slot_ < 0) throw Error(path + ": cannot write: too many outputs open at once");
   const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0666);
@@ -132,7 +133,7 @@ void remove_pending_temporaries() noexcept {
 }
 
 void check_can_create(const std::string& path) {
-  AtomicFile probe(path);  // its destructor removes the probe
+  AtomicFile probe(path, true);  // its destructor removes the probe
 }
 
 }  // namespace hexframe

@@ -33,7 +33,9 @@ namespace hexframe {
 class AtomicFile {
  public:
   static constexpr int kMaxPending = 8;
-  explicit AtomicFile(const std::string& path);
+  // probe: name the temporary ".NAME.hexframe-probe-N.tmp" (check_can_create),
+  // so that a watcher can tell the probe from an output being written.
+  explicit AtomicFile(const std::string& path, bool probe = false);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;

@@ -270,14 +270,15 @@ TEST(CliConvert, NeverDropsAnElementTypeSilently) {
 
 // --- 3 and 6. signals: no temporary, 130 means nothing written --------------------
 
-// Runs `command` in the background, waits until a temporary file appears in
-// `dir` (the write has begun), freezes the process there with SIGSTOP, sends
-// `sig`, lets it go on with SIGCONT and prints "exit=N". "hit=0" when the
-// run ended before any temporary was seen.
+// Runs `command` in the background, waits until an output's temporary file
+// appears in `dir` (the write has begun; the probe temporaries of the path
+// checks, ".hexframe-probe-N.tmp", do not count), freezes the process there
+// with SIGSTOP, sends `sig`, lets it go on with SIGCONT and prints "exit=N".
+// "hit=0" when the run ended before any temporary was seen.
 std::string signal_mid_write(const std::string& command, const fs::path& dir, const std::string& sig) {
   const std::string d = quoted(dir.string());
   const std::string script = command + " & pid=$!; hit=0; while kill -0 $pid 2>/dev/null; do"
-                                        " for f in " + d + "/.*.hexframe-*.tmp; do [ -e \"$f\" ] && hit=1; done;"
+                                        " for f in " + d + "/.*.hexframe-[0-9]*.tmp; do [ -e \"$f\" ] && hit=1; done;"
                                         " [ $hit = 1 ] && { kill -STOP $pid; kill -" + sig +
                              " $pid; kill -CONT $pid; break; }; done; wait $pid; echo \"exit=$? hit=$hit\"";
   std::string output;

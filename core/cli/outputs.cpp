@@ -55,9 +55,11 @@ void write_outputs(const HexMesh& mesh, const std::string& out, const WriteOptio
   AtomicFile mesh_file(out);
   write_mesh_to(mesh, out, options, [&](const char* data, std::size_t n) { mesh_file.write(data, n); });
   mesh_file.finish();
+  const std::string done = "printing the summary (" + out + " is written)";
   if (report_out.empty()) {
     begin_commit();
     mesh_file.commit();
+    set_phase(done);
     return;
   }
   set_phase("writing " + report_out);
@@ -67,6 +69,7 @@ void write_outputs(const HexMesh& mesh, const std::string& out, const WriteOptio
   begin_commit();
   report_file.commit();
   mesh_file.commit();
+  set_phase(done);
 }
 
 }  // namespace hexframe::cli

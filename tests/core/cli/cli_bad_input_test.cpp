@@ -18,6 +18,7 @@
 #include <iostream>
 #include <regex>
 #include <string>
+#include <tuple>
 
 #include "cli_support.h"
 
@@ -205,9 +206,13 @@ TEST_F(BadInput, HugeDeclaredCountsAreRefusedBeforeAllocating) {
   expect_refused_bytes("big-vertices.mesh", replaced(mesh, "Vertices\n27\n", "Vertices\n5000000\n"), true, true);
   const std::string vtk = source("box.vtk");
   expect_refused_bytes("huge-points.vtk", replaced(vtk, "POINTS 27 ", "POINTS " + e15 + " "), true, true);
-  expect_refused_bytes("huge-cells.vtk", replaced(vtk, "CELLS 8 72", "CELLS " + e15 + " 72"), true, true);
-  expect_refused_bytes("huge-cellsize.vtk", replaced(vtk, "CELLS 8 72", "CELLS 8 " + e15), true, true);
-  expect_refused_bytes("huge-types.vtk", replaced(vtk, "CELL_TYPES 8", "CELL_TYPES " + e15), true, true);
+  // the box's 8 hexes and its 4 boundary quads (the VTK writer carries quads)
+  const std::string ncells = std::to_string(8 + 4), nsize = std::to_string(8 * 9 + 4 * 5);
+  expect_refused_bytes("huge-cells.vtk", replaced(vtk, "CELLS " + ncells + " " + nsize, "CELLS " + e15 + " " + nsize),
+                       true, true);
+  expect_refused_bytes("huge-cellsize.vtk", replaced(vtk, "CELLS " + ncells + " " + nsize, "CELLS " + ncells + " " + e15),
+                       true, true);
+  expect_refused_bytes("huge-types.vtk", replaced(vtk, "CELL_TYPES " + ncells, "CELL_TYPES " + e15), true, true);
 }
 
 TEST_F(BadInput, NonNumericFields) {
@@ -227,7 +232,7 @@ TEST_F(BadInput, NonNumericFields) {
   const std::string vtk = source("box.vtk");
   expect_refused_bytes("word-coord.vtk", replaced(vtk, "\n0 0 0\n", "\n0 0 zz\n"));
   expect_refused_bytes("word-count.vtk", replaced(vtk, "POINTS 27 ", "POINTS abc "));
-  expect_refused_bytes("word-type.vtk", replaced(vtk, "CELL_TYPES 8\n12", "CELL_TYPES 8\nhex"));
+  expect_refused_bytes("word-type.vtk", replaced(vtk, "CELL_TYPES 12\n12", "CELL_TYPES 12\nhex"));
 }
 
 TEST_F(BadInput, NanAndInfCoordinates) {
@@ -306,11 +311,11 @@ TEST_F(BadInputHandmade, EmptyFilesDirectoriesMissingFiles) {
 
 TEST_F(BadInputHandmade, StructurallyInvalidMeshes) {
   const Grid g = grid(1);
-  // no hexes at all: MEDIT refuses a file without a Hexahedra section
+  // no hexes at all: a MEDIT file without a Hexahedra section
   expect_refused_bytes("tets-only.mesh",
                        "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
-                       "Tetrahedra\n1\n1 2 3 4 0\nEnd\n");
-  // a valid file with no 8-node hex: quality and convert report it, optimize refuses
+                       "Tetrahedra\n1\n1 2 3 4 0\nEnd\n", false);
+  // a valid file with no 8-node hex: refused by every command, one rule
   for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
            {"zero-hexes.mesh", medit(g.pts, {})},
            {"tets-only.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
@@ -322,14 +327,7 @@ TEST_F(BadInputHandmade, StructurallyInvalidMeshes) {
     ++cases_;
     const std::string path = dir_->file(name);
     write_text(path, text);
-    const Quality q = quality(path);
-    EXPECT_EQ(q.code, 0) << q.json;
-    EXPECT_EQ(q.hexes, 0);
-    const std::string out = dir_->file("opt-" + name);
-    const CliResult o = cli("optimize --quiet " + quoted(path) + " -o " + quoted(out));
-    EXPECT_EQ(o.code, 2) << o.output;
-    expect_one_line(o.output, path, false, "no 8-node hexahedra");
-    EXPECT_FALSE(fs::exists(out));
+    expect_refused(path, false, false, "no hexahedra in " + path);
   }
   // a hex with a repeated vertex, an index out of range, duplicate hexes
   auto h = g.hexes;
@@ -405,14 +403,24 @@ TEST_F(AwkwardMeshes, DegenerateInvertedDuplicateAndUnreferenced) {
   for (auto& p : g3.pts) p[2] *= 0;
   expect_never_worse("flat-grid.mesh", medit(g3.pts, g3.hexes));
 
-  // inverted everywhere: a mirrored grid keeps its connectivity
+  // inverted everywhere the same way (a mirrored grid, a mirrored single
+  // hex): optimize refuses it, naming the fix, and writes nothing
   Grid mirror = grid(3);
   for (auto& p : mirror.pts) p[0] = -p[0];
-  expect_never_worse("mirrored.mesh", medit(mirror.pts, mirror.hexes));
-  expect_never_worse("mirrored-fixed.mesh", medit(mirror.pts, mirror.hexes), "--boundary fixed");
   Grid single = grid(1);
   for (auto& p : single.pts) p[2] = -p[2];
-  expect_never_worse("mirrored-one.mesh", medit(single.pts, single.hexes));
+  for (const auto& [name, text, flags] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"mirrored.mesh", medit(mirror.pts, mirror.hexes), ""},
+           {"mirrored-fixed.mesh", medit(mirror.pts, mirror.hexes), "--boundary fixed "},
+           {"mirrored-one.mesh", medit(single.pts, single.hexes), ""}}) {
+    ++cases_;
+    const std::string path = dir_->file(name), out = dir_->file("out-" + name);
+    write_text(path, text);
+    const CliResult o = cli("optimize --quiet " + flags + quoted(path) + " -o " + quoted(out));
+    EXPECT_EQ(o.code, 2) << o.output;
+    expect_one_line(o.output, path, false, "mirrored");
+    EXPECT_FALSE(fs::exists(out));
+  }
 
   // unreferenced nodes, far away and coincident with used ones: kept as read
   Grid u = grid(2);

@@ -134,6 +134,26 @@ std::size_t count_hexes() {
   return etags.size();
 }
 
+// gmsh::model::mesh::generate(3), a failure of which is Gmsh's meshing of
+// the CAD (e.g. TetGen's "PLC Error: A segment and a facet intersect"), not
+// hexframe's: one line naming the file, Gmsh's message, and what to try.
+void generate_or_explain(const std::string& in) {
+  try {
+    hg::gmsh_call("generate", [] { ::gmsh::model::mesh::generate(3); });
+  } catch (const Error& e) {
+    std::string why = e.what();
+    const std::string prefix = "gmsh: generate: ";
+    if (why.rfind(prefix, 0) == 0) why.erase(0, prefix.size());
+    while (!why.empty() && (why.back() == ' ' || why.back() == '\n')) why.pop_back();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    if (why.size() > 200) why = why.substr(0, 200) + "...";
+    throw Error(in + ": Gmsh's mesh generation failed, before hexframe ran (" + why +
+                "); try another --size, or another 3D algorithm: a .geo with "
+                "'Mesh.Algorithm3D = 10; Merge \"" +
+                std::filesystem::path(in).filename().string() + "\";'");
+  }
+}
+
 void print_row(const char* name, const hexframe::QualitySummary& q) {
   std::printf("  %-8s %9.4f %9.4f %9d %9d %9d\n", name, q.min_sj, q.mean_sj, q.inverted, q.below_0_2,
               q.below_0_5);
@@ -168,7 +188,7 @@ int run(const Args& a) {
       ::gmsh::option::setNumber("Mesh.RecombineAll", 1);
     }
     const auto t0 = std::chrono::steady_clock::now();
-    hg::gmsh_call("generate", [] { ::gmsh::model::mesh::generate(3); });
+    generate_or_explain(a.in);
     seconds_generate = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 

@@ -387,13 +387,11 @@ bool CadSurface::any_cad() const {
              std::count(curve_cad_.begin(), curve_cad_.end(), 1) > 0;
 }
 
-SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) const {
-  if (patch < 0 || patch >= static_cast<int>(patch_cad_.size()))
-    throw Error("gmsh: closest_on_patch: no patch " + std::to_string(patch));
-  if (!patch_cad_[patch]) return fallback_->closest_on_patch(patch, p);
+bool CadSurface::closed_form_patch(int patch, const Eigen::Vector3d& p, SurfacePoint& out) const {
   if (planes_[patch].on) {
     const Plane& pl = planes_[patch];
-    return {p - pl.n * pl.n.dot(p - pl.p0), pl.n * patch_sign_[patch]};
+    out = {p - pl.n * pl.n.dot(p - pl.p0), pl.n * patch_sign_[patch]};
+    return true;
   }
   if (cylinders_[patch].on) {
     const Cylinder& cyl = cylinders_[patch];
@@ -403,7 +401,8 @@ SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) c
     const double len = radial.norm();
     if (len > 1e-9 * cyl.r) {
       const Eigen::Vector3d u = radial / len;
-      return {cyl.c + cyl.a * along + cyl.r * u, u * (cyl.radial_sign * patch_sign_[patch])};
+      out = {cyl.c + cyl.a * along + cyl.r * u, u * (cyl.radial_sign * patch_sign_[patch])};
+      return true;
     }
   }
   if (tori_[patch].on) {
@@ -415,10 +414,42 @@ SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) c
       const double dl = d.norm();
       if (dl > 1e-9 * t.r) {
         const Eigen::Vector3d u = d / dl;
-        return {q + t.r * u, u * (t.radial_sign * patch_sign_[patch])};
+        out = {q + t.r * u, u * (t.radial_sign * patch_sign_[patch])};
+        return true;
       }
     }
   }
+  return false;
+}
+
+bool CadSurface::closed_form_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& out) const {
+  if (circles_[curve].on) {
+    const Circle& ci = circles_[curve];
+    const Eigen::Vector3d w = p - ci.c;
+    const Eigen::Vector3d wp = w - ci.m * ci.m.dot(w);
+    const double len = wp.norm();
+    if (len > 1e-9 * ci.r) {
+      const Eigen::Vector3d u = wp / len;
+      out = {ci.c + ci.r * u, ci.m.cross(u) * ci.tangent_sign};
+      return true;
+    }
+  }
+  if (lines_[curve].on) {
+    const Line& l = lines_[curve];
+    const Eigen::Vector3d ab = l.b - l.a;
+    const double t = std::clamp((p - l.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    out = {l.a + t * ab, ab.normalized()};
+    return true;
+  }
+  return false;
+}
+
+SurfacePoint CadSurface::closest_on_patch(int patch, const Eigen::Vector3d& p) const {
+  if (patch < 0 || patch >= static_cast<int>(patch_cad_.size()))
+    throw Error("gmsh: closest_on_patch: no patch " + std::to_string(patch));
+  if (!patch_cad_[patch]) return fallback_->closest_on_patch(patch, p);
+  SurfacePoint closed;
+  if (closed_form_patch(patch, p, closed)) return closed;
   SurfacePoint sp;
   if (!cad_patch(mm_.patch_tag[patch], p, sp)) {
     // Past the face's bounds: retry from the mesh reference's answer, which
@@ -434,25 +465,27 @@ SurfacePoint CadSurface::closest_on_curve(int curve, const Eigen::Vector3d& p) c
   if (curve < 0 || curve >= static_cast<int>(curve_cad_.size()))
     throw Error("gmsh: closest_on_curve: no curve " + std::to_string(curve));
   if (!curve_cad_[curve]) return fallback_->closest_on_curve(curve, p);
-  if (circles_[curve].on) {
-    const Circle& ci = circles_[curve];
-    const Eigen::Vector3d w = p - ci.c;
-    const Eigen::Vector3d wp = w - ci.m * ci.m.dot(w);
-    const double len = wp.norm();
-    if (len > 1e-9 * ci.r) {
-      const Eigen::Vector3d u = wp / len;
-      return {ci.c + ci.r * u, ci.m.cross(u) * ci.tangent_sign};
-    }
-  }
-  if (lines_[curve].on) {
-    const Line& l = lines_[curve];
-    const Eigen::Vector3d ab = l.b - l.a;
-    const double t = std::clamp((p - l.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    return {l.a + t * ab, ab.normalized()};
-  }
+  SurfacePoint closed;
+  if (closed_form_curve(curve, p, closed)) return closed;
   SurfacePoint sp;
   if (!cad_curve(curve, p, sp)) return fallback_->closest_on_curve(curve, p);
   return sp;
+}
+
+SurfacePoint CadSurface::Inner::closest_on_patch(int patch, const Eigen::Vector3d& p) const {
+  if (patch < 0 || patch >= static_cast<int>(cad_.patch_cad_.size()))
+    throw Error("gmsh: closest_on_patch: no patch " + std::to_string(patch));
+  SurfacePoint closed;
+  if (cad_.patch_cad_[patch] && cad_.closed_form_patch(patch, p, closed)) return closed;
+  return cad_.fallback_->closest_on_patch(patch, p);
+}
+
+SurfacePoint CadSurface::Inner::closest_on_curve(int curve, const Eigen::Vector3d& p) const {
+  if (curve < 0 || curve >= static_cast<int>(cad_.curve_cad_.size()))
+    throw Error("gmsh: closest_on_curve: no curve " + std::to_string(curve));
+  SurfacePoint closed;
+  if (cad_.curve_cad_[curve] && cad_.closed_form_curve(curve, p, closed)) return closed;
+  return cad_.fallback_->closest_on_curve(curve, p);
 }
 
 }  // namespace hexframe::gmsh

@@ -57,11 +57,27 @@ class CadSurface final : public ReferenceSurface {
   int n_closed_form_curves() const;
   // The core's mesh reference over the input boundary (always built).
   const ReferenceSurface& mesh_reference() const { return *fallback_; }
+  // The reference for the optimizer's inner iterations: the closed forms
+  // where an entity has one, the mesh reference elsewhere, never a Gmsh
+  // query (a microsecond against 30 us to 1 ms). Valid while *this lives.
+  const ReferenceSurface& inner() const { return inner_; }
   // Gmsh CAD queries made so far, and the time spent in them (lock included).
   long cad_queries() const { return queries_.load(); }
   double cad_seconds() const { return 1e-9 * static_cast<double>(nanoseconds_.load()); }
 
  private:
+  class Inner final : public ReferenceSurface {
+   public:
+    explicit Inner(const CadSurface& cad) : cad_(cad) {}
+    SurfacePoint closest_on_patch(int patch, const Eigen::Vector3d& p) const override;
+    SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const override;
+
+   private:
+    const CadSurface& cad_;
+  };
+  // The closed-form answer, false when the entity has none.
+  bool closed_form_patch(int patch, const Eigen::Vector3d& p, SurfacePoint& out) const;
+  bool closed_form_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& out) const;
   // CAD answers; false when Gmsh fails or answers nothing usable.
   bool cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& out) const;
   bool cad_curve(int curve, const Eigen::Vector3d& p, SurfacePoint& out) const;
@@ -109,6 +125,7 @@ class CadSurface final : public ReferenceSurface {
   std::vector<Torus> tori_;
   std::vector<Circle> circles_;
   std::unique_ptr<ReferenceSurface> fallback_;
+  Inner inner_{*this};
   mutable std::atomic<long> queries_{0};
   mutable std::atomic<long long> nanoseconds_{0};
 };

@@ -3,8 +3,11 @@
 #include <gmsh.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <sstream>
 
+#include "hexframe/analysis/folded_hexes.h"
 #include "hexframe_gmsh/cad_surface.h"
 #include "hexframe_gmsh/gmsh_call.h"
 #include "hexframe_gmsh/model_mesh.h"
@@ -53,8 +56,99 @@ class QuietGmsh {
   double verbosity_ = -1;
 };
 
+// Never worse, and fewer inverted wins: more inverted hexes, or as many
+// with a lower minimum SJ.
 bool worse(const QualityStats& out, const QualityStats& in) {
-  return out.inverted > in.inverted || out.min_sj < in.min_sj - 1e-12;
+  return out.inverted > in.inverted || (out.inverted == in.inverted && out.min_sj < in.min_sj - 1e-12);
+}
+
+std::string fmt(const char* format, double a, double b = 0) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, format, a, b);
+  return buf;
+}
+
+// The optimizer's positions as written into Gmsh: snapped onto the CAD
+// (snap_to_model), then, where that made hexes worse, nodes kept off the
+// CAD within `bound` (keep_off_cad) when the result is better for it.
+struct Finished {
+  std::vector<Eigen::Vector3d> written;
+  std::vector<NodeUpdate> updates;
+  std::vector<OffCadNode> off;
+  QualityStats stats;   // of `written`
+  QualityStats on_cad;  // with every moved node snapped
+  double seconds = 0;
+};
+
+Finished finish(const ModelMesh& mm, const CadSurface& cad, const std::vector<Eigen::Vector3d>& input,
+                const std::vector<Eigen::Vector3d>& optimized, double bound, int threads,
+                int* unparametrized) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Finished f;
+  f.written = optimized;
+  f.updates = snap_to_model(mm, f.written, cad, input, unparametrized);
+  f.on_cad = quality_stats(mm.mesh, f.written, 10, threads);
+  f.stats = f.on_cad;
+  if (bound > 0 && f.written != optimized) {
+    const QualityStats opt = quality_stats(mm.mesh, optimized, 0, threads);
+    std::vector<Eigen::Vector3d> trial = f.written;
+    std::vector<NodeUpdate> trial_updates = f.updates;
+    std::vector<OffCadNode> off = keep_off_cad(mm, optimized, trial, trial_updates, bound, opt.min_sj);
+    if (!off.empty()) {
+      QualityStats st = quality_stats(mm.mesh, trial, 10, threads);
+      if (worse(f.on_cad, st)) {
+        f.written.swap(trial);
+        f.updates.swap(trial_updates);
+        f.off.swap(off);
+        f.stats = std::move(st);
+      }
+    }
+  }
+  f.seconds = seconds_since(t0);
+  return f;
+}
+
+// The region of the off-CAD pass: the vertices of the hexes inverted in
+// `stats` and kPinRings rings of hexes around them. There, Corner and
+// Feature vertices become Fixed (the rescue would let them slide along a
+// patch, away from their CAD point or curve, and the snap would undo it);
+// Surface vertices keep their class, for the untangler's rescue to release
+// within the deviation bound. Returns how many Surface vertices the region
+// holds (periodic and locked ones excluded).
+// One ring more than the untangler's rescue region (inverted_neighbourhood,
+// 2 rings), so that no corner or feature it would release stays unpinned.
+constexpr int kPinRings = 3;
+
+int pin_around_inverted(const ModelMesh& mm, const QualityStats& stats, BoundaryClasses& classes) {
+  const HexMesh& mesh = mm.mesh;
+  std::vector<char> region(mesh.nverts(), 0), periodic(mesh.nverts(), 0);
+  for (const PeriodicLink& link : mm.periodic) periodic[link.slave] = periodic[link.master] = 1;
+  for (int h = 0; h < mesh.nhexes(); ++h)
+    if (stats.sj[h] <= 0)
+      for (int v : mesh.hexes[h]) region[v] = 1;
+  for (int ring = 0; ring < kPinRings; ++ring) {
+    std::vector<char> next = region;
+    for (int v = 0; v < mesh.nverts(); ++v) {
+      if (!region[v]) continue;
+      for (int i = mm.topo.vert_hex_start[v]; i < mm.topo.vert_hex_start[v + 1]; ++i)
+        for (int w : mesh.hexes[mm.topo.vert_hexes[i]]) next[w] = 1;
+    }
+    region.swap(next);
+  }
+  int n = 0;
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    VertClass& c = classes.vert_class[v];
+    if (!region[v] || periodic[v] || mesh.vert_is_locked(v) || c == VertClass::Interior ||
+        c == VertClass::Fixed)
+      continue;
+    if (c == VertClass::Surface) {
+      ++n;
+    } else {
+      c = VertClass::Fixed;
+      classes.vert_entity[v] = -1;
+    }
+  }
+  return n;
 }
 
 }  // namespace
@@ -95,7 +189,21 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   const BoundaryClasses classes = apply_mode(mm.classes, options.boundary.mode);
 
   t0 = std::chrono::steady_clock::now();
-  Report report = core(mm.mesh, options, progress, &classes, &cad);
+  // The optimizer moves the boundary on the mesh's own reference surface
+  // (the input's boundary quads, make_mesh_surface): a query costs about a
+  // microsecond there against 30 us to 1 ms for a Gmsh CAD projection. The
+  // CAD is queried to finish, when the result is snapped onto it
+  // (snap_to_model). The core's boundary rescue and polish release stay off:
+  // they let corners and features slide off their CAD entity, which the snap
+  // undoes and which then inverts hexes (measured on the bench/cad parts).
+  Options core_options = options;
+  core_options.untangle_rescue = false;
+  core_options.polish_release = false;
+  // 0 keeps every node on its CAD entity; the core's own bound (on its
+  // inner reference) then allows round-off only.
+  if (options.max_boundary_deviation == 0) core_options.max_boundary_deviation = 1e-9;
+  const ReferenceSurface& inner = cad.inner();
+  Report report = core(mm.mesh, core_options, progress, &classes, &inner);
   if (!mm.periodic.empty() && !report.cancelled &&
       follow_periodic_masters(mm, mm.mesh.points) > 0) {
     // Slaves jumped to their masters' images: let their neighbours adapt
@@ -106,7 +214,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
       held.vert_class[link.master] = VertClass::Fixed;
       held.vert_entity[link.slave] = held.vert_entity[link.master] = -1;
     }
-    Report second = core(mm.mesh, options, progress, &held, &cad);
+    Report second = core(mm.mesh, core_options, progress, &held, &cad);
     for (StageReport s : second.stages) {
       s.name += " (periodic pass)";
       report.stages.push_back(s);
@@ -115,34 +223,131 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
     report.cancelled = report.cancelled || second.cancelled;
     info.periodic_second_pass = true;
   }
-  info.seconds_core = seconds_since(t0);
+
+  const double bound =
+      options.max_boundary_deviation > 0 ? options.max_boundary_deviation * mm.diagonal : 0;
+  Finished fin = finish(mm, cad, input, mm.mesh.points, bound, options.threads,
+                        &info.nodes_unparametrized);
+  // Option (a) of issue 22: hexes still inverted on the CAD, typically with
+  // two faces on one patch, which cannot be valid while all their nodes
+  // stay on it. Around them (pin_around_inverted) the untangler runs again
+  // from the written positions with its boundary rescue, which lets surface
+  // nodes leave the surface within 0.9 of the bound, then polish; finish()
+  // keeps a node off the CAD only within the bound. Adopted only when
+  // better than the first result.
+  if (bound > 0 && fin.stats.inverted > 0 && !report.cancelled && options.boundary.mode == BoundaryMode::Features) {
+    BoundaryClasses freed = classes;
+    const int nfreed = pin_around_inverted(mm, fin.stats, freed);
+    if (nfreed > 0) {
+      mm.mesh.points = fin.written;
+      std::vector<StageReport> extra;
+      for (const char* method : {"untangle", "polish"}) {
+        Options o = core_options;
+        o.method = method;
+        o.untangle_rescue = true;
+        Report r = core(mm.mesh, o, progress, &freed, &inner);
+        for (StageReport st : r.stages) {
+          st.name += " (off-CAD pass)";
+          extra.push_back(st);
+        }
+        report.cancelled = report.cancelled || r.cancelled;
+        report.seconds += r.seconds;
+      }
+      int unparam = 0;
+      Finished second = finish(mm, cad, input, mm.mesh.points, bound, options.threads, &unparam);
+      const bool adopted = worse(fin.stats, second.stats);
+      for (StageReport& st : extra) {
+        if (!adopted) st.note += (st.note.empty() ? "" : "; ") + std::string("not adopted: not better on the CAD");
+        report.stages.push_back(st);
+      }
+      if (adopted) {
+        fin = std::move(second);
+        info.nodes_unparametrized = unparam;
+        info.off_cad_pass = true;
+      }
+    }
+  }
+  info.seconds_core = seconds_since(t0) - fin.seconds;
   info.cad_queries = cad.cad_queries();
   info.seconds_cad = cad.cad_seconds();
-
   t0 = std::chrono::steady_clock::now();
-  std::vector<Eigen::Vector3d> written = mm.mesh.points;
-  std::vector<NodeUpdate> updates =
-      snap_to_model(mm, written, cad, input, &info.nodes_unparametrized);
-  const QualityStats output_stats = quality_stats(mm.mesh, written, 10, options.threads);
+  info.inverted_on_cad = fin.on_cad.inverted;
+  info.min_sj_on_cad = fin.on_cad.min_sj;
+  std::vector<NodeUpdate>& updates = fin.updates;
+  std::vector<OffCadNode>& off = fin.off;
+  QualityStats& output_stats = fin.stats;
+  const QualityStats& on_cad = fin.on_cad;
   report.nhexes = mm.mesh.nhexes();
   report.nverts = mm.mesh.nverts();
   report.input = summarize(input_stats);
+  const double rel = mm.diagonal > 0 ? 1 / mm.diagonal : 0;
+  const bool cancelled_note = report.cancelled;
   if (worse(output_stats, input_stats)) {
     report.kept_input = true;
     report.output = report.input;
-    report.message = "kept the input: the result on the CAD was not better";
+    report.boundary_deviation = 0;
+    report.message = "kept the input: the result as written onto the CAD (min SJ " +
+                     fmt("%.3f", output_stats.min_sj) + ", " + std::to_string(output_stats.inverted) +
+                     " inverted) was worse than the input (min SJ " + fmt("%.3f", input_stats.min_sj) +
+                     ", " + std::to_string(input_stats.inverted) + " inverted)";
     updates.clear();
+    off.clear();
+    output_stats = input_stats;
   } else {
+    report.kept_input = false;
     report.output = summarize(output_stats);
-    apply_updates(mm, updates);
+    double deviation = 0;
+    for (const OffCadNode& o : off) deviation = std::max(deviation, o.distance);
+    report.boundary_deviation = deviation * rel;
+    report.message = std::string(updates.empty() ? "unchanged" : "optimized") + ": min SJ " +
+                     fmt("%.3f -> %.3f", input_stats.min_sj, output_stats.min_sj) + ", inverted " +
+                     std::to_string(input_stats.inverted) + " -> " +
+                     std::to_string(output_stats.inverted);
+    if (off.empty()) {
+      report.message += ", every node on its CAD entity";
+    } else {
+      report.message += "; " + std::to_string(off.size()) + " nodes left the CAD by up to " +
+                        fmt("%.2g", deviation * rel) + " of the diagonal (--max-boundary-deviation " +
+                        fmt("%.3g", options.max_boundary_deviation) +
+                        "): with every node on the CAD, " + std::to_string(on_cad.inverted) +
+                        " inverted and min SJ " + fmt("%.3f", on_cad.min_sj) +
+                        " (--max-boundary-deviation 0 keeps them on it)";
+    }
   }
+  // Folded hexes explain a low result, measured on the positions written.
+  const std::vector<int> folded = folded_hexes(mm.mesh, mm.topo, classes);
+  report.folded_hexes = static_cast<int>(folded.size());
+  int folded_inverted = 0;
+  bool folded_min = false;
+  for (int h : folded) {
+    folded_inverted += output_stats.sj[h] <= 0;
+    folded_min = folded_min || output_stats.sj[h] <= output_stats.min_sj;
+  }
+  if (!folded.empty() && (folded_inverted > 0 || folded_min))
+    report.message += "; " + std::to_string(folded.size()) +
+                      " hexes are folded on the surface (two faces on one patch; " +
+                      std::to_string(folded_inverted) + " of them inverted" +
+                      (folded_min ? ", and the lowest SJ is one of theirs" : "") +
+                      "): with their nodes on it their SJ is about 0 at best";
+  if (cancelled_note) report.message += " (stopped early: cancelled or time limit)";
+  info.nodes_off_cad = static_cast<int>(off.size());
+  info.cad_deviation = report.boundary_deviation;
+  for (const OffCadNode& o : off)
+    info.off_cad.push_back({mm.node_tags[o.v], mm.entity[o.v].dim, mm.entity[o.v].tag, o.distance * rel});
+  apply_updates(mm, updates);
   info.nodes_written = static_cast<int>(updates.size());
-  info.seconds_write = seconds_since(t0);
+  info.seconds_write = seconds_since(t0) + fin.seconds;
   if (info_out) *info_out = info;
   return report;
 }
 
 std::string run_info_json(const RunInfo& i) {
+  auto num = [](double x) {
+    if (!std::isfinite(x)) return std::string("null");
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    return std::string(buf);
+  };
   std::ostringstream o;
   auto b = [](bool x) { return x ? "true" : "false"; };
   o << "{\"hexes\":" << i.nhexes << ",\"vertices\":" << i.nverts << ",\"corners\":" << i.corners
@@ -152,11 +357,20 @@ std::string run_info_json(const RunInfo& i) {
     << ",\"curves\":" << i.ncurves << ",\"mesh_only_patches\":" << i.mesh_only_patches
     << ",\"mesh_only_curves\":" << i.mesh_only_curves << ",\"discrete\":" << b(i.discrete)
     << ",\"partitioned\":" << b(i.partitioned)
-    << ",\"periodic_second_pass\":" << b(i.periodic_second_pass)
+    << ",\"periodic_second_pass\":" << b(i.periodic_second_pass) << ",\"off_cad_pass\":" << b(i.off_cad_pass)
     << ",\"nodes_written\":" << i.nodes_written
     << ",\"nodes_unparametrized\":" << i.nodes_unparametrized << ",\"cad_queries\":" << i.cad_queries << ",\"seconds_cad\":" << i.seconds_cad
     << ",\"seconds_read\":" << i.seconds_read
-    << ",\"seconds_core\":" << i.seconds_core << ",\"seconds_write\":" << i.seconds_write << "}";
+    << ",\"seconds_core\":" << i.seconds_core << ",\"seconds_write\":" << i.seconds_write
+    << ",\"inverted_on_cad\":" << i.inverted_on_cad << ",\"min_sj_on_cad\":" << num(i.min_sj_on_cad)
+    << ",\"nodes_off_cad\":" << i.nodes_off_cad << ",\"cad_deviation\":" << num(i.cad_deviation)
+    << ",\"off_cad\":[";
+  for (std::size_t k = 0; k < i.off_cad.size(); ++k) {
+    const OffCadRecord& r = i.off_cad[k];
+    o << (k ? "," : "") << "{\"node\":" << r.node << ",\"dim\":" << r.dim << ",\"entity\":" << r.tag
+      << ",\"distance\":" << num(r.distance) << "}";
+  }
+  o << "]}";
   return o.str();
 }
 

@@ -24,10 +24,19 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "hexframe/api.h"
 
 namespace hexframe::gmsh {
+
+// A node written off its CAD entity: its Gmsh tag, its entity, and its
+// distance from the entity's closest point relative to the diagonal.
+struct OffCadRecord {
+  std::size_t node = 0;
+  int dim = -1, tag = -1;
+  double distance = 0;
+};
 
 struct RunInfo {
   int nhexes = 0;
@@ -41,11 +50,22 @@ struct RunInfo {
   bool discrete = false;     // no entity had a usable CAD
   bool partitioned = false;
   bool periodic_second_pass = false;
+  bool off_cad_pass = false;  // the off-CAD pass (optimize.cpp) was adopted
   int nodes_written = 0;     // setNode calls
   int nodes_unparametrized = 0;  // written without uv/t (Gmsh could not parametrize)
   long cad_queries = 0;      // CAD closest-point queries made for the core
   double seconds_cad = 0;    // time in them (part of seconds_core)
   double seconds_read = 0, seconds_core = 0, seconds_write = 0;
+  // With every moved node snapped onto its CAD entity (before any node is
+  // left off it): inverted hexes and min SJ.
+  int inverted_on_cad = 0;
+  double min_sj_on_cad = 0;
+  // Nodes written off their CAD entity (keep_off_cad, within
+  // Options::max_boundary_deviation), and the largest distance, relative to
+  // the bounding-box diagonal; off_cad lists each such node.
+  int nodes_off_cad = 0;
+  double cad_deviation = 0;
+  std::vector<OffCadRecord> off_cad;
 };
 
 // The optimizer the layer calls; tests substitute their own. Default:

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <map>
 
+#include "hexframe/analysis/quality.h"
+
 #include "hexframe_gmsh/gmsh_call.h"
 
 namespace hexframe::gmsh {
@@ -229,6 +231,59 @@ void apply_updates(const ModelMesh& mm, const std::vector<NodeUpdate>& updates) 
       ::gmsh::model::mesh::setNode(mm.node_tags[u.v], {u.xyz.x(), u.xyz.y(), u.xyz.z()}, u.param);
     });
   }
+}
+
+std::vector<OffCadNode> keep_off_cad(const ModelMesh& mm, const std::vector<Eigen::Vector3d>& optimized,
+                                     std::vector<Eigen::Vector3d>& written,
+                                     std::vector<NodeUpdate>& updates, double bound, double floor_sj) {
+  const HexMesh& mesh = mm.mesh;
+  const HexTopology& topo = mm.topo;
+  const int nh = mesh.nhexes(), nv = mesh.nverts();
+  std::vector<OffCadNode> out;
+  if (!(bound > 0) || nh == 0) return out;
+  const std::vector<Eigen::Vector3d> snapped = written;
+  std::vector<char> off(nv, 0);
+  // Periodic nodes stay on the CAD: a slave follows its master's snapped image.
+  std::vector<char> periodic(nv, 0);
+  for (const PeriodicLink& link : mm.periodic) periodic[link.slave] = periodic[link.master] = 1;
+  std::vector<double> sj_opt(nh);
+  for (int h = 0; h < nh; ++h) sj_opt[h] = hex_scaled_jacobian(mesh, optimized, h);
+  auto qualifies = [&](int h) {
+    const double s = hex_scaled_jacobian(mesh, written, h);
+    return (s <= 0 || s < floor_sj) && s < sj_opt[h];
+  };
+  std::vector<int> check(nh);
+  for (int h = 0; h < nh; ++h) check[h] = h;
+  std::vector<char> queued(nh, 0);
+  while (!check.empty()) {
+    std::vector<int> moved;
+    for (int h : check) {
+      if (!qualifies(h)) continue;
+      for (int v : mesh.hexes[h]) {
+        if (off[v] || periodic[v] || written[v] == optimized[v]) continue;
+        if ((optimized[v] - snapped[v]).norm() > bound) continue;
+        written[v] = optimized[v];
+        off[v] = 1;
+        moved.push_back(v);
+      }
+    }
+    check.clear();
+    std::fill(queued.begin(), queued.end(), 0);
+    for (int v : moved)
+      for (int i = topo.vert_hex_start[v]; i < topo.vert_hex_start[v + 1]; ++i) {
+        const int h = topo.vert_hexes[i];
+        if (!queued[h]) {
+          queued[h] = 1;
+          check.push_back(h);
+        }
+      }
+    std::sort(check.begin(), check.end());
+  }
+  for (NodeUpdate& u : updates)
+    if (off[u.v]) u.xyz = written[u.v];
+  for (int v = 0; v < nv; ++v)
+    if (off[v]) out.push_back({v, (written[v] - snapped[v]).norm()});
+  return out;
 }
 
 }  // namespace hexframe::gmsh

@@ -40,6 +40,30 @@ std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Ve
 
 void apply_updates(const ModelMesh& mm, const std::vector<NodeUpdate>& updates);
 
+// keep_off_cad: where snapping onto the CAD made hexes worse than the
+// optimizer left them, put their nodes back at the optimizer's positions,
+// off the CAD, when that is within `bound` (absolute length) of the snapped
+// point. A hex qualifies when its SJ in `written` is <= 0 or below
+// `floor_sj`, and lower than in `optimized`; each of its vertices whose
+// snapped position differs from the optimized one by at most `bound` goes
+// back to the optimized one (its update keeps the parametric coordinates of
+// the snapped point, so getValue(param) is the closest CAD point, at most
+// `bound` away). Hexes around every vertex moved back are checked again,
+// until no hex qualifies. A hex with two faces on one CAD patch cannot be
+// valid with all its nodes on that patch: this is how such hexes end valid.
+// Input: `optimized`, `written` (from snap_to_model) and `updates` with one
+// entry per vertex of `written` that differs from the input. Output:
+// `written` and the xyz of `updates` changed; returns, per vertex left off
+// the CAD, its index and its distance from the snapped point, in ascending
+// vertex order. Cost: O(hexes) plus O(affected) per round.
+struct OffCadNode {
+  int v = -1;
+  double distance = 0;
+};
+std::vector<OffCadNode> keep_off_cad(const ModelMesh& mm, const std::vector<Eigen::Vector3d>& optimized,
+                                     std::vector<Eigen::Vector3d>& written,
+                                     std::vector<NodeUpdate>& updates, double bound, double floor_sj);
+
 // The slave positions implied by the masters' positions in `points`
 // (periodic links, chains followed); returns how many slaves moved.
 int follow_periodic_masters(const ModelMesh& mm, std::vector<Eigen::Vector3d>& points);

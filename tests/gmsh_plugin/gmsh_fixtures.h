@@ -70,6 +70,27 @@ inline void make_filleted_hub() {
   ::gmsh::model::occ::synchronize();
 }
 
+// A thin plate (2 x 1 x 0.2) with every edge filleted (r 0.05) and a hole
+// (r 0.2) through its middle, OpenCASCADE. Subdivided at size 0.3, Gmsh
+// leaves hexes with two faces on one fillet or plane: with every node on
+// the CAD some of them stay inverted.
+inline void make_filleted_thin_plate() {
+  ::gmsh::model::add("filleted_thin_plate");
+  const int box = ::gmsh::model::occ::addBox(0, 0, 0, 2, 1, 0.2);
+  ::gmsh::model::occ::synchronize();
+  std::vector<int> edges;
+  ::gmsh::vectorpair curves;
+  ::gmsh::model::getEntities(curves, 1);
+  for (const auto& c : curves) edges.push_back(c.second);
+  ::gmsh::vectorpair filleted;
+  ::gmsh::model::occ::fillet({box}, edges, {0.05}, filleted);
+  const int hole = ::gmsh::model::occ::addCylinder(1, 0.5, -0.5, 0, 0, 1, 0.2);
+  ::gmsh::vectorpair out;
+  std::vector<::gmsh::vectorpair> map;
+  ::gmsh::model::occ::cut(filleted, {{3, hole}}, out, map);
+  ::gmsh::model::occ::synchronize();
+}
+
 // All-hex by subdivision (tets split into hexes).
 inline void mesh_subdivision(double size) {
   ::gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 2);

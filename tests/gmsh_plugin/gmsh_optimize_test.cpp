@@ -2,6 +2,7 @@
 // the Gmsh API builds and meshes: quality raised with every node kept on its
 // CAD entity, perturbed transfinite box made valid, periodicity kept,
 // physical groups and entity tags unchanged through gmsh::write.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -277,6 +278,106 @@ TEST_F(GmshOptimize, DiscreteMshTakesTheMeshPath) {
     }
   }
   std::remove(path.c_str());
+}
+
+// Issue 22, option (a): where a hex cannot be valid with every node on the
+// CAD, nodes leave it within max_boundary_deviation, each one reported.
+TEST_F(GmshOptimize, NodesLeaveTheCadWithinTheBoundToEndValid) {
+  make_filleted_thin_plate();
+  mesh_subdivision(0.3);
+  const auto input = node_positions();
+  Options strict;
+  strict.max_boundary_deviation = 0;
+  hg::RunInfo strict_info;
+  const Report on_cad = hg::optimize(strict, {}, &strict_info);
+  EXPECT_EQ(strict_info.nodes_off_cad, 0);
+  ASSERT_GT(on_cad.output.inverted, 0) << "the part no longer needs nodes off the CAD: " << on_cad.message;
+  expect_nodes_on_cad(1e-9);
+
+  // The same mesh again, with the default bound.
+  ::gmsh::model::mesh::clear();
+  mesh_subdivision(0.3);
+  ASSERT_EQ(node_positions(), input);
+  const Options options;
+  hg::RunInfo info;
+  const Report r = hg::optimize(options, {}, &info);
+  EXPECT_LT(r.output.inverted, on_cad.output.inverted) << r.message;
+  EXPECT_EQ(r.output.inverted, 0) << r.message;
+  ASSERT_GT(info.nodes_off_cad, 0);
+  ASSERT_EQ(static_cast<int>(info.off_cad.size()), info.nodes_off_cad);
+  EXPECT_NE(r.message.find(std::to_string(info.nodes_off_cad) + " nodes left the CAD"), std::string::npos)
+      << r.message;
+  // Each listed node is where the report says: off its entity by the
+  // distance given, within the bound.
+  const double diagonal = model_diagonal();
+  const auto now = node_positions();
+  double largest = 0;
+  for (const hg::OffCadRecord& o : info.off_cad) {
+    ASSERT_GE(o.dim, 1);
+    EXPECT_LE(o.distance, options.max_boundary_deviation * (1 + 1e-9));
+    const Eigen::Vector3d x = now.at(o.node);
+    std::vector<double> closest, junk;
+    ::gmsh::model::getClosestPoint(o.dim, o.tag, {x.x(), x.y(), x.z()}, closest, junk);
+    const double d = (x - Eigen::Vector3d(closest[0], closest[1], closest[2])).norm() / diagonal;
+    EXPECT_NEAR(d, o.distance, 1e-6) << "node " << o.node;
+    largest = std::max(largest, o.distance);
+  }
+  EXPECT_DOUBLE_EQ(info.cad_deviation, largest);
+  EXPECT_DOUBLE_EQ(r.boundary_deviation, largest);
+  // The report is what Gmsh holds.
+  const QualityStats after = model_quality();
+  EXPECT_EQ(after.inverted, r.output.inverted);
+  EXPECT_NEAR(after.min_sj, r.output.min_sj, 1e-12);
+}
+
+// Issue 22 item 3: a result with fewer inverted hexes is written even when
+// its minimum SJ is lower than the input's.
+TEST_F(GmshOptimize, FewerInvertedWinsOverAHigherMinimum) {
+  make_transfinite_box(4);
+  const auto grid = node_positions();
+  // Input: two interior nodes pushed past the plane of their neighbours
+  // (t > h/3 along the diagonal inverts the hex on that side).
+  std::vector<std::size_t> tags;
+  std::vector<double> x, p;
+  ::gmsh::model::mesh::getNodes(tags, x, p, 3, -1, false, false);
+  ASSERT_GE(tags.size(), 27u);
+  auto node_near = [&](double cx, double cy, double cz) {
+    std::size_t best = 0;
+    double bd = 1e300;
+    for (std::size_t i = 0; i < tags.size(); ++i) {
+      const double d = std::hypot(x[3 * i] - cx, x[3 * i + 1] - cy, x[3 * i + 2] - cz);
+      if (d < bd) {
+        bd = d;
+        best = tags[i];
+      }
+    }
+    return best;
+  };
+  const std::size_t a = node_near(0.25, 0.25, 0.25), b = node_near(0.75, 0.75, 0.75);
+  auto shift = [&](std::size_t tag, const Eigen::Vector3d& d) {
+    const Eigen::Vector3d q = grid.at(tag) + d;
+    ::gmsh::model::mesh::setNode(tag, {q.x(), q.y(), q.z()}, {});
+  };
+  shift(a, {0.1, 0.1, 0.1});  // one hex, SJ about -0.36
+  shift(b, {0.1, 0.1, 0.1});
+  const QualityStats input = model_quality();
+  // The "optimizer" fixes b and makes a worse: one inverted region fewer,
+  // a lower minimum.
+  auto fix_one = [&](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses*,
+                     const ReferenceSurface*) {
+    const gmsh::ModelMesh mm = gmsh::read_model_mesh();
+    for (int v = 0; v < mesh.nverts(); ++v) {
+      if (mm.node_tags[v] == b) mesh.points[v] = grid.at(b);
+      if (mm.node_tags[v] == a) mesh.points[v] = grid.at(a) + Eigen::Vector3d(0.15, 0.15, 0.15);
+    }
+    return Report{};
+  };
+  hg::RunInfo info;
+  const Report r = hg::optimize(Options{}, {}, &info, fix_one);
+  ASSERT_LT(r.output.inverted, input.inverted) << r.message;
+  ASSERT_LT(r.output.min_sj, input.min_sj) << "the test needs a lower minimum";
+  EXPECT_FALSE(r.kept_input) << r.message;
+  EXPECT_EQ(model_quality().inverted, r.output.inverted);
 }
 
 }  // namespace

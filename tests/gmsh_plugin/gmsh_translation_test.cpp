@@ -264,8 +264,11 @@ TEST_F(GmshTranslation, WriteBackSnapsToCadWithParameters) {
   perturb_volume_nodes(0.25, 0.3, 7);
   const QualityStats perturbed = model_quality();
   hg::RunInfo info;
-  const Report r = hg::optimize(Options{}, {}, &info, std::ref(core));
+  Options strict;
+  strict.max_boundary_deviation = 0;  // no node may leave the CAD
+  const Report r = hg::optimize(strict, {}, &info, std::ref(core));
   ASSERT_FALSE(r.kept_input) << r.message;
+  EXPECT_EQ(info.nodes_off_cad, 0);
   EXPECT_GT(info.nodes_written, info.interior);
   EXPECT_EQ(info.nodes_unparametrized, 0);
   EXPECT_GT(r.output.min_sj, perturbed.min_sj);

@@ -184,16 +184,11 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     }
     return true;
   };
-  // With a caller's reference surface (the Gmsh plugin: CAD entities, onto
-  // which every node is written back on its own entity), the boundary
-  // classes are the CAD's topology: a released corner or feature would be
-  // snapped back and could invert a hex. So no untangle rescue and no polish
-  // release there (gmsh_demo_part was kept as input with them).
+  // A caller whose reference surface is the CAD (the Gmsh plugin, which
+  // writes every node back onto its own entity) sets untangle_rescue and
+  // polish_release itself: a released corner or feature would be snapped
+  // back there and could invert a hex.
   Options stage_options = options;
-  if (surface_in) {
-    stage_options.untangle_rescue = false;
-    stage_options.polish_release = false;
-  }
   // The frame stage hands its last few inverted hexes to the untangler
   // (Options::frame_handoff_fraction); with no untangler after it, it keeps
   // the paper's rule.

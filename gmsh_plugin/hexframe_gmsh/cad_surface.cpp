@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kOnEntityTol = 1e-6;  // relative to the diagonal
 constexpr int kSamples = 4;            // nodes tried per entity
-constexpr int kSignSamples = 24;       // quads voting per patch
+constexpr int kSignSamples = 8;        // quads voting per patch
 
 // Counts one CAD query and its duration.
 class QueryClock {

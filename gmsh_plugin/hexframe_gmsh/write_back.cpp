@@ -19,6 +19,10 @@ Eigen::Vector3d affine(const std::array<double, 16>& t, const Eigen::Vector3d& p
           t[8] * p.x() + t[9] * p.y() + t[10] * p.z() + t[11]};
 }
 
+Eigen::Vector3d vec3(const std::vector<double>& a, std::size_t i) {
+  return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+}
+
 std::vector<double> flat(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& verts) {
   std::vector<double> out;
   out.reserve(3 * verts.size());
@@ -65,6 +69,97 @@ class CadEntities {
   }
   bool any_ = false;
 };
+
+// Snapping warm-started from the nodes' stored parametric coordinates (the
+// input mesh's, which Gmsh keeps until setNode): Gauss-Newton steps on
+// |S(u) - p|^2 for every vertex of `verts` at once, one getValue and one
+// getDerivative call per step, instead of a Gmsh projection per node
+// (getClosestPoint and getParametrization cost 0.1-0.3 ms each on B-spline
+// faces). A vertex is done when its step falls below 1e-12 of the diagonal
+// away from the parametric bounds; the others are left to the caller's
+// projection. Appends the done vertices to `out` and returns the rest.
+std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
+                                  const std::vector<int>& verts,
+                                  std::vector<Eigen::Vector3d>& points,
+                                  std::vector<NodeUpdate>& out) {
+  const int np = e.dim;
+  std::vector<std::size_t> tags;
+  std::vector<double> coord, stored, lo, hi;
+  gmsh_call("getNodes", [&] {
+    ::gmsh::model::mesh::getNodes(tags, coord, stored, e.dim, e.tag, false, true);
+  });
+  gmsh_call("getParametrizationBounds",
+            [&] { ::gmsh::model::getParametrizationBounds(e.dim, e.tag, lo, hi); });
+  if (stored.size() != tags.size() * np || lo.size() != static_cast<std::size_t>(np) ||
+      hi.size() != static_cast<std::size_t>(np))
+    return verts;
+  std::map<std::size_t, std::size_t> index;
+  for (std::size_t i = 0; i < tags.size(); ++i) index[tags[i]] = i;
+  std::vector<int> todo, rest;
+  std::vector<double> uv;
+  for (int v : verts) {
+    auto it = index.find(mm.node_tags[v]);
+    if (it == index.end()) {
+      rest.push_back(v);
+      continue;
+    }
+    todo.push_back(v);
+    uv.insert(uv.end(), stored.begin() + np * it->second, stored.begin() + np * (it->second + 1));
+  }
+  const double tol = 1e-12 * std::max(mm.diagonal, 1e-300);
+  std::vector<char> done(todo.size(), 0), at_bound(todo.size(), 0);
+  std::vector<double> value, der;
+  for (int step = 0; step < 8; ++step) {
+    gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, uv, value); });
+    gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(e.dim, e.tag, uv, der); });
+    if (value.size() != 3 * todo.size() || der.size() != 3 * np * todo.size()) return verts;
+    bool all = true;
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      if (done[i]) continue;
+      const Eigen::Vector3d r = points[todo[i]] - vec3(value, i);
+      Eigen::Vector2d delta = Eigen::Vector2d::Zero();
+      if (np == 1) {
+        const Eigen::Vector3d d = vec3(der, i);
+        const double dd = d.squaredNorm();
+        if (dd > 0) delta.x() = d.dot(r) / dd;
+        if (std::abs(delta.x()) * std::sqrt(dd) <= tol) done[i] = 1;
+      } else {
+        const Eigen::Vector3d du = vec3(der, 2 * i), dv = vec3(der, 2 * i + 1);
+        Eigen::Matrix2d h;
+        h << du.dot(du), du.dot(dv), du.dot(dv), dv.dot(dv);
+        const Eigen::Vector2d g(du.dot(r), dv.dot(r));
+        const double det = h.determinant();
+        if (det > 1e-300) delta = h.inverse() * g;
+        if ((du * delta.x() + dv * delta.y()).norm() <= tol) done[i] = 1;
+      }
+      if (done[i]) continue;
+      all = false;
+      at_bound[i] = 0;
+      for (int k = 0; k < np; ++k) {
+        double& t = uv[np * i + k];
+        t += delta[k];
+        if (t < lo[k] || t > hi[k]) {
+          t = std::clamp(t, lo[k], hi[k]);
+          at_bound[i] = 1;
+        }
+      }
+    }
+    if (all) break;
+  }
+  // The converged vertices get S(uv), computed at the final uv.
+  gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, uv, value); });
+  if (value.size() != 3 * todo.size()) return verts;
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    const int v = todo[i];
+    if (!done[i] || at_bound[i]) {
+      rest.push_back(v);
+      continue;
+    }
+    points[v] = vec3(value, i);
+    out.push_back({v, points[v], std::vector<double>(uv.begin() + np * i, uv.begin() + np * (i + 1))});
+  }
+  return rest;
+}
 
 // Parametric coordinates (and, when `snap`, the snapped positions) of
 // `verts`, all on entity e, in one batch of Gmsh calls.
@@ -144,9 +239,21 @@ void parametrize_each(const EntityRef& e, int id, const std::vector<int>& verts,
   }
 }
 
-void parametrize(const EntityRef& e, const CadEntities& ids, const std::vector<int>& verts,
-                 std::vector<Eigen::Vector3d>& points, bool snap, const CadSurface& cad,
-                 std::vector<NodeUpdate>& out, int& unparametrized) {
+void parametrize(const ModelMesh& mm, const EntityRef& e, const CadEntities& ids,
+                 const std::vector<int>& verts_in, std::vector<Eigen::Vector3d>& points, bool snap,
+                 const CadSurface& cad, std::vector<NodeUpdate>& out, int& unparametrized) {
+  std::vector<int> verts = verts_in;
+  // Surfaces only: on curves (few nodes) Gmsh's projection is kept, which
+  // also clamps to the curve's ends.
+  if (snap && e.dim == 2) {
+    try {
+      std::lock_guard<std::mutex> lock(gmsh_mutex());
+      verts = snap_from_stored(mm, e, verts_in, points, out);
+    } catch (const Error&) {
+      verts = verts_in;
+    }
+    if (verts.empty()) return;
+  }
   const std::vector<Eigen::Vector3d> before = points;
   std::vector<NodeUpdate> batch;
   try {
@@ -201,7 +308,7 @@ std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Ve
     }
   }
   for (const auto& [key, verts] : by_entity)
-    parametrize({key.first, key.second}, cad_entities, verts, points, true, cad, out, unparametrized);
+    parametrize(mm, {key.first, key.second}, cad_entities, verts, points, true, cad, out, unparametrized);
 
   if (!mm.periodic.empty()) {
     follow_periodic_masters(mm, points);
@@ -217,7 +324,7 @@ std::vector<NodeUpdate> snap_to_model(const ModelMesh& mm, std::vector<Eigen::Ve
       }
     }
     for (const auto& [key, verts] : slaves)
-      parametrize({key.first, key.second}, cad_entities, verts, points, false, cad, out,
+      parametrize(mm, {key.first, key.second}, cad_entities, verts, points, false, cad, out,
                   unparametrized);
   }
   if (unparametrized_out) *unparametrized_out = unparametrized;

@@ -47,7 +47,13 @@ class OptimizeInProcess(unittest.TestCase):
         self.assertGreater(g["nodes_written"], 0)
         self.assertEqual(g["corners"] + g["features"] + g["surfaces"] + g["interior"] + g["fixed"],
                          report["vertices"])
-        # Every surface node is on its surface, and its uv gives its position.
+        # Every surface node is on its surface, and its uv gives its position,
+        # except the nodes the report lists as left off the CAD (within the
+        # default bound, 0.005 of the diagonal).
+        off = {o["node"]: o["distance"] for o in g["off_cad"]}
+        self.assertEqual(len(off), g["nodes_off_cad"])
+        for d in off.values():
+            self.assertLessEqual(d, 0.005 * (1 + 1e-9))
         for dim, tag in gmsh.model.getEntities(2):
             tags, xyz, uv = gmsh.model.mesh.getNodes(dim, tag)
             if len(tags) == 0:
@@ -55,6 +61,8 @@ class OptimizeInProcess(unittest.TestCase):
             closest, _ = gmsh.model.getClosestPoint(dim, tag, xyz)
             value = gmsh.model.getValue(dim, tag, uv)
             for i in range(len(xyz)):
+                if int(tags[i // 3]) in off:
+                    continue
                 self.assertLess(abs(closest[i] - xyz[i]), 1e-9)
                 self.assertLess(abs(value[i] - xyz[i]), 1e-9)
 

@@ -115,6 +115,15 @@ Finished finish(const ModelMesh& mm, const CadSurface& cad, const std::vector<Ei
 // Surface vertices keep their class, for the untangler's rescue to release
 // within the deviation bound. Returns how many Surface vertices the region
 // holds (periodic and locked ones excluded).
+// The first pass's untangle budget (outer iterations per pass), at most
+// Options::untangle_max_iter. Measured on the bench/cad parts that Gmsh's
+// subdivision leaves tangled (CPU seconds, inverted after), 200 / 50 / 20:
+// io1-pe-203 14.1 (0) / 6.4 (0) / 5.5 (0); mambo 15.0 (2) / 18.8 (0) /
+// 4.4 (0); plate_part at size 10 12.7 (0) / 11.3 (0) / 13.9 (1); mambo at
+// size 5 28.8 (0) / 14.0 (0) / 8.9 (0); the crankshaft 20.6 / 19.2 / 21.2
+// (151 each).
+constexpr int kFirstPassUntangleIter = 50;
+
 // One ring more than the untangler's rescue region (inverted_neighbourhood,
 // 2 rings), so that no corner or feature it would release stays unpinned.
 constexpr int kPinRings = 3;
@@ -202,6 +211,10 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   // 0 keeps every node on its CAD entity; the core's own bound (on its
   // inner reference) then allows round-off only.
   if (options.max_boundary_deviation == 0) core_options.max_boundary_deviation = 1e-9;
+  // Inversions the first pass leaves are mostly hexes that cannot be valid
+  // with their nodes on the CAD; the off-CAD pass, with the full
+  // untangle_max_iter, is what fixes them.
+  core_options.untangle_max_iter = std::min(core_options.untangle_max_iter, kFirstPassUntangleIter);
   const ReferenceSurface& inner = cad.inner();
   Report report = core(mm.mesh, core_options, progress, &classes, &inner);
   if (!mm.periodic.empty() && !report.cancelled &&
@@ -243,6 +256,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
       std::vector<StageReport> extra;
       for (const char* method : {"untangle", "polish"}) {
         Options o = core_options;
+        o.untangle_max_iter = options.untangle_max_iter;
         o.method = method;
         o.untangle_rescue = true;
         Report r = core(mm.mesh, o, progress, &freed, &inner);

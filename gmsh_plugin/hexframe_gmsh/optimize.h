@@ -1,25 +1,35 @@
 // hexframe::gmsh::optimize: optimize the hexahedra of the current Gmsh model
-// in place, keeping every boundary node on its CAD entity.
+// in place, with every boundary node on its CAD entity or, where that
+// cannot give valid hexes, within Options::max_boundary_deviation of it.
 //
 // Input : an initialized Gmsh API whose current model holds 8-node hexes
 //         (after gmsh::model::mesh::generate(3), gmsh::open of a .msh, ...),
 //         and the core's Options (the same fields as the CLI's flags).
 // Steps : read_model_mesh (Gmsh's classification -> S/F/C), CadSurface (CAD
 //         reference, the core's mesh reference for discrete entities), the
-//         core's hexframe::optimize, then snap_to_model + setNode for every
-//         moved node, with its new parametric coordinates. Periodic slaves
-//         are Fixed during the run and set from their masters afterwards;
-//         when that moved any slave, a second core run with masters and
-//         slaves Fixed lets their neighbours adapt. Never worse: if the
-//         snapped result has more inverted hexes or a lower min SJ than the
-//         input, nothing is written and Report::kept_input is set.
-// Output: the core's Report, with input/output quality measured here on the
-//         positions as written to Gmsh; RunInfo (optional) says what the
-//         translation did.
+//         core's hexframe::optimize on CadSurface::inner() (closed forms and
+//         the mesh reference: no Gmsh query in the inner iterations), with
+//         untangle_rescue and polish_release off and at most 50 untangle
+//         iterations per pass; then finish: snap_to_model and keep_off_cad
+//         (write_back.h). When hexes are still inverted there, an off-CAD
+//         pass (untangle with its rescue, then polish, on the full
+//         untangle_max_iter) runs around them and is adopted when better.
+//         Periodic slaves are Fixed during the run and set from their
+//         masters afterwards; when that moved any slave, a second core run
+//         with masters and slaves Fixed lets their neighbours adapt.
+//         Never worse, fewer inverted wins: if the written result has more
+//         inverted hexes than the input, or as many with a lower min SJ,
+//         nothing is written and Report::kept_input is set.
+//         max_boundary_deviation 0 keeps every node on its entity.
+// Output: the core's Report, with input/output quality, boundary_deviation
+//         (the CAD deviation), folded_hexes and the message measured here on
+//         the positions as written to Gmsh; RunInfo (optional) says what the
+//         translation did, including each node left off the CAD.
 // Throws hexframe::Error on Gmsh errors (with Gmsh's message) and on bad
 // input; the model is left unchanged then. Gmsh is never left busy: this
-// layer only queries and calls setNode. Cost: that of the core, plus a few
-// Gmsh queries per boundary vertex and core iteration.
+// layer only queries and calls setNode. Cost: that of the core (up to three
+// runs), plus a few Gmsh queries per entity at construction and a batch of
+// evaluations per surface at the write-back.
 #pragma once
 
 #include <functional>

@@ -3,8 +3,11 @@
 // snap_to_model(mm, points, cad, input): for every vertex whose position in
 //   `points` differs from `input`, the node update to write: on an entity
 //   with CAD, the position is snapped onto it and given its parametric
-//   coordinates (surface: getClosestPoint, then getParametrization for uv
-//   (4.8.4's getClosestPoint returns uv = 0), then xyz = getValue(uv); curve:
+//   coordinates (surface: Gauss-Newton steps from the uv Gmsh stores for the
+//   node, batched per surface, xyz = getValue(uv); a node that does not
+//   converge away from the parametric bounds: getClosestPoint, then
+//   getParametrization for uv (4.8.4's getClosestPoint returns uv = 0), then
+//   xyz = getValue(uv); curve:
 //   getClosestPoint's t, xyz = getValue(t); model point: its own position),
 //   so that getValue(param) == xyz and a later relocateNodes keeps the node.
 //   Volume nodes and mesh-only (discrete) entities keep the position with no

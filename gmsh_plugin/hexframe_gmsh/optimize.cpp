@@ -166,6 +166,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
                 const CoreOptimizer& core_in) {
   const CoreOptimizer core = core_in ? core_in : CoreOptimizer(&hexframe::optimize);
   RunInfo info;
+  const auto t_start = std::chrono::steady_clock::now();
   require_gmsh_initialized();
   const QuietGmsh quiet;
   auto t0 = std::chrono::steady_clock::now();
@@ -248,14 +249,21 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   // nodes leave the surface within 0.9 of the bound, then polish; finish()
   // keeps a node off the CAD only within the bound. Adopted only when
   // better than the first result.
-  if (bound > 0 && fin.stats.inverted > 0 && !report.cancelled && options.boundary.mode == BoundaryMode::Features) {
+  // Options::time_limit_s bounds the whole call: the pass gets what is left.
+  auto time_left = [&] {
+    return options.time_limit_s > 0 ? options.time_limit_s - seconds_since(t_start) : 1e300;
+  };
+  if (bound > 0 && fin.stats.inverted > 0 && !report.cancelled && time_left() > 0 &&
+      options.boundary.mode == BoundaryMode::Features) {
     BoundaryClasses freed = classes;
     const int nfreed = pin_around_inverted(mm, fin.stats, freed);
     if (nfreed > 0) {
       mm.mesh.points = fin.written;
       std::vector<StageReport> extra;
       for (const char* method : {"untangle", "polish"}) {
+        if (report.cancelled || time_left() <= 0) break;
         Options o = core_options;
+        if (options.time_limit_s > 0) o.time_limit_s = time_left();
         o.untangle_max_iter = options.untangle_max_iter;
         o.method = method;
         o.untangle_rescue = true;

@@ -3,6 +3,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "hexframe/analysis/mirrored_hexes.h"
 #include "hexframe/api.h"
 #include "quality_table.h"
 
@@ -15,10 +16,15 @@ const char* const kQualityHelp =
     "frames and the centre frame) of every hex, summarized: counts, min, mean,\n"
     "hexes inverted (SJ <= 0), below 0.2 and 0.5, a histogram, the worst hexes\n"
     "(1-based, in file order). A hex with a zero-length edge counts as -1.\n"
+    "Since the SJ cannot see an edge shrinking towards zero, it also prints the\n"
+    "lowest edge ratio (shortest / longest edge of a hex; the reciprocal of\n"
+    "Verdict's), the hexes collapsed below 1e-3, and Verdict's largest hex\n"
+    "condition number (inf when a frame is inverted).\n"
     "\n"
     "  --json     one JSON object on stdout: hexes, vertices, min_sj, avg_sj,\n"
-    "             inverted, below_0_2, below_0_5, histogram (20 bins of 0.1 from -1),\n"
-    "             worst\n"
+    "             inverted, below_0_2, below_0_5, min_edge_ratio, collapsed,\n"
+    "             max_condition (1e30 when infinite), histogram (20 bins of 0.1\n"
+    "             from -1), worst\n"
     "  --worst N  how many worst hexes to list (default 10)\n";
 
 int cmd_quality(const std::vector<std::string>& argv) {
@@ -42,6 +48,10 @@ int cmd_quality(const std::vector<std::string>& argv) {
     for (int h : stats.worst) std::printf(" %d (%.4f)", h + 1, stats.sj[h]);
     std::printf("\n");
   }
+  if (stats.inverted > 0 && mesh_is_mirrored(mesh))
+    std::printf("note: a mirrored mesh: %d of %d hexes are inverted only because their vertices are listed in\n"
+                "the mirror order; 'hexframe convert --reorient %s OUT' renumbers them without moving a vertex\n",
+                mirrored_hexes(mesh), mesh.nhexes(), path.c_str());
   return 0;
 }
 

@@ -12,6 +12,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
+#include "hexframe/io/file_io.h"
 #include "hexframe/mesh/hex_mesh.h"
 #include "hexframe/optimize/options.h"
 #include "hexframe/util/error.h"
@@ -20,18 +21,23 @@ namespace hexframe {
 
 // Output variant. msh_version: 0 = as the input (4.1 for non-MSH inputs), or
 // 22, 40, 41. binary: -1 = as the input (text for non-MSH inputs), 0, 1.
+// drop_unsupported: write without the element records the output format
+// cannot hold (io/element_loss.h); false refuses such a write with
+// hexframe::Error naming each kind and its count.
 struct WriteOptions {
   int msh_version = 0;
   int binary = -1;
+  bool drop_unsupported = false;
 };
 
 // Reads a mesh; the format comes from the extension (.msh, .mesh, .vtk, .vtu,
-// .inp).
+// .inp; .exo and .e in a build with Exodus II). A file without 8-node
+// hexahedra is refused ("no hexahedra in NAME").
 // `read_mesh_bytes` takes the file's bytes and a name used for the format and
 // in messages (the wasm and test path). Validates the mesh (validate_mesh and
 // build_topology's manifold check) before returning. When `topology` is not
 // null it receives that topology, so that optimize need not build it again
-// (1.1 s CPU at 949k hexes).
+// (building it is one of the larger serial phases of a run).
 HexMesh read_mesh(const std::string& path, HexTopology* topology = nullptr);
 HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
                         HexTopology* topology = nullptr);
@@ -40,16 +46,29 @@ HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
 // source's format and variant, every byte but the moved vertices'
 // coordinates is copied from the source. write_mesh writes a temporary file
 // beside `path` and renames it into place, so a failed or interrupted write
-// leaves no partial file.
+// leaves no partial file. A write that would drop element records of the
+// source (boundary quads in .inp and Exodus, the tetrahedra, prisms, lines,
+// ... of another format: io/element_loss.h) throws hexframe::Error naming
+// them before writing anything, unless options.drop_unsupported.
 void write_mesh(const HexMesh& mesh, const std::string& path, const WriteOptions& options = {});
 std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
                              const WriteOptions& options = {});
+// The bytes write_mesh would write to a file named `name`, handed to `sink`
+// in consecutive pieces (MSH streamed from the source, other formats in
+// pieces of at most 1 MB), for a front end that writes them itself, e.g. to
+// an io/atomic_file.h AtomicFile committed together with other outputs.
+void write_mesh_to(const HexMesh& mesh, const std::string& name, const WriteOptions& options,
+                   const ByteSink& sink);
 
 // Optimizes `mesh.points` in place with `options`. `surface` and `classes`
 // let a front end supply its own boundary (Gmsh's CAD); null means the core
 // classifies the boundary itself and uses the input boundary as reference.
-// Never worse: if the result has a lower min SJ or more inverted hexes than
-// the input, the input positions are kept and Report::kept_input is set.
+// Never worse: if the result is worse than the input by
+// optimize/quality_order.h (more collapsed hexes, more inverted, or as many
+// inverted and a lower min SJ) or its boundary leaves the bound, the input
+// positions are kept and Report::kept_input is set.
+// Options outside their ranges (optimize/option_registry.h) throw
+// hexframe::Error before anything moves.
 Report optimize(HexMesh& mesh, const Options& options, const ProgressFn& progress = {},
                 const BoundaryClasses* classes = nullptr, const ReferenceSurface* surface = nullptr);
 // The same with the mesh's topology from read_mesh, so that it is not built

@@ -1,5 +1,6 @@
 // report_json and quality_json (declared in api.h): hand-written JSON, since
 // the core takes no dependency beyond Eigen.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -25,10 +26,19 @@ std::string histogram(const std::array<int, 20>& h) {
   return out + "]";
 }
 
+// The edge and condition figures. JSON has no infinity: an infinite
+// condition number (a frame with det <= 0) is written as Verdict's 1e30,
+// and null stays what it is everywhere here, a sign of NaN.
+std::string edge_fields(double min_edge_ratio, int collapsed, double max_condition) {
+  return ",\"min_edge_ratio\":" + num(min_edge_ratio) + ",\"collapsed\":" +
+         std::to_string(collapsed) + ",\"max_condition\":" + num(std::min(max_condition, 1e30));
+}
+
 std::string summary(const QualitySummary& q) {
   return "{\"min_sj\":" + num(q.min_sj) + ",\"avg_sj\":" + num(q.mean_sj) +
          ",\"inverted\":" + std::to_string(q.inverted) + ",\"below_0_2\":" +
          std::to_string(q.below_0_2) + ",\"below_0_5\":" + std::to_string(q.below_0_5) +
+         edge_fields(q.min_edge_ratio, q.collapsed, q.max_condition) +
          ",\"histogram\":" + histogram(q.histogram) + "}";
 }
 
@@ -61,6 +71,7 @@ std::string quality_json(const QualityStats& s) {
          ",\"min_sj\":" + num(s.min_sj) + ",\"avg_sj\":" + num(s.mean_sj) +
          ",\"inverted\":" + std::to_string(s.inverted) + ",\"below_0_2\":" +
          std::to_string(s.below_0_2) + ",\"below_0_5\":" + std::to_string(s.below_0_5) +
+         edge_fields(s.min_edge_ratio, s.collapsed, s.max_condition) +
          ",\"histogram_bin_width\":0.1,\"histogram_low\":-1,\"histogram\":" +
          histogram(s.histogram) + ",\"worst\":" + worst + "}";
 }
@@ -82,7 +93,11 @@ std::string report_json(const Report& r) {
   o << "],\"boundary_deviation\":" << num(r.boundary_deviation) << ",\"seconds\":" << num(r.seconds)
     << ",\"kept_input\":" << (r.kept_input ? "true" : "false")
     << ",\"cancelled\":" << (r.cancelled ? "true" : "false")
-    << ",\"folded_hexes\":" << r.folded_hexes << ",\"message\":" << str(r.message)
+    << ",\"folded_hexes\":" << r.folded_hexes << ",\"remaining_inverted\":[";
+  for (size_t i = 0; i < r.remaining_inverted.size(); ++i)
+    o << (i ? "," : "") << "{\"hex\":" << r.remaining_inverted[i].hex + 1 << ",\"reason\":"
+      << str(inverted_reason_name(r.remaining_inverted[i].reason)) << "}";
+  o << "],\"message\":" << str(r.message)
     << "}";
   return o.str();
 }

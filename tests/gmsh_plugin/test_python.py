@@ -47,7 +47,13 @@ class OptimizeInProcess(unittest.TestCase):
         self.assertGreater(g["nodes_written"], 0)
         self.assertEqual(g["corners"] + g["features"] + g["surfaces"] + g["interior"] + g["fixed"],
                          report["vertices"])
-        # Every surface node is on its surface, and its uv gives its position.
+        # Every surface node is on its surface, and its uv gives its position,
+        # except the nodes the report lists as left off the CAD (within the
+        # default bound, 0.005 of the diagonal).
+        off = {o["node"]: o["distance"] for o in g["off_cad"]}
+        self.assertEqual(len(off), g["nodes_off_cad"])
+        for d in off.values():
+            self.assertLessEqual(d, 0.005 * (1 + 1e-9))
         for dim, tag in gmsh.model.getEntities(2):
             tags, xyz, uv = gmsh.model.mesh.getNodes(dim, tag)
             if len(tags) == 0:
@@ -55,6 +61,8 @@ class OptimizeInProcess(unittest.TestCase):
             closest, _ = gmsh.model.getClosestPoint(dim, tag, xyz)
             value = gmsh.model.getValue(dim, tag, uv)
             for i in range(len(xyz)):
+                if int(tags[i // 3]) in off:
+                    continue
                 self.assertLess(abs(closest[i] - xyz[i]), 1e-9)
                 self.assertLess(abs(value[i] - xyz[i]), 1e-9)
 
@@ -89,12 +97,47 @@ class OptimizeInProcess(unittest.TestCase):
 
     def test_bad_options(self):
         box_minus_cylinder(0.6)
-        with self.assertRaises(ValueError):
-            hexframe_gmsh.optimize(no_such_option=1)
-        with self.assertRaises(ValueError):
-            hexframe_gmsh.optimize(method="sideways")
+        before = gmsh.model.mesh.getNodes()[1]
+        # An unknown keyword is a TypeError naming it, whatever its value.
+        with self.assertRaises(TypeError) as ctx:
+            hexframe_gmsh.optimize(volumes=[1])
+        self.assertTrue(str(ctx.exception).startswith('unknown option "volumes" (closest: '),
+                        str(ctx.exception))
+        with self.assertRaises(TypeError) as ctx:
+            hexframe_gmsh.optimize(time_limt=5)
+        self.assertIn("closest: time_limit", str(ctx.exception))
         with self.assertRaises(ValueError):
             hexframe_gmsh.optimize(max_iter=[1, 2])
+        # The same bad values, the same messages as hexframe optimize,
+        # hexframe-gmsh and wasm (the core's option registry).
+        for kwargs, message in [
+                ({"alpha": -5}, "option --alpha: -5 is out of range [0, inf)"),
+                ({"feature_angle": 180}, "option --feature-angle: 180 is out of range (0, 180)"),
+                ({"time_limit": -1}, "option --time-limit: -1 is out of range [0, inf)"),
+                ({"method": "sideways"},
+                 'option --method: expected auto, frame, untangle or polish, got "sideways"'),
+                ({"max_iter": 2.5}, 'option --max-iter: expected an integer, got "2.5"')]:
+            with self.assertRaises(ValueError) as ctx:
+                hexframe_gmsh.optimize(**kwargs)
+            self.assertEqual(str(ctx.exception), message)
+        self.assertEqual(list(gmsh.model.mesh.getNodes()[1]), list(before))
+
+    def test_options_from_the_registry(self):
+        listed = hexframe_gmsh.options()
+        names = [o["keyword"] for o in listed]
+        for keyword in ("alpha", "time_limit", "feature_angle", "min_edge_ratio", "polish_release"):
+            self.assertIn(keyword, names)
+        alpha = next(o for o in listed if o["name"] == "alpha")
+        self.assertEqual((alpha["default"], alpha["min"], alpha["max"]), (100, 0, None))
+        # Every option is taken as a keyword at its default, and the
+        # deprecated spellings still work.
+        box_minus_cylinder(0.6)
+        defaults = {o["keyword"]: o["default"] for o in listed}
+        report = hexframe_gmsh.optimize(**defaults)
+        self.assertGreater(report["hexes"], 0)
+        report = hexframe_gmsh.optimize(method="polish", polish_max_iter=2, time_limit_s=100,
+                                        feature_angle_deg=35)
+        self.assertGreater(report["hexes"], 0)
 
     def test_error_leaves_gmsh_usable(self):
         gmsh.model.add("no_mesh")

@@ -7,6 +7,16 @@
 // returns -1 (Verdict returns +DBL_MAX there, which would call a collapsed
 // element perfect). Cost: constant.
 //
+// hex_edge_ratio(corners): shortest over longest of the 12 edges, in [0, 1]
+// (Verdict's hex edge ratio is its reciprocal). The scaled Jacobian
+// normalizes every edge and cannot see one shrinking towards zero; this
+// can. All edges of length zero give 0. Cost: constant.
+//
+// hex_condition(corners): Verdict's hex condition number: the largest, over
+// the same 9 frames as the SJ, of |A|_F |A^-1|_F / 3 for the frame's matrix
+// A = [a b c]. 1 for a cube; +infinity when a frame's determinant is <= 0
+// (Verdict returns its DBL_MAX there). Cost: constant.
+//
 // quality_stats(mesh): per-hex SJ and summary figures, see QualityStats. An
 // empty mesh gives min = mean = 0 and nhexes = 0. Cost O(n), on up to
 // `threads` threads (one per 20 000 hexes).
@@ -25,6 +35,13 @@
 namespace hexframe {
 
 double hex_scaled_jacobian(const std::array<Eigen::Vector3d, 8>& corners);
+double hex_edge_ratio(const std::array<Eigen::Vector3d, 8>& corners);
+double hex_condition(const std::array<Eigen::Vector3d, 8>& corners);
+
+// A hex whose edge ratio is below this counts as collapsed: an edge shorter
+// than a thousandth of the longest one, which no solver wants and which the
+// scaled Jacobian scores as if it were fine.
+inline constexpr double kCollapsedEdgeRatio = 1e-3;
 
 // Frame f of hex_scaled_jacobian, before the minimum: f = 0 the centre frame,
 // f = 1 + lv the corner frame of lv. det[a, b, c] / (|a| |b| |c|), or -1 with
@@ -51,12 +68,31 @@ inline void hex_frame_columns(const std::array<Eigen::Vector3d, 8>& p, int f, Ei
 inline double hex_frame_sj(const std::array<Eigen::Vector3d, 8>& p, int f, bool& degenerate) {
   Eigen::Vector3d a, b, c;
   hex_frame_columns(p, f, a, b, c);
-  const double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
-  // Verdict's threshold for a zero-length edge.
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) {
-    degenerate = true;
-    return -1.0;
+  double la = a.squaredNorm(), lb = b.squaredNorm(), lc = c.squaredNorm();
+  // Scale invariance over the whole double range, the rule of
+  // util/sj_columns.h written out here: with every squared norm in
+  // [2^-300, 2^300] the plain formula (unchanged, bit for bit); otherwise
+  // each column is first scaled by the power of two that brings its largest
+  // component into [1, 2) (exact: ilogb and scalbn round nothing), so that
+  // la * lb * lc neither overflows nor underflows. Only an exactly zero
+  // column is degenerate; inf or NaN gives NaN (hex_scaled_jacobian: -1).
+  constexpr double lo = 0x1p-300, hi = 0x1p300;
+  if (!(la >= lo && la <= hi && lb >= lo && lb <= hi && lc >= lo && lc <= hi)) {
+    for (Eigen::Vector3d* v : {&a, &b, &c}) {
+      const double x = std::abs((*v)[0]), y = std::abs((*v)[1]), z = std::abs((*v)[2]);
+      const double m = x > y ? (x > z ? x : z) : (y > z ? y : z);
+      if (!std::isfinite(m) || !std::isfinite((*v)[0] + (*v)[1] + (*v)[2]))
+        return std::numeric_limits<double>::quiet_NaN();
+      if (m == 0) {
+        degenerate = true;
+        return -1.0;
+      }
+      const int e = std::ilogb(m);
+      for (int i = 0; i < 3; ++i) (*v)[i] = std::scalbn((*v)[i], -e);
+    }
+    la = a.squaredNorm();
+    lb = b.squaredNorm();
+    lc = c.squaredNorm();
   }
   return a.dot(b.cross(c)) / std::sqrt(la * lb * lc);
 }
@@ -72,6 +108,9 @@ struct QualityStats {
   int inverted = 0;   // SJ <= 0 (inverted or degenerate)
   int below_0_2 = 0;  // SJ < 0.2
   int below_0_5 = 0;  // SJ < 0.5
+  double min_edge_ratio = 0;  // lowest hex_edge_ratio
+  int collapsed = 0;          // hexes with hex_edge_ratio < kCollapsedEdgeRatio
+  double max_condition = 0;   // largest hex_condition (+infinity if any frame inverts)
   // histogram[i] counts hexes with SJ in [-1 + i*0.1, -1 + (i+1)*0.1); the
   // last bin includes 1.
   std::array<int, 20> histogram{};

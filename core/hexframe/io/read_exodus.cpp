@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "hexframe/io/exodus_file.h"
-#include "hexframe/io/other_elements.h"
+#include "hexframe/io/element_loss.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
@@ -66,7 +66,6 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   }
   std::vector<std::uint8_t> locked(nnodes, 0);
   bool any_locked = false;
-  OtherElements others;
   std::vector<int> ids(nblk);
   if (nblk > 0) f.check(ex_get_elem_blk_ids(id, ids.data()), "reading the element block ids");
   for (int b = 0; b < nblk; ++b) {
@@ -83,6 +82,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
         throw Error(name + ": element block " + std::to_string(ids[b]) + " refers to node " + std::to_string(c) +
                     ", but there are " + std::to_string(nnodes) + " nodes (1-based)");
     const bool hex = is_hex8(t, npe);
+    if (!hex && n > 0) note_other_element(*src, "elements of Exodus type " + t, static_cast<std::size_t>(n));
     for (int e = 0; e < n; ++e) {
       if (hex) {
         std::array<int, 8> h;
@@ -90,7 +90,6 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
         mesh.hexes.push_back(h);
         mesh.hex_tags.push_back(ids[b]);
       } else {
-        others.add(t);
         if (is_3d(t))
           for (int k = 0; k < npe; ++k) {
             locked[conn[static_cast<std::size_t>(e) * npe + k] - 1] = 1;
@@ -122,7 +121,6 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   }
   if (any_locked) mesh.locked = std::move(locked);
   src->points = mesh.points;
-  others.store(*src);
   mesh.source = std::move(src);
   return mesh;
 }

@@ -4,12 +4,13 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
 
-#include "hexframe/io/other_elements.h"
+#include "hexframe/io/element_loss.h"
 #include "hexframe/util/error.h"
 
 // Layout read: lines; a line starting with "**" is a comment, one starting
@@ -134,7 +135,7 @@ class InpReader {
     if (nodes_ == 0) throw error_at_line(name_, line, "no *NODE data in the file");
     resolve();
     src->points = mesh_.points;
-    others_.store(*src);
+    for (const auto& [kind, n] : others_) note_other_element(*src, kind, n);
     mesh_.source = std::move(src);
     return std::move(mesh_);
   }
@@ -207,6 +208,7 @@ class InpReader {
       block_ = Block::Element;
       type_ = upper(*type);
       hex_block_ = is_hex_type(type_);
+      quad_block_ = type_ == "SFM3D4";
       if (hex_block_) ++hex_tag_;
       if (const std::string* s = k.option("ELSET")) set_ = &elsets_[upper(*s)];
     } else if (k.name == "NSET" || k.name == "ELSET") {
@@ -267,8 +269,14 @@ class InpReader {
       e.hex = mesh_.nhexes();
       mesh_.hexes.push_back(hex);
       mesh_.hex_tags.push_back(hex_tag_);
+    } else if (quad_block_) {
+      if (e.nodes.size() != 4)
+        throw err(line, "element " + std::to_string(id) + " of type SFM3D4 has " + std::to_string(e.nodes.size()) +
+                            " nodes, not 4");
+      mesh_.quads.push_back({e.nodes[0], e.nodes[1], e.nodes[2], e.nodes[3]});
+      mesh_.quad_tags.push_back(0);
     } else {
-      others_.add(type_);
+      ++others_["elements of Abaqus type " + type_];
       if (is_3d_type(type_))
         for (int v : e.nodes) lock(v);
     }
@@ -411,6 +419,7 @@ class InpReader {
   bool generate_ = false;
   std::string type_;
   bool hex_block_ = false;
+  bool quad_block_ = false;  // SFM3D4 surface elements: boundary quads
   int hex_tag_ = 0;
   std::vector<long long> element_;  // id, node ids of the element being read
   long element_line_ = 0;
@@ -420,7 +429,7 @@ class InpReader {
   std::unordered_map<int, std::size_t> element_index_;
   std::vector<Element> elements_;
   std::unordered_map<std::string, Set> nsets_, elsets_;
-  OtherElements others_;
+  std::map<std::string, std::size_t> others_;  // non-hex elements per type, for SourceFile::other_elements
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 //         nodes) as hexes in Abaqus's order (= mesh/numbering.h), *NSET and
 //         *ELSET (ids, set names, or GENERATE first, last, step). Each
 //         *ELEMENT block of hexes is one hex tag (1, 2, ... in file order).
+//         TYPE=SFM3D4 surface elements (4 nodes) are boundary quads.
 //         Other element types are kept, and the nodes of 3D ones (types
 //         starting with C3D, DC3D, F3D, AC3D) are locked. A node set named
 //         "fixed" in any case (*NSET, *NODE NSET=, or an element set of that

@@ -3,11 +3,12 @@
 #include <climits>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <string_view>
 #include <vector>
 
-#include "hexframe/io/other_elements.h"
+#include "hexframe/io/element_loss.h"
 #include "hexframe/io/text_scan.h"
 #include "hexframe/io/vtk_cell_types.h"
 #include "hexframe/util/error.h"
@@ -129,7 +130,6 @@ class VtkReader {
     for (auto l : mesh_.locked) any_locked = any_locked || l;
     if (!any_locked) mesh_.locked.clear();
     src->points = mesh_.points;
-    others_.store(*src);
     if (binary_) {
       auto layout = std::make_shared<VtkLayout>();
       layout->coord_bytes = coord_bytes_;
@@ -480,6 +480,7 @@ class VtkReader {
     if (!binary_) scan_.check_count_fits(n, 1, t.line, "CELL_TYPES");
     static const TextToken kInt{"int", 0, 0};
     IntSource types(*this, n, kInt, t.line, "a cell type");
+    std::map<long long, std::size_t> others;  // cells of other types, for SourceFile::other_elements
     for (long long c = 0; c < n; ++c) {
       long tline = 0;
       const long long type = types.next(&tline, nullptr);
@@ -493,7 +494,6 @@ class VtkReader {
         throw place_error(tline, "cell " + std::to_string(c) + " has type " + std::to_string(type) +
                                      ", which needs " + std::to_string(expected) + " points, but it has " +
                                      std::to_string(npts) + " (" + cell_place(c) + ")");
-      if (type != 12) others_.add("of VTK type " + std::to_string(type));
       if (type == 12) {
         std::array<int, 8> hex;
         for (int lv = 0; lv < 8; ++lv) hex[lv] = check_point(conn_[begin + lv], c);
@@ -505,8 +505,10 @@ class VtkReader {
         mesh_.quads.push_back(quad);
         mesh_.quad_tags.push_back(0);
       } else if (type == 42) {
+        ++others[type];
         lock_polyhedron(c, begin, end);
       } else {
+        ++others[type];
         const bool lock = vtk_cell_is_other_3d(type);
         for (std::size_t i = begin; i < end; ++i) {
           check_point(conn_[i], c);
@@ -514,6 +516,7 @@ class VtkReader {
         }
       }
     }
+    for (const auto& [type, count] : others) note_other_element(*src_, vtk_kind(type), count);
     have_types_ = true;
     conn_.clear();
     conn_.shrink_to_fit();
@@ -697,7 +700,6 @@ class VtkReader {
   std::vector<long> cell_line_;          // line where each cell starts
   std::vector<int> conn_;
   std::vector<int> lock_;
-  OtherElements others_;
   Data data_ = Data::None;
   long long data_count_ = 0;
   long data_line_ = 0;      // line of the last POINT_DATA / CELL_DATA

@@ -5,10 +5,11 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <string_view>
 
-#include "hexframe/io/other_elements.h"
+#include "hexframe/io/element_loss.h"
 #include "hexframe/io/vtk_cell_types.h"
 #include "hexframe/util/error.h"
 
@@ -110,7 +111,6 @@ class VtuReader {
     for (auto l : mesh_.locked) any = any || l;
     if (!any) mesh_.locked.clear();
     src->points = mesh_.points;
-    others_.store(*src);
     src->model = model_;
     mesh_.source = std::move(src);
     return std::move(mesh_);
@@ -610,6 +610,7 @@ class VtuReader {
     const std::vector<long long> ids = ints(*conn, nconn);
     long long start = 0;
     const int np = static_cast<int>(mesh_.points.size());
+    std::map<long long, std::size_t> others;  // cells of other types, for SourceFile::other_elements
     for (long long c = 0; c < ncells_; ++c) {
       const long long end = off[c];
       if (end < start || end > nconn)
@@ -626,7 +627,6 @@ class VtuReader {
         if (ids[i] < 0 || ids[i] >= np)
           throw Error(where(*conn) + ": cell " + std::to_string(c) + " refers to point " + std::to_string(ids[i]) +
                       ", but there are " + std::to_string(np) + " points (0-based)");
-      if (type[c] != 12) others_.add("of VTK type " + std::to_string(type[c]));
       if (type[c] == 12) {
         std::array<int, 8> hex;
         for (int lv = 0; lv < 8; ++lv) hex[lv] = static_cast<int>(ids[start + lv]);
@@ -637,11 +637,14 @@ class VtuReader {
         for (int k = 0; k < 4; ++k) quad[k] = static_cast<int>(ids[start + k]);
         mesh_.quads.push_back(quad);
         mesh_.quad_tags.push_back(0);
-      } else if (vtk_cell_is_other_3d(type[c])) {
-        for (long long i = start; i < end; ++i) lock_.push_back(static_cast<int>(ids[i]));
+      } else {
+        ++others[type[c]];
+        if (vtk_cell_is_other_3d(type[c]))
+          for (long long i = start; i < end; ++i) lock_.push_back(static_cast<int>(ids[i]));
       }
       start = end;
     }
+    for (const auto& [t, count] : others) note_other_element(*src_, vtk_kind(t), count);
   }
 
   void read_fixed() {
@@ -702,7 +705,6 @@ class VtuReader {
   bool have_appended_ = false, appended_base64_ = false;
   std::size_t appended_begin_ = 0, appended_end_ = 0;
   std::vector<int> lock_;
-  OtherElements others_;
 };
 
 }  // namespace

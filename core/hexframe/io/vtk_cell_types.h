@@ -1,7 +1,9 @@
 // The VTK cell types shared by the legacy and XML readers: how many points
-// each has, and which are 3D cells other than the 8-node hexahedron (their
-// points are locked). Type numbers are VTK's vtkCellType.h values.
+// each has, what a message calls them, and which are 3D cells other than
+// the 8-node hexahedron (their points are locked). Type numbers are VTK's vtkCellType.h values.
 #pragma once
+
+#include <string>
 
 namespace hexframe {
 
@@ -44,6 +46,21 @@ inline int vtk_cell_nodes(long long type) {
     default:
       if (type >= 68 && type <= 81) return kVtkVariable;  // Lagrange and Bezier cells
       return kVtkUnknown;
+  }
+}
+
+// What a cell type is called in a message about cells a conversion drops
+// (io/element_loss.h).
+inline std::string vtk_kind(long long type) {
+  switch (type) {
+    case 1: return "vertices";
+    case 3: return "lines";
+    case 5: return "triangles";
+    case 10: return "tetrahedra";
+    case 13: return "wedges";
+    case 14: return "pyramids";
+    case 42: return "polyhedra";
+    default: return "cells of VTK type " + std::to_string(type);
   }
 }
 

@@ -4,7 +4,6 @@
 #include <vector>
 
 #include "hexframe/io/exodus_file.h"
-#include "hexframe/io/other_elements.h"
 #include "hexframe/util/error.h"
 
 namespace hexframe {
@@ -23,7 +22,8 @@ std::string write_exodus(const HexMesh& mesh) {
     y[v] = mesh.points[v].y();
     z[v] = mesh.points[v].z();
   }
-  if (mesh.source && mesh.source->format == Format::Exodus) {
+  // A source whose hexes were relabeled (reorient_hexes) is written anew.
+  if (mesh.source && mesh.source->format == Format::Exodus && !mesh.source->hexes_relabeled) {
     const SourceFile& src = *mesh.source;
     bool moved = false;
     for (int v = 0; v < n && !moved; ++v) moved = mesh.points[v] != src.points[v];
@@ -32,7 +32,6 @@ std::string write_exodus(const HexMesh& mesh) {
     f.check(ex_put_coord(f.id(), x.data(), y.data(), z.data()), "writing the coordinates");
     return f.bytes();
   }
-  refuse_dropping_elements(mesh, Format::Exodus, "Exodus II");
   const std::string name = mesh.source ? mesh.source->path : std::string("mesh");
   ExodusFile f("", name, /*write=*/true, /*create=*/true);
   const int id = f.id();

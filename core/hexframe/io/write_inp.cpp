@@ -1,6 +1,5 @@
 #include "hexframe/io/write_inp.h"
 
-#include "hexframe/io/other_elements.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/util/error.h"
 
@@ -32,6 +31,16 @@ std::string write_clean(const HexMesh& mesh) {
     }
     out += '\n';
   }
+  // Boundary quads as SFM3D4 surface elements, which read_inp reads back as quads.
+  for (std::size_t q = 0; q < mesh.quads.size(); ++q) {
+    if (q == 0) out += "*ELEMENT, TYPE=SFM3D4, ELSET=BOUNDARY\n";
+    append_int(out, mesh.nhexes() + static_cast<long long>(q) + 1);
+    for (int v : mesh.quads[q]) {
+      out += ", ";
+      append_int(out, v + 1);
+    }
+    out += '\n';
+  }
   int n = 0;
   for (int v = 0; v < mesh.nverts(); ++v) {
     if (!mesh.vert_is_locked(v)) continue;
@@ -48,8 +57,9 @@ std::string write_clean(const HexMesh& mesh) {
 
 std::string write_inp(const HexMesh& mesh, int binary) {
   if (binary == 1) throw Error("Abaqus .inp files are text only (no --binary)");
-  if (mesh.source && mesh.source->format == Format::Inp) return patch_coordinates(mesh, ", ");
-  refuse_dropping_elements(mesh, Format::Inp, "Abaqus .inp");
+  // A source whose hexes were relabeled (reorient_hexes) is written anew.
+  if (mesh.source && mesh.source->format == Format::Inp && !mesh.source->hexes_relabeled)
+    return patch_coordinates(mesh, ", ");
   return write_clean(mesh);
 }
 

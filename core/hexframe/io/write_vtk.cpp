@@ -3,7 +3,6 @@
 #include <cstdint>
 #include <cstring>
 
-#include "hexframe/io/other_elements.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/io/read_vtk.h"
 #include "hexframe/util/error.h"
@@ -12,10 +11,11 @@ namespace hexframe {
 
 namespace {
 
-// A new legacy file: POINTS double, the hexes as CELLS / CELL_TYPES 12 and,
+// A new legacy file: POINTS double, the hexes then the boundary quads as
+// CELLS / CELL_TYPES 12 and 9 (read_vtk reads type 9 back as quads) and,
 // when some vertices are locked, a POINT_DATA scalar "fixed" (1 = locked, as
-// Mesquite writes it) so that read_vtk locks them again. Boundary quads,
-// tags and other formats' extra sections are not written.
+// Mesquite writes it) so that read_vtk locks them again. Tags and other
+// formats' extra sections are not written.
 std::string write_clean(const HexMesh& mesh) {
   std::string out;
   out.reserve(128 + mesh.points.size() * 64 + mesh.hexes.size() * 64);
@@ -26,10 +26,11 @@ std::string write_clean(const HexMesh& mesh) {
     out += format_point(p);
     out += '\n';
   }
+  const long long nquads = static_cast<long long>(mesh.quads.size());
   out += "\nCELLS ";
-  append_int(out, mesh.nhexes());
+  append_int(out, mesh.nhexes() + nquads);
   out += ' ';
-  append_int(out, 9LL * mesh.nhexes());
+  append_int(out, 9LL * mesh.nhexes() + 5LL * nquads);
   out += '\n';
   for (const auto& hex : mesh.hexes) {
     out += '8';
@@ -39,10 +40,19 @@ std::string write_clean(const HexMesh& mesh) {
     }
     out += '\n';
   }
+  for (const auto& quad : mesh.quads) {
+    out += '4';
+    for (int v : quad) {
+      out += ' ';
+      append_int(out, v);
+    }
+    out += '\n';
+  }
   out += "\nCELL_TYPES ";
-  append_int(out, mesh.nhexes());
+  append_int(out, mesh.nhexes() + nquads);
   out += '\n';
   for (int h = 0; h < mesh.nhexes(); ++h) out += "12\n";
+  for (long long q = 0; q < nquads; ++q) out += "9\n";
   bool any_locked = false;
   for (auto l : mesh.locked) any_locked = any_locked || l != 0;
   if (any_locked) {
@@ -75,19 +85,25 @@ std::string write_clean_binary(const HexMesh& mesh) {
     point_bytes(p, /*big_endian=*/true, xyz);
     out.append(xyz, 24);
   }
+  const long long nquads = static_cast<long long>(mesh.quads.size());
   out += "\nCELLS ";
-  append_int(out, mesh.nhexes());
+  append_int(out, mesh.nhexes() + nquads);
   out += ' ';
-  append_int(out, 9LL * mesh.nhexes());
+  append_int(out, 9LL * mesh.nhexes() + 5LL * nquads);
   out += '\n';
   for (const auto& hex : mesh.hexes) {
     append_be_int(out, 8);
     for (int v : hex) append_be_int(out, v);
   }
+  for (const auto& quad : mesh.quads) {
+    append_be_int(out, 4);
+    for (int v : quad) append_be_int(out, v);
+  }
   out += "\nCELL_TYPES ";
-  append_int(out, mesh.nhexes());
+  append_int(out, mesh.nhexes() + nquads);
   out += '\n';
   for (int h = 0; h < mesh.nhexes(); ++h) append_be_int(out, 12);
+  for (long long q = 0; q < nquads; ++q) append_be_int(out, 9);
   out += '\n';
   bool any_locked = false;
   for (auto l : mesh.locked) any_locked = any_locked || l != 0;
@@ -123,8 +139,10 @@ std::string patch_float_points(const HexMesh& mesh) {
 }  // namespace
 
 std::string write_vtk(const HexMesh& mesh, int binary) {
-  const bool vtk_source = mesh.source && mesh.source->format == Format::Vtk;
-  if (binary < 0) binary = vtk_source && mesh.source->binary ? 1 : 0;
+  // A source whose hexes were relabeled (reorient_hexes) is written anew:
+  // its element records no longer match the mesh.
+  const bool vtk_source = mesh.source && mesh.source->format == Format::Vtk && !mesh.source->hexes_relabeled;
+  if (binary < 0) binary = mesh.source && mesh.source->format == Format::Vtk && mesh.source->binary ? 1 : 0;
   if (vtk_source) {
     const SourceFile& src = *mesh.source;
     if ((binary != 0) != src.binary)
@@ -136,7 +154,6 @@ std::string write_vtk(const HexMesh& mesh, int binary) {
     if (layout && layout->coord_bytes == 4) return patch_float_points(mesh);
     return patch_coordinates(mesh);  // doubles, big-endian
   }
-  refuse_dropping_elements(mesh, Format::Vtk, "legacy VTK");
   return binary ? write_clean_binary(mesh) : write_clean(mesh);
 }
 

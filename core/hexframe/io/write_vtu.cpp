@@ -5,7 +5,6 @@
 #include <cstring>
 #include <vector>
 
-#include "hexframe/io/other_elements.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/io/read_vtu.h"
 #include "hexframe/util/error.h"
@@ -119,7 +118,7 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
       "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"";
   append_int(out, mesh.nverts());
   out += "\" NumberOfCells=\"";
-  append_int(out, mesh.nhexes());
+  append_int(out, mesh.nhexes() + static_cast<long long>(mesh.quads.size()));
   out += "\">\n";
   bool any_locked = false;
   for (auto l : mesh.locked) any_locked = any_locked || l != 0;
@@ -162,22 +161,38 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
     }
     if (!binary) text += '\n';
   }
+  for (const auto& quad : mesh.quads) {
+    if (!binary) text += "         ";
+    for (int v : quad) {
+      if (binary) {
+        vtu_put_word(raw, static_cast<std::uint64_t>(static_cast<long long>(v)), 8, true);
+      } else {
+        text += ' ';
+        append_int(text, v);
+      }
+    }
+    if (!binary) text += '\n';
+  }
   data_array(out, "Int64", "connectivity", 1, binary, raw, text);
   raw.clear();
   text.clear();
-  for (long long h = 1; h <= mesh.nhexes(); ++h) {
+  const long long nhexes = mesh.nhexes(), ncells = nhexes + static_cast<long long>(mesh.quads.size());
+  for (long long c = 1; c <= ncells; ++c) {
+    const long long offset = c <= nhexes ? 8 * c : 8 * nhexes + 4 * (c - nhexes);
     if (binary) {
-      vtu_put_word(raw, static_cast<std::uint64_t>(8 * h), 8, true);
+      vtu_put_word(raw, static_cast<std::uint64_t>(offset), 8, true);
     } else {
       text += "          ";
-      append_int(text, 8 * h);
+      append_int(text, offset);
       text += '\n';
     }
   }
   data_array(out, "Int64", "offsets", 1, binary, raw, text);
   raw.assign(mesh.hexes.size(), static_cast<char>(12));
+  raw.append(mesh.quads.size(), static_cast<char>(9));
   text.clear();
   for (int h = 0; h < mesh.nhexes(); ++h) text += "          12\n";
+  for (std::size_t q = 0; q < mesh.quads.size(); ++q) text += "          9\n";
   data_array(out, "UInt8", "types", 1, binary, raw, text);
   out += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
   return out;
@@ -186,7 +201,9 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
 }  // namespace
 
 std::string write_vtu(const HexMesh& mesh, int binary) {
-  const bool vtu_source = mesh.source && mesh.source->format == Format::Vtu && mesh.source->model;
+  // A source whose hexes were relabeled (reorient_hexes) is written anew.
+  const bool vtu_source = mesh.source && mesh.source->format == Format::Vtu && mesh.source->model &&
+                          !mesh.source->hexes_relabeled;
   if (vtu_source) {
     const auto& m = *static_cast<const VtuModel*>(mesh.source->model.get());
     const bool src_binary = m.layout != VtuModel::Layout::Ascii;
@@ -196,7 +213,8 @@ std::string write_vtu(const HexMesh& mesh, int binary) {
                   " is not supported (its other arrays would not follow); write it in its own variant");
     return patch_vtu(mesh);
   }
-  refuse_dropping_elements(mesh, Format::Vtu, "VTU");
+  if (binary < 0 && mesh.source && mesh.source->format == Format::Vtu && mesh.source->model)  // relabeled
+    binary = static_cast<const VtuModel*>(mesh.source->model.get())->layout != VtuModel::Layout::Ascii;
   return write_clean(mesh, binary != 0);
 }
 

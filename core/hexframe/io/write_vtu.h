@@ -8,9 +8,12 @@
 // when an appended block changes length the offset="N" of the arrays after it
 // are shifted. Float32 points store the moved coordinates rounded to float.
 // Nothing changes when no point moved (byte-identical output).
-// Otherwise a new file: little-endian, UInt64 headers, Float64 points, Int64
-// connectivity and offsets, UInt8 types 12, plus a PointData UInt8 "fixed"
-// when some vertices are locked; base64 inline ("binary") or ascii.
+// Otherwise (no VTU source, or its hexes were relabeled by
+// io/reorient_hexes.h) a new file: little-endian, UInt64 headers, Float64
+// points, Int64 connectivity and offsets, the hexes then the boundary quads
+// (types 12 and 9), plus a PointData UInt8 "fixed" when some vertices are
+// locked; base64 inline ("binary") or ascii. A source's other elements are
+// not written (io/element_loss.h names them; the front ends refuse the loss).
 //
 // binary: -1 = the source's variant (binary for a non-VTU source), 0 = ascii,
 // 1 = binary. A variant other than a VTU source's throws hexframe::Error

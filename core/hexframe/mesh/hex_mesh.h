@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hexframe {
@@ -47,15 +48,18 @@ struct SourceFile {
   int msh_version_minor = 0;           // 2, 0 or 1
   std::vector<CoordSpan> coord_spans;  // one per vertex
   std::vector<Eigen::Vector3d> points; // positions as read, to tell what moved
-  // Elements of the file other than its hexahedra (boundary quads too), which
-  // live only in `bytes`: a writer of another format cannot carry them and
-  // refuses (io/other_elements.h) rather than drop them. Kinds reads like
-  // "2 of VTK type 10, 1 C3D4". Filled by the VTK, VTU and Abaqus readers.
-  std::size_t other_elements = 0;
-  std::string other_element_kinds;
   // Format-specific parsed model (e.g. MshModel), for writers that re-emit
   // another version or mode of the same format. May be null.
   std::shared_ptr<const void> model;
+  // Element records of kinds HexMesh does not hold (all but 8-node hexes
+  // and 4-node quads), per kind in order of first appearance, e.g.
+  // {"tetrahedra", 12}: what a writer of another format would drop
+  // (io/element_loss.h). Every reader fills it; MEDIT sections hexframe
+  // skips count here too.
+  std::vector<std::pair<std::string, std::size_t>> other_elements;
+  // The hexes' local order was changed after reading (reorient_hexes), so a
+  // writer must not copy the source's element records.
+  bool hexes_relabeled = false;
 };
 
 struct HexMesh {

@@ -9,8 +9,21 @@ QualitySummary summarize(const QualityStats& s) {
   q.inverted = s.inverted;
   q.below_0_2 = s.below_0_2;
   q.below_0_5 = s.below_0_5;
+  q.min_edge_ratio = s.min_edge_ratio;
+  q.collapsed = s.collapsed;
+  q.max_condition = s.max_condition;
   q.histogram = s.histogram;
   return q;
+}
+
+const char* inverted_reason_name(InvertedReason reason) {
+  switch (reason) {
+    case InvertedReason::Pinned: return "pinned";
+    case InvertedReason::Folded: return "folded";
+    case InvertedReason::AtBound: return "at the boundary bound";
+    case InvertedReason::NotReached: return "not reached";
+  }
+  return "not reached";
 }
 
 }  // namespace hexframe

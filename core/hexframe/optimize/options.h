@@ -1,8 +1,8 @@
 // Options and Report: the plain structs every front end fills and reads.
 //
-// One flat set of documented fields (in the spirit of gmsh.h): the CLI's
-// flags, the Gmsh library's arguments, the wasm API and the Python keywords
-// map one to one onto these names. Lengths that are "relative" are fractions
+// One flat set of documented fields (in the spirit of gmsh.h). Front ends
+// reach them by name only through optimize/option_registry.h, which declares
+// each field's user-facing name, type, range and help once. Lengths that are "relative" are fractions
 // of the input's bounding-box diagonal, so results do not depend on scale.
 #pragma once
 
@@ -42,7 +42,7 @@ struct Options {
   double frame_solver_tolerance = 1e-5;  // CG relative residual of each frame solve
   // Rebuild: weight of the paper's "vertex = mean of its hexes' centers"
   // (plus the current, smoothed offset from it) against fitting the new hex
-  // centers to the solved ones (measured: 10 beats 0.02 and 1).
+  // centers to the solved ones (bench/results/experiments.md).
   double frame_rebuild_weight = 10.0;
   // Membrane stiffness of boundary-vertex displacements along boundary
   // edges (damps the tangential modes the face centers do not see).
@@ -85,6 +85,13 @@ struct Options {
   // docs/UNTANGLE_POLISH.md.
   int polish_mean_sweeps = 1;
 
+  // No polish move or frame-stage rebuild takes a hex's edge ratio
+  // (shortest / longest edge) below this; a hex already below it may not
+  // fall further. The scaled Jacobian cannot see a collapsing edge, so
+  // without this bound raising the SJ could shrink edges towards zero.
+  // 0 turns the bound off.
+  double min_edge_ratio = 0.1;
+
   // Guards. max_boundary_deviation: relative to the bounding-box diagonal;
   // a negative value removes the bound. time_limit_s <= 0: no limit.
   double max_boundary_deviation = 0.005;
@@ -116,6 +123,9 @@ struct QualitySummary {
   int inverted = 0;
   int below_0_2 = 0;
   int below_0_5 = 0;
+  double min_edge_ratio = 0;  // QualityStats' fields of the same names
+  int collapsed = 0;
+  double max_condition = 0;
   std::array<int, 20> histogram{};
 };
 QualitySummary summarize(const QualityStats& stats);
@@ -133,6 +143,17 @@ struct StageReport {
   double solver_seconds = 0;
 };
 
+// Why a hex is still inverted (optimize/explain_inverted.h): a frame whose
+// vertices cannot move, two faces on one surface patch, a boundary vertex
+// held at the deviation bound, or none of these (the stages stopped first).
+enum class InvertedReason { Pinned, Folded, AtBound, NotReached };
+struct InvertedHex {
+  int hex = 0;  // 0-based
+  InvertedReason reason = InvertedReason::NotReached;
+};
+// "pinned", "folded", "at the boundary bound", "not reached".
+const char* inverted_reason_name(InvertedReason reason);
+
 struct Report {
   int nhexes = 0;
   int nverts = 0;
@@ -146,6 +167,8 @@ struct Report {
   // Hexes with two boundary faces on one surface patch (analysis/folded_hexes.h):
   // none can be valid while its nodes stay on the surface.
   int folded_hexes = 0;
+  // Each hex of the output still inverted, with its reason, ascending.
+  std::vector<InvertedHex> remaining_inverted;
   std::string message;               // one line for the user
 };
 

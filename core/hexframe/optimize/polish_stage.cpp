@@ -17,6 +17,7 @@
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/portable_exp.h"
+#include "hexframe/util/sj_columns.h"
 #include "hexframe/util/parallel_sort.h"
 #include "hexframe/util/worker_pool.h"
 
@@ -34,8 +35,8 @@ constexpr int kStepsPerVisit = 3;
 // the failing last step of every visit was most of the trial cost).
 constexpr int kHalvingsAfterMove = 2;
 // A stuck vertex revisited because a neighbour moved tries this many: its
-// full search already failed (measured: flange_100k min 0.3972 -> 0.3994,
-// t5_subdiv 0.3633 -> 0.3657 than with 12, at 5-14% more CPU).
+// full search already failed, and the room a neighbour made is usually
+// found within a few halvings (bench/results/experiments.md).
 constexpr int kHalvingsWhenStuck = 3;
 // Halvings of the mean phase's trial steps (a move that needs a tinier step
 // gains little mean).
@@ -61,20 +62,17 @@ constexpr double kTieTol = 1e-13;
 constexpr int kPatience = 3;
 // Release rounds (see PolishStage::run) and which hexes count as the worst:
 // SJ within this margin of the global minimum. The worst hexes change as
-// they rise and each release reaches the new ones; on the meshes measured
-// the sequence ended by itself (nothing left to release) within 16 rounds,
-// and 4 (the earlier limit) left dragon_in at 0.094 instead of 0.312.
+// they rise and each release reaches the new ones, so the limit is set well
+// above the sequences seen (which end by themselves, nothing left to
+// release), and a short limit stops a long one half way.
 constexpr int kReleaseRounds = 32;
 constexpr double kReleaseMargin = 0.05;
 constexpr double kSharpBeta = 100.0;
 // The bad level follows the minimum this far above it. Every round revisits
 // the vertices of every hex in the band, so its cost follows the number of
 // hexes there, which is large on Gmsh subdivision meshes (SJ crowds at
-// 0.4-0.5). Measured (docs/SCALING.md): 0.02 instead of 0.05 made polish
-// 2.4x cheaper on flange_100k (min 0.3994 -> 0.3937), 1.7x on 300k and 1M
-// (min +0.003 and -0.003), and moved the min SJ of the 42 dataset meshes
-// and flange_100k by -0.025..+0.17 (sum +0.08; 7 down by more than 0.003,
-// 1 up).
+// 0.4-0.5): a narrow band keeps polish cheap there at a small cost in
+// minimum (bench/results/experiments.md).
 constexpr double kBand = 0.02;
 
 // Items (vertices or hexes) per range of polish's plain loops on the pool:
@@ -82,9 +80,9 @@ constexpr double kBand = 0.02;
 constexpr int kKeyChunk = 4096;
 
 // std::round, inline: libm's is a call, and polish rounds three coordinates
-// per trial (snap) and every hex's SJ in its per-round scans (0.9% of its
-// instructions on flange_100k). For |y| < 2^52 the truncation is exact, and
-// so is y - t; bit for bit std::round on 62M values, ties and zeros included.
+// per trial (snap) and every hex's SJ in its per-round scans. For |y| < 2^52
+// the truncation is exact, and so is y - t: the same value as std::round,
+// ties and zeros included (checked bit for bit on many millions of values).
 double round_half_away(double y) {
   if (!(std::abs(y) < 4503599627370496.0)) return std::round(y);
   double t = static_cast<double>(static_cast<long long>(y));
@@ -127,17 +125,35 @@ inline bool frame_grad(const std::array<Eigen::Vector3d, 8>& p, int f, int lv, d
   Eigen::Vector3d c0, c1, c2;
   hex_frame_columns(p, f, c0, c1, c2);
   const int k = f - 1;  // the corner frame's corner; -1 for the centre frame
-  const double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
-  const double tiny = std::numeric_limits<double>::min();
-  if (la <= tiny || lb <= tiny || lc <= tiny) return false;
+  double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
+  // Out of range (util/sj_columns.h): columns scaled by powers of two, their
+  // derivatives scaled back below; degenerate only for a zero column, as in
+  // hex_frame_sj.
+  int e[3] = {0, 0, 0};
+  if (!sj_norms_in_range(la, lb, lc)) {
+    Eigen::Vector3d* col[3] = {&c0, &c1, &c2};
+    for (int j = 0; j < 3; ++j) {
+      const SjColumn r = sj_normalize_column(*col[j], e[j]);
+      if (r == SjColumn::Zero) return false;
+      if (r == SjColumn::NonFinite) col[j]->setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    la = c0.squaredNorm();
+    lb = c1.squaredNorm();
+    lc = c2.squaredNorm();
+  }
   const double inv = 1.0 / std::sqrt(la * lb * lc);
   const Eigen::Vector3d x12 = c1.cross(c2);
   q = c0.dot(x12) * inv;
   // Only the columns v is in: a corner frame of another corner has v in one
   // column (the other two derivatives are not needed).
-  auto d0 = [&] { return Eigen::Vector3d(x12 * inv - (q / la) * c0); };
-  auto d1 = [&] { return Eigen::Vector3d(c2.cross(c0) * inv - (q / lb) * c1); };
-  auto d2 = [&] { return Eigen::Vector3d(c0.cross(c1) * inv - (q / lc) * c2); };
+  auto back = [](Eigen::Vector3d d, int ej) {
+    if (ej != 0)
+      for (int i = 0; i < 3; ++i) d[i] = std::scalbn(d[i], -ej);
+    return d;
+  };
+  auto d0 = [&] { return back(x12 * inv - (q / la) * c0, e[0]); };
+  auto d1 = [&] { return back(c2.cross(c0) * inv - (q / lb) * c1, e[1]); };
+  auto d2 = [&] { return back(c0.cross(c1) * inv - (q / lc) * c2, e[2]); };
   if (k < 0) {
     g = kRef[lv][0] * d0() + kRef[lv][1] * d1() + kRef[lv][2] * d2();
   } else {
@@ -159,6 +175,70 @@ struct HexFrames {
     return std::max(-1.0, std::min(1.0, s));
   }
 };
+
+// The edge-ratio guard of one incident hex during a visit of its corner lv.
+// The nine edges that do not use lv stay as they are; only the three that
+// do are measured per trial. Squared lengths are in units of the vertex's
+// edge length (so they neither overflow nor underflow at any scale).
+struct EdgeBound {
+  double fixed_lo = 0, fixed_hi = 0;  // squared lengths, edges without lv
+  double floor = 0;                   // quantized ratio a trial may not go below
+};
+
+// Squared length of each edge of p, in units of `size`, split by whether the
+// edge uses corner lv.
+inline EdgeBound edge_bound(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                            double ratio_floor) {
+  EdgeBound e;
+  e.fixed_lo = std::numeric_limits<double>::infinity();
+  double lo = e.fixed_lo, hi = 0;
+  for (const auto& ed : kHexEdges) {
+    const double l = ((p[ed[1]] - p[ed[0]]) / size).squaredNorm();
+    lo = std::min(lo, l);
+    hi = std::max(hi, l);
+    if (ed[0] == lv || ed[1] == lv) continue;
+    e.fixed_lo = std::min(e.fixed_lo, l);
+    e.fixed_hi = std::max(e.fixed_hi, l);
+  }
+  const double now = hi > 0 ? std::sqrt(lo / hi) : 0.0;
+  e.floor = quantize(std::min(now, ratio_floor));
+  return e;
+}
+
+// Whether moving corner lv of p (already moved in p) keeps the hex's edge
+// ratio at or above the bound's floor.
+inline bool edge_ratio_ok(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                          const EdgeBound& e) {
+  double lo = e.fixed_lo, hi = e.fixed_hi;
+  for (int k : kHexCornerFrame[lv]) {  // lv's three neighbours
+    const double l = ((p[k] - p[lv]) / size).squaredNorm();
+    lo = std::min(lo, l);
+    hi = std::max(hi, l);
+  }
+  return hi > 0 && quantize(std::sqrt(lo / hi)) >= e.floor;
+}
+
+// The hex's edge ratio with corner lv at p[lv], and its gradient in p[lv]:
+// r = sqrt(lo / hi) of the squared lengths (units of `size`), where only the
+// extremes among lv's three edges move.
+inline double edge_ratio_grad(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                              const EdgeBound& e, Eigen::Vector3d& g) {
+  double lo = e.fixed_lo, hi = e.fixed_hi;
+  int klo = -1, khi = -1;
+  for (int k : kHexCornerFrame[lv]) {
+    const double l = ((p[k] - p[lv]) / size).squaredNorm();
+    if (l < lo) lo = l, klo = k;
+    if (l > hi) hi = l, khi = k;
+  }
+  g.setZero();
+  if (!(hi > 0) || !(lo > 0)) return hi > 0 ? 0.0 : 1.0;
+  const double r = std::sqrt(lo / hi);
+  // dr = r / 2 (dlo / lo - dhi / hi), d|x - p_k|^2 / size^2 = 2 (x - p_k) / size^2.
+  const double u = r / (size * size);
+  if (klo >= 0) g += (u / lo) * (p[lv] - p[klo]);
+  if (khi >= 0) g -= (u / hi) * (p[lv] - p[khi]);
+  return r;
+}
 
 struct Polisher {
   // Inputs.
@@ -186,15 +266,20 @@ struct Polisher {
   // Trial positions are rounded to a lattice of spacing `quantum` (a tiny
   // fraction of the input diagonal) anchored at the input's lowest corner.
   // Polish is a greedy accept/reject search: without the lattice, round-off
-  // (the same mesh at another scale is rounded differently) grew by ~30x per
-  // sweep through the normalized gradient directions until some accept test
-  // flipped, and results differed by several % of an edge across scales.
+  // (the same mesh at another scale is rounded differently) grows through
+  // the normalized gradient directions until some accept test flips, and
+  // results then differ by a visible fraction of an edge across scales.
   // On the lattice the visited positions are the same at every scale.
   Eigen::Vector3d lattice_origin = Eigen::Vector3d::Zero();
   double quantum = 0;
   // The global minimum SJ when the stage started: the tie tolerance may not
   // take any hex below it (so the stage never returns a lower minimum).
   double floor_sj = -1.0;
+  // Options::min_edge_ratio: no move takes an incident hex's edge ratio
+  // below min(its ratio before the move, this). The SJ cannot see an edge
+  // shrinking towards zero, and without this bound polish raised the SJ by
+  // collapsing edges (issue 23: ratios of 1e-8 at SJ 0.2).
+  double ratio_floor = 0.1;
   // Hexes with SJ below this level (rounded: quantize) are "bad": the larger
   // of polish_sj_threshold and the global minimum + kBand. It only rises.
   double bad_level = 0.3;
@@ -221,6 +306,7 @@ struct Polisher {
     std::vector<Term> terms;
     std::vector<std::array<Eigen::Vector3d, 8>> pts;  // incident hexes' corners
     std::vector<HexFrames> frames;                   // their frames
+    std::vector<EdgeBound> edges;                    // their edge-ratio bounds
     std::vector<double> nsj, old_sj, qs;
     std::vector<int> order;  // incident hexes by their SJ, lowest first
     std::vector<int> requeue;        // hexes whose vertices go into the next round
@@ -232,6 +318,10 @@ struct Polisher {
       : in(input), x(points) {}
 
   bool is_bad(double q) const { return quantize(q) < bad_key; }
+
+  // Weight of the edge ratio in the soft minimum: a hex at the bound counts
+  // as a hex at the bad level.
+  double ratio_weight() const { return bad_level / ratio_floor; }
 
   Eigen::Vector3d snap(const Eigen::Vector3d& p) const {
     if (!(quantum > 0)) return p;
@@ -277,6 +367,19 @@ struct Polisher {
         s.terms.push_back(t);
       }
     }
+    // After every frame term (mean_grad reads five per hex from the start),
+    // one edge-ratio term per hex: ratio_weight x its edge ratio, so that
+    // the ascent direction turns away from edges near the bound instead of
+    // running into it (a trial that breaks the bound is refused anyway).
+    if (ratio_floor > 0 && weights)
+      for (int i = b; i < in.topo.vert_hex_start[v + 1]; ++i) {
+        Term t;
+        t.q = ratio_weight() * edge_ratio_grad(s.pts[i - b], in.topo.vert_hex_corner[i], vert_size[v],
+                                             s.edges[i - b], t.g);
+        t.g *= ratio_weight();
+        qmin = std::min(qmin, t.q);
+        s.terms.push_back(t);
+      }
     grad.setZero();
     if (s.terms.empty() || !weights) return 1.0;
     double wsum = 0;
@@ -351,14 +454,16 @@ struct Polisher {
     // use v stay as they are during the visit.
     s.pts.resize(ninc);
     s.frames.resize(ninc);
+    s.edges.resize(ninc);
     s.nsj.resize(ninc);
     s.old_sj.resize(ninc);
     s.order.resize(ninc);
-    s.qs.resize(5 * static_cast<size_t>(ninc));
+    s.qs.resize((ratio_floor > 0 ? 6 : 5) * static_cast<size_t>(ninc));
     for (int i = 0; i < ninc; ++i) {
       const int h = in.topo.vert_hexes[b + i];
       s.pts[i] = corners(h);
       s.old_sj[i] = sj[h];
+      s.edges[i] = edge_bound(s.pts[i], in.topo.vert_hex_corner[b + i], vert_size[v], ratio_floor);
       HexFrames& fr = s.frames[i];
       fr.deg = 0;
       const unsigned uses = kVarFrames.uses[in.topo.vert_hex_corner[b + i]];
@@ -430,6 +535,11 @@ struct Polisher {
           s.nsj[i] = fr.sj();
           m1 = std::min(m1, s.nsj[i]);
           if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
+          if (!edge_ratio_ok(p, lv, vert_size[v], s.edges[i])) ok = false;
+          if (ratio_floor > 0) {
+            Eigen::Vector3d unused;
+            s.qs[5 * ninc + i] = ratio_weight() * edge_ratio_grad(p, lv, vert_size[v], s.edges[i], unused);
+          }
           if (mean_mode) {
             if (s.nsj[i] < std::min(sj[h], mean_floor)) ok = false;
           } else if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) {
@@ -496,6 +606,7 @@ struct Polisher {
     ventity = in.classes.vert_entity;
     if (static_cast<int>(ventity.size()) != nv) ventity.assign(nv, -1);
     beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
+    ratio_floor = in.options.min_edge_ratio;
     step = in.options.polish_step > 0 ? in.options.polish_step : 0.25;
     pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
     vert_size = vertex_mean_edge_length(mesh, in.topo, x, *pool);
@@ -662,7 +773,7 @@ struct Polisher {
     colour_running_first(ordered, in.topo, hex_colours, classes, *pool, visit);
     // Within an independent colour the visiting order does not change the
     // result; in vertex order the corners gathered by consecutive visits lie
-    // close in memory (measured at 949k: 4-5% less CPU). The crowded colour
+    // close in memory, which saves cache misses. The crowded colour
     // is visited one vertex after the other and keeps its order.
     const int nsorted = std::min(classes.count(), static_cast<int>(kCrowdedColour));
     if (nsorted > 1)
@@ -801,9 +912,9 @@ class PolishStage : public Stage {
       off_surface += m;
       if (m > 0) return true;
       // Nothing left to release: sharpen the soft minimum once, so the
-      // trials follow the worst frame more closely (beta 100 raised cap_in's
-      // minimum from 0.085 to 0.103 but, used from the start, lowered the
-      // mean and block_in's minimum).
+      // trials follow the worst frame more closely; only at the end, since a
+      // sharp soft minimum from the start lowers the mean and some minima
+      // (bench/results/experiments.md).
       if (p.beta < kSharpBeta) {
         p.beta = kSharpBeta;
         sharpened = true;

@@ -19,6 +19,7 @@
 #include <iostream>
 #include <regex>
 #include <string>
+#include <tuple>
 
 #include "cli_support.h"
 
@@ -150,11 +151,20 @@ TEST_F(BadInput, TruncatedAtFortyOffsets) {
       const std::string path = dir_->file("cut-" + std::to_string(cut) + "-" + name);
       write_text(path, whole.substr(0, cut));
       const CliResult q = cli("quality --json " + quoted(path));
-      if (q.code == 0 && ext == ".inp" && cut > 0 && whole[cut - 1] == '\n') {
+      if (ext == ".inp" && cut > 0 && whole[cut - 1] == '\n') {
         // Abaqus has no counts and no end marker: a cut at a line end reads
-        // as a shorter deck (a cut inside a line is refused).
-        ++cases_;
-        continue;
+        // as a shorter deck (a cut inside a line is refused), or, cut before
+        // the first hex, is refused by read_mesh's no-hexahedra rule, which
+        // names the file but no place (there is none to name).
+        if (q.code == 0) {
+          ++cases_;
+          continue;
+        }
+        if (q.output.find("no hexahedra in") != std::string::npos) {
+          ++refused;
+          expect_refused(path, false, false, "no hexahedra in " + path, &q);
+          continue;
+        }
       }
       if (q.code == 0) {
         // accepted: must have lost nothing that matters
@@ -176,8 +186,12 @@ TEST_F(BadInput, NewFormatsHugeCountsWordsAndNonFiniteValues) {
   const std::string e15 = "1000000000000000";  // 10^15
   const std::string vtkb = source("boxb.vtk");
   expect_refused_bytes("huge-points-b.vtk", replaced(vtkb, "POINTS 27 ", "POINTS " + e15 + " "), true, true);
-  expect_refused_bytes("huge-cells-b.vtk", replaced(vtkb, "CELLS 8 72", "CELLS " + e15 + " 72"), true, true);
-  expect_refused_bytes("huge-cellsize-b.vtk", replaced(vtkb, "CELLS 8 72", "CELLS 8 " + e15), true, true);
+  // the box's 8 hexes and its 4 boundary quads (the VTK writer carries quads)
+  const std::string ncells = std::to_string(8 + 4), nsize = std::to_string(8 * 9 + 4 * 5);
+  expect_refused_bytes("huge-cells-b.vtk", replaced(vtkb, "CELLS " + ncells + " " + nsize, "CELLS " + e15 + " " + nsize),
+                       true, true);
+  expect_refused_bytes("huge-cellsize-b.vtk",
+                       replaced(vtkb, "CELLS " + ncells + " " + nsize, "CELLS " + ncells + " " + e15), true, true);
   expect_refused_bytes("word-count-b.vtk", replaced(vtkb, "POINTS 27 ", "POINTS abc "));
   std::string nan = vtkb;
   const std::size_t x = vtkb.find("double\n") + 7;
@@ -188,7 +202,7 @@ TEST_F(BadInput, NewFormatsHugeCountsWordsAndNonFiniteValues) {
     const std::string vtu = source(name);
     expect_refused_bytes("huge-points-" + name, replaced(vtu, "NumberOfPoints=\"27\"", "NumberOfPoints=\"" + e15 + "\""),
                          true, true);
-    expect_refused_bytes("huge-cells-" + name, replaced(vtu, "NumberOfCells=\"8\"", "NumberOfCells=\"" + e15 + "\""),
+    expect_refused_bytes("huge-cells-" + name, replaced(vtu, "NumberOfCells=\"" + ncells + "\"", "NumberOfCells=\"" + e15 + "\""),
                          true, true);
     expect_refused_bytes("word-count-" + name, replaced(vtu, "NumberOfPoints=\"27\"", "NumberOfPoints=\"abc\""));
     expect_refused_bytes("unclosed-" + name, replaced(vtu, "</Cells>", "</Cellz>"));
@@ -252,9 +266,13 @@ TEST_F(BadInput, HugeDeclaredCountsAreRefusedBeforeAllocating) {
   expect_refused_bytes("big-vertices.mesh", replaced(mesh, "Vertices\n27\n", "Vertices\n5000000\n"), true, true);
   const std::string vtk = source("box.vtk");
   expect_refused_bytes("huge-points.vtk", replaced(vtk, "POINTS 27 ", "POINTS " + e15 + " "), true, true);
-  expect_refused_bytes("huge-cells.vtk", replaced(vtk, "CELLS 8 72", "CELLS " + e15 + " 72"), true, true);
-  expect_refused_bytes("huge-cellsize.vtk", replaced(vtk, "CELLS 8 72", "CELLS 8 " + e15), true, true);
-  expect_refused_bytes("huge-types.vtk", replaced(vtk, "CELL_TYPES 8", "CELL_TYPES " + e15), true, true);
+  // the box's 8 hexes and its 4 boundary quads (the VTK writer carries quads)
+  const std::string ncells = std::to_string(8 + 4), nsize = std::to_string(8 * 9 + 4 * 5);
+  expect_refused_bytes("huge-cells.vtk", replaced(vtk, "CELLS " + ncells + " " + nsize, "CELLS " + e15 + " " + nsize),
+                       true, true);
+  expect_refused_bytes("huge-cellsize.vtk", replaced(vtk, "CELLS " + ncells + " " + nsize, "CELLS " + ncells + " " + e15),
+                       true, true);
+  expect_refused_bytes("huge-types.vtk", replaced(vtk, "CELL_TYPES " + ncells, "CELL_TYPES " + e15), true, true);
 }
 
 TEST_F(BadInput, NonNumericFields) {
@@ -274,7 +292,7 @@ TEST_F(BadInput, NonNumericFields) {
   const std::string vtk = source("box.vtk");
   expect_refused_bytes("word-coord.vtk", replaced(vtk, "\n0 0 0\n", "\n0 0 zz\n"));
   expect_refused_bytes("word-count.vtk", replaced(vtk, "POINTS 27 ", "POINTS abc "));
-  expect_refused_bytes("word-type.vtk", replaced(vtk, "CELL_TYPES 8\n12", "CELL_TYPES 8\nhex"));
+  expect_refused_bytes("word-type.vtk", replaced(vtk, "CELL_TYPES 12\n12", "CELL_TYPES 12\nhex"));
 }
 
 TEST_F(BadInput, NanAndInfCoordinates) {
@@ -353,11 +371,11 @@ TEST_F(BadInputHandmade, EmptyFilesDirectoriesMissingFiles) {
 
 TEST_F(BadInputHandmade, StructurallyInvalidMeshes) {
   const Grid g = grid(1);
-  // no hexes at all: MEDIT refuses a file without a Hexahedra section
+  // no hexes at all: a MEDIT file without a Hexahedra section
   expect_refused_bytes("tets-only.mesh",
                        "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n"
-                       "Tetrahedra\n1\n1 2 3 4 0\nEnd\n");
-  // a valid file with no 8-node hex: quality and convert report it, optimize refuses
+                       "Tetrahedra\n1\n1 2 3 4 0\nEnd\n", false);
+  // a valid file with no 8-node hex: refused by every command, one rule
   for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
            {"zero-hexes.mesh", medit(g.pts, {})},
            {"tets-only.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
@@ -369,14 +387,7 @@ TEST_F(BadInputHandmade, StructurallyInvalidMeshes) {
     ++cases_;
     const std::string path = dir_->file(name);
     write_text(path, text);
-    const Quality q = quality(path);
-    EXPECT_EQ(q.code, 0) << q.json;
-    EXPECT_EQ(q.hexes, 0);
-    const std::string out = dir_->file("opt-" + name);
-    const CliResult o = cli("optimize --quiet " + quoted(path) + " -o " + quoted(out));
-    EXPECT_EQ(o.code, 2) << o.output;
-    expect_one_line(o.output, path, false, "no 8-node hexahedra");
-    EXPECT_FALSE(fs::exists(out));
+    expect_refused(path, false, false, "no hexahedra in " + path);
   }
   // a hex with a repeated vertex, an index out of range, duplicate hexes
   auto h = g.hexes;
@@ -452,14 +463,24 @@ TEST_F(AwkwardMeshes, DegenerateInvertedDuplicateAndUnreferenced) {
   for (auto& p : g3.pts) p[2] *= 0;
   expect_never_worse("flat-grid.mesh", medit(g3.pts, g3.hexes));
 
-  // inverted everywhere: a mirrored grid keeps its connectivity
+  // inverted everywhere the same way (a mirrored grid, a mirrored single
+  // hex): optimize refuses it, naming the fix, and writes nothing
   Grid mirror = grid(3);
   for (auto& p : mirror.pts) p[0] = -p[0];
-  expect_never_worse("mirrored.mesh", medit(mirror.pts, mirror.hexes));
-  expect_never_worse("mirrored-fixed.mesh", medit(mirror.pts, mirror.hexes), "--boundary fixed");
   Grid single = grid(1);
   for (auto& p : single.pts) p[2] = -p[2];
-  expect_never_worse("mirrored-one.mesh", medit(single.pts, single.hexes));
+  for (const auto& [name, text, flags] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"mirrored.mesh", medit(mirror.pts, mirror.hexes), ""},
+           {"mirrored-fixed.mesh", medit(mirror.pts, mirror.hexes), "--boundary fixed "},
+           {"mirrored-one.mesh", medit(single.pts, single.hexes), ""}}) {
+    ++cases_;
+    const std::string path = dir_->file(name), out = dir_->file("out-" + name);
+    write_text(path, text);
+    const CliResult o = cli("optimize --quiet " + flags + quoted(path) + " -o " + quoted(out));
+    EXPECT_EQ(o.code, 2) << o.output;
+    expect_one_line(o.output, path, false, "mirrored");
+    EXPECT_FALSE(fs::exists(out));
+  }
 
   // unreferenced nodes, far away and coincident with used ones: kept as read
   Grid u = grid(2);

@@ -111,7 +111,7 @@ TEST(CliConvertFormats, NonHexElementsAreNotDroppedByAnotherFormat) {
   for (const std::string out : {"o.inp", "o.vtk"}) {
     const CliResult c = cli("convert " + quoted(vtu) + " " + quoted(dir.file(out)));
     EXPECT_EQ(c.code, 2) << c.output;
-    EXPECT_NE(c.output.find("1 of VTK type 10"), std::string::npos) << c.output;
+    EXPECT_NE(c.output.find("tetrahedra (1)"), std::string::npos) << c.output;
     EXPECT_FALSE(std::filesystem::exists(dir.file(out)));
   }
   EXPECT_EQ(cli("convert " + quoted(vtu) + " " + quoted(dir.file("same.vtu"))).code, 0);

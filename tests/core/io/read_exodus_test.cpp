@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "hexframe/api.h"
 #include "hexframe/io/write_exodus.h"
 #include "hexframe/io/write_inp.h"
 #include "hexframe/util/error.h"
@@ -73,8 +74,9 @@ meshio.write("theirs.exo", meshio.Mesh(pts, [("hexahedron", np.array(hexes)), ("
   EXPECT_EQ(m.points, g.points);
   EXPECT_EQ(m.hexes, g.hexes);
   EXPECT_EQ(m.locked, (std::vector<std::uint8_t>{1, 1, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1}));
-  EXPECT_EQ(m.source->other_elements, 1u);
-  EXPECT_THROW(write_inp(m), Error);  // the tet would be lost
+  ASSERT_EQ(m.source->other_elements.size(), 1u);
+  EXPECT_EQ(m.source->other_elements[0].second, 1u);
+  EXPECT_THROW(write_mesh_bytes(m, "out.inp"), Error);  // the tet would be lost
   EXPECT_EQ(write_exodus(m), theirs);
   m.points[4] = Eigen::Vector3d(1.25, 0.75, 0.125);
   test::write_text(dir.file("moved.exo"), write_exodus(m));

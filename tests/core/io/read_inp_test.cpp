@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "hexframe/api.h"
+#include "hexframe/io/read_vtu.h"
 #include "hexframe/io/write_inp.h"
 #include "hexframe/io/write_vtu.h"
 #include "hexframe/util/error.h"
@@ -92,7 +94,8 @@ TEST(ReadInp, ReadsSparseIdsContinuedLinesAndSets) {
   std::vector<std::uint8_t> locked(12);
   for (int v = 0; v < 12; ++v) locked[kFileIndex[v]] = kLocked[v];
   EXPECT_EQ(m.locked, locked);
-  EXPECT_EQ(m.source->other_elements, 1u);
+  using Kinds = std::vector<std::pair<std::string, std::size_t>>;
+  EXPECT_EQ(m.source->other_elements, (Kinds{{"elements of Abaqus type C3D4", 1}}));
   const CoordSpan s = m.source->coord_spans[4];
   EXPECT_EQ(kDeck.substr(s.offset, s.length), "1.0, 1.0, 0.0");
 }
@@ -125,12 +128,19 @@ TEST(ReadInp, CleanWriteReadsBackWithTagsAndFixedNodes) {
 TEST(ReadInp, OtherElementsAreNotDroppedSilentlyByAnotherFormat) {
   const HexMesh m = read_inp(kDeck, "grid.inp");
   try {
-    write_vtu(m);
+    write_mesh_bytes(m, "out.vtu");
     FAIL() << "the tet would be lost";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("grid.inp: holds 1 element other than hexahedra (1 C3D4)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("out.vtu: a VTK XML (VTU) file written by hexframe cannot hold grid.inp's "
+                                         "elements of Abaqus type C3D4 (1)"),
+              std::string::npos)
         << e.what();
   }
+  // Dropping them is possible when asked for; the same format keeps them.
+  WriteOptions drop;
+  drop.drop_unsupported = true;
+  EXPECT_EQ(read_vtu(write_mesh_bytes(m, "out.vtu", drop), "out.vtu").nhexes(), 2);
+  EXPECT_EQ(write_mesh_bytes(m, "same.inp"), kDeck);
 }
 
 TEST(ReadInp, EveryCutInsideALineIsRefused) {

@@ -394,8 +394,15 @@ TEST(CliLimits, OutOfMemoryHasItsOwnCodeAndNamesThePhase) {
   const std::string in = dir.file("in.mesh"), out = dir.file("out.mesh");
   write_text(in, medit(g.pts, g.hexes));
   std::string seen;
+  // The smallest cap (10 MB steps) under which the binary starts at all: its
+  // shared libraries (more with Exodus II: netCDF, HDF5, ICU) need address
+  // space before main runs, and a loader failure is not the out-of-memory path.
+  int base = 20000;
+  while (base < 400000 && run("ulimit -v " + std::to_string(base) + "; exec " + quoted(HEXFRAME_CLI) +
+                                  " --version >/dev/null 2>&1") != 0)
+    base += 10000;
   // address-space caps from too small to read the file to enough to read it
-  for (const int kb : {40000, 60000, 80000, 100000, 120000}) {
+  for (const int kb : {base, base + 10000, base + 20000, base + 40000, base + 60000}) {
     std::string output;
     const int code = run("ulimit -v " + std::to_string(kb) + "; exec " + quoted(HEXFRAME_CLI) + " " +
                              opt(in, out, "--threads 1"),

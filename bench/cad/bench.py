@@ -62,6 +62,10 @@ def run_one(binary, path, size, timeout, extra):
             "min_sj_before": r["input"]["min_sj"],
             "min_sj_after": r["output"]["min_sj"],
             "mean_sj_after": r["output"]["avg_sj"],
+            "edge_ratio_before": r["input"].get("min_edge_ratio"),
+            "edge_ratio_after": r["output"].get("min_edge_ratio"),
+            "collapsed_after": r["output"].get("collapsed"),
+            "max_condition_after": r["output"].get("max_condition"),
             "cad_deviation": g.get("cad_deviation"),
             "nodes_off_cad": g.get("nodes_off_cad"),
             "cad_queries": g.get("cad_queries"),
@@ -75,20 +79,28 @@ def fmt(x, spec):
     return "" if x is None else format(x, spec)
 
 
+def cond(c):
+    """1e30 is the report's infinity (an inverted frame)."""
+    return "" if c is None else ("inf" if c >= 1e30 else format(c, ".3g"))
+
+
 def markdown(rows):
     lines = ["| part | --size | hexes | Gmsh s | hexframe s | command wall / CPU s | "
-             "inverted before -> after | min SJ after | mean SJ after | CAD deviation | nodes off CAD |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "inverted before -> after | min SJ after | mean SJ after | edge ratio before -> after "
+             "/ collapsed / max cond. | CAD deviation | nodes off CAD |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         size = "default" if r["size"] == 0 else repr(r["size"])
         if "hexes" not in r:
-            lines.append("| %s | %s | | | | | exit %s | | | | |" % (r["part"], size, r["exit"]))
+            lines.append("| %s | %s | | | | | exit %s | | | | | |" % (r["part"], size, r["exit"]))
             continue
-        lines.append("| %s | %s | %d | %.2f | %.2f | %.1f / %.1f | %d -> %d | %s | %s | %s | %s |" % (
+        lines.append("| %s | %s | %d | %.2f | %.2f | %.1f / %.1f | %d -> %d | %s | %s | %s -> %s / %s / %s | %s | %s |" % (
             r["part"], size, r["hexes"], r["seconds_generate"], r["seconds_hexframe"],
             r["wall_s"], r["cpu_s"],
             r["inverted_before"], r["inverted_after"], fmt(r["min_sj_after"], ".3f"),
-            fmt(r["mean_sj_after"], ".3f"), fmt(r["cad_deviation"], ".1e"),
+            fmt(r["mean_sj_after"], ".3f"), fmt(r.get("edge_ratio_before"), ".3g"),
+            fmt(r.get("edge_ratio_after"), ".3g"), r.get("collapsed_after", ""),
+            cond(r.get("max_condition_after")), fmt(r["cad_deviation"], ".1e"),
             "" if r["nodes_off_cad"] is None else r["nodes_off_cad"]))
     return "\n".join(lines)
 

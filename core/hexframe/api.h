@@ -56,8 +56,8 @@ void write_mesh_to(const HexMesh& mesh, const std::string& name, const WriteOpti
 // let a front end supply its own boundary (Gmsh's CAD); null means the core
 // classifies the boundary itself and uses the input boundary as reference.
 // Never worse: if the result is worse than the input by
-// optimize/quality_order.h (more collapsed hexes, more inverted, or as many
-// inverted and a lower min SJ) or its boundary leaves the bound, the input
+// optimize/quality_order.h (more hexes inverted or collapsed, else more
+// inverted, else a lower min SJ) or its boundary leaves the bound, the input
 // positions are kept and Report::kept_input is set.
 // Options outside their ranges (optimize/option_registry.h) throw
 // hexframe::Error before anything moves.

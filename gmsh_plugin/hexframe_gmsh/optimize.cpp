@@ -305,10 +305,9 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
     report.kept_input = true;
     report.output = report.input;
     report.boundary_deviation = 0;
-    report.message = "kept the input: the result as written onto the CAD (min SJ " +
-                     fmt("%.3f", output_stats.min_sj) + ", " + std::to_string(output_stats.inverted) +
-                     " inverted) was worse than the input (min SJ " + fmt("%.3f", input_stats.min_sj) +
-                     ", " + std::to_string(input_stats.inverted) + " inverted)";
+    report.message = "kept the input: the result as written onto the CAD (" +
+                     quality_text(output_stats) + ") was worse than the input (" +
+                     quality_text(input_stats) + ")";
     updates.clear();
     off.clear();
     output_stats = input_stats;

@@ -91,7 +91,7 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
   // are exact in any order: results do not depend on the thread count.
   WorkerPool pool(worker_count(s.nhexes, threads));
   std::vector<double> ratio_lo(pool.size(), 1.0), cond_hi(pool.size(), 0.0);
-  std::vector<int> ncollapsed(pool.size(), 0);
+  std::vector<int> ncollapsed(pool.size(), 0), nunusable(pool.size(), 0);
   pool.run(s.nhexes, (s.nhexes + pool.size() - 1) / pool.size(), [&](int w, int begin, int end) {
     std::array<Eigen::Vector3d, 8> c;
     for (int h = begin; h < end; ++h) {
@@ -100,6 +100,7 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
       const double r = hex_edge_ratio(c);
       ratio_lo[w] = std::min(ratio_lo[w], r);
       if (r < kCollapsedEdgeRatio) ++ncollapsed[w];
+      if (r < kCollapsedEdgeRatio || s.sj[h] <= 0) ++nunusable[w];
       cond_hi[w] = std::max(cond_hi[w], hex_condition(c));
     }
   });
@@ -107,6 +108,7 @@ QualityStats quality_stats(const HexMesh& mesh, const std::vector<Eigen::Vector3
   s.min_edge_ratio = *std::min_element(ratio_lo.begin(), ratio_lo.end());
   s.max_condition = *std::max_element(cond_hi.begin(), cond_hi.end());
   s.collapsed = std::accumulate(ncollapsed.begin(), ncollapsed.end(), 0);
+  s.unusable = std::accumulate(nunusable.begin(), nunusable.end(), 0);
   s.min_sj = 1.0;
   double sum = 0;
   for (double q : s.sj) {

@@ -110,6 +110,7 @@ struct QualityStats {
   int below_0_5 = 0;  // SJ < 0.5
   double min_edge_ratio = 0;  // lowest hex_edge_ratio
   int collapsed = 0;          // hexes with hex_edge_ratio < kCollapsedEdgeRatio
+  int unusable = 0;           // hexes inverted or collapsed (either breaks a solver)
   double max_condition = 0;   // largest hex_condition (+infinity if any frame inverts)
   // histogram[i] counts hexes with SJ in [-1 + i*0.1, -1 + (i+1)*0.1); the
   // last bin includes 1.

@@ -119,8 +119,8 @@ void add_frame(std::vector<OptionSpec>& r) {
                      HF_NUMBER(frame_surface_smoothing),
                      "stiffness of boundary-vertex moves along boundary edges"));
   r.push_back(boolean("frame-step-control", f, HF_BOOL(frame_step_control),
-                      "a rebuild may not invert a valid hex: its vertices' moves are halved, "
-                      "then undone"));
+                      "a rebuild may not invert a valid hex or break --min-edge-ratio: its "
+                      "vertices' moves are halved, then undone"));
   r.push_back(number("frame-handoff-fraction", f, 0, false, 1, false,
                      HF_NUMBER(frame_handoff_fraction),
                      "the frame stage stops once at most this fraction of hexes is inverted, "

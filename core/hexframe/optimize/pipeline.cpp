@@ -119,12 +119,6 @@ std::string fmt(const char* format, double a, double b = 0) {
   return buf;
 }
 
-// "min SJ 0.123, 4 inverted[, 2 collapsed]" for messages.
-std::string describe(const QualityStats& q) {
-  return "min SJ " + fmt("%.3f", q.min_sj) + ", " + std::to_string(q.inverted) + " inverted" +
-         (q.collapsed ? ", " + std::to_string(q.collapsed) + " collapsed" : "");
-}
-
 // Report::remaining_inverted for `points` (their stats in `q`), and a
 // message clause saying whether more boundary room could help.
 void explain_remaining(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
@@ -261,7 +255,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
         rollback = "rolled back: boundary deviation " + fmt("%.3g", dev * rel) + " > bound " +
                    fmt("%.3g", options.max_boundary_deviation);
       else if (worse_than(after, current))
-        rollback = "rolled back: worse than its input (" + describe(after) + ")";
+        rollback = "rolled back: worse than its input (" + quality_text(after) + ")";
       if (!rollback.empty()) {
         points = before;
         sr.note += (sr.note.empty() ? "" : "; ") + rollback;
@@ -283,9 +277,9 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
     report.kept_input = true;
     report.output = report.input;
     report.boundary_deviation = 0;
-    report.message = "kept the input: the result (" + describe(final_stats) +
+    report.message = "kept the input: the result (" + quality_text(final_stats) +
                      (off ? ", boundary deviation " + fmt("%.3g", current_dev * rel) : "") +
-                     ") was worse than the input (" + describe(input_stats) + ")";
+                     ") was worse than the input (" + quality_text(input_stats) + ")";
   } else {
     report.output = summarize(final_stats);
     report.boundary_deviation = current_dev * rel;

@@ -16,10 +16,10 @@
 // because there its straight frame lines do not exist and it only costs
 // time (bench/results/experiments.md). Either way the guard below still rolls back a
 // stage that makes the mesh worse. Never worse: if the result is worse than
-// the input by quality_order.h (more collapsed hexes, more inverted, or as
-// many inverted and a lower min SJ), or has a boundary vertex beyond
+// the input by quality_order.h (more hexes inverted or collapsed, else more
+// inverted, else a lower min SJ), or has a boundary vertex beyond
 // max_boundary_deviation, the input is kept (kept_input). A result with
-// fewer inverted hexes and no more collapsed ones is returned even when its
+// fewer inverted hexes and no new collapsed one is returned even when its
 // min SJ is lower.
 #pragma once
 

@@ -28,7 +28,12 @@
 // hex_scaled_jacobian):
 //   - the lowest SJ among them does not decrease, and
 //   - no incident hex with SJ > 0 drops to SJ <= 0, and
+//   - no incident hex's edge ratio (shortest / longest edge) falls below
+//     min(its ratio before, Options::min_edge_ratio), and
 //   - the lowest SJ or S rises.
+// S also holds one term per incident hex, its edge ratio times bad level /
+// min_edge_ratio, so that the direction turns away from collapsing edges
+// (the SJ cannot see them; docs/UNTANGLE_POLISH.md).
 // So every accepted move is monotone in the local minimum: the global
 // minimum SJ never decreases and the inverted count never increases, also
 // when the input is still tangled (up to a 1e-13 tie tolerance, never below

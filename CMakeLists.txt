@@ -46,6 +46,8 @@ else()
   message(STATUS "Gmsh SDK not found: gmsh_plugin is not built")
 endif()
 
+include(cmake/hexframe_install.cmake)
+
 option(HEXFRAME_BUILD_TESTS "Build the GoogleTest suites" ON)
 if(HEXFRAME_BUILD_TESTS)
   enable_testing()

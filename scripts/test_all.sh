@@ -24,9 +24,10 @@ if [ "${HEXFRAME_SKIP_ASAN:-0}" != 1 ]; then
   cmake --build build-asan -j "$jobs"
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     LSAN_OPTIONS="suppressions=$PWD/../tests/sanitizer/lsan.supp:print_suppressions=0" \
-    ctest --output-on-failure -j "$jobs" -LE python)
+    ctest --output-on-failure -j "$jobs" -LE "python|install")
   # (The Python tests load the sanitized library into an uninstrumented
-  # interpreter, which ASan refuses; they run in the native step above.)
+  # interpreter, which ASan refuses, and the install test builds a consumer
+  # without the sanitizer flags; both run in the native step above.)
 fi
 
 shared=../shared/data/hex

@@ -15,6 +15,7 @@ packages=(
   chromium                                  # the browser end-to-end test
   python3-vtk9 python3-meshio python3-numpy # independent cross-checks
   python3-matplotlib                        # benchmark plots
+  pybind11-dev python3-pybind11 python3-pytest # the hexframe Python module
   clang libclang-rt-14-dev                  # fuzzing and sanitizers
 )
 command -v node >/dev/null 2>&1 || packages+=(nodejs)

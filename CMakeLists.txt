@@ -47,6 +47,7 @@ else()
 endif()
 
 include(cmake/hexframe_install.cmake)
+add_subdirectory(python)
 
 option(HEXFRAME_BUILD_TESTS "Build the GoogleTest suites" ON)
 if(HEXFRAME_BUILD_TESTS)

@@ -33,3 +33,24 @@ ${CXX:-c++} -std=c++17 -O1 "$here/consumer/main.cpp" -o "$work/consumer-pc" \
 out_pc=$("$work/consumer-pc")
 echo "pkg-config consumer: $out_pc"
 [ "$out" = "$out_pc" ] || { echo "the two consumers disagree"; exit 1; }
+
+# 3. The Python package and the Gmsh module, when built, import from the
+# installed site-packages directory alone and find their libraries there.
+pydir=$(cmake -L -N "$build" | sed -n 's/^HEXFRAME_PYTHON_INSTALL_DIR:STRING=//p')
+if [ -d "$build/python/hexframe" ]; then
+  (cd "$work" && PYTHONPATH="$prefix/$pydir" /usr/bin/python3 - "$prefix" <<'PY'
+import sys
+import numpy as np
+import hexframe
+assert hexframe.__file__.startswith(sys.argv[1]), hexframe.__file__
+pts = np.array([(i, j, k) for k in (0, 1) for j in (0, 1) for i in (0, 1)], float)
+new, report = hexframe.optimize(pts, [[0, 1, 3, 2, 4, 5, 7, 6]])
+assert report["hexes"] == 1, report
+print("installed hexframe:", hexframe.__file__)
+PY
+  )
+fi
+if [ -f "$build/python/hexframe_gmsh.py" ]; then
+  (cd "$work" && PYTHONPATH="$prefix/$pydir" /usr/bin/python3 -c \
+    'import sys, hexframe_gmsh; p = hexframe_gmsh.library_path(); assert p.startswith(sys.argv[1]), p; print("installed hexframe_gmsh:", p)' "$prefix")
+fi

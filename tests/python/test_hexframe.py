@@ -187,3 +187,19 @@ def test_option_registry_is_visible():
     keywords = {o["keyword"] for o in hexframe.options()}
     assert {"time_limit", "max_iter", "boundary", "method"} <= keywords
     assert hexframe.__version__.count(".") == 2
+
+
+def test_readme_example_runs(tmp_path, monkeypatch):
+    readme = os.path.join(os.path.dirname(__file__), "..", "..", "README.md")
+    text = open(readme, encoding="utf-8").read()
+    section = text[text.index("\n## Python\n"):]
+    code = section[section.index("```python\n") + 10:section.index("```\n", section.index("```python"))]
+    pts, hexes = grid(3)
+    monkeypatch.chdir(tmp_path)
+    hexframe.write("part.vtk", pts, hexes)
+    meshio.write("part.vtu", meshio.Mesh(pts, [("hexahedron", hexes)]))
+    namespace = {}
+    exec(compile(code, "README.md", "exec"), namespace)
+    assert namespace["report"]["output"]["min_sj"] > namespace["report"]["input"]["min_sj"]
+    assert np.array_equal(hexframe.read("part_fixed.vtk")[0], namespace["new_points"])
+    assert isinstance(namespace["mesh"], meshio.Mesh)

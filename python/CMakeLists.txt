@@ -1,6 +1,7 @@
 # The hexframe Python package (pybind11), built when pybind11 is found:
 #   build/python/hexframe/__init__.py   the public functions (numpy, meshio)
 #   build/python/hexframe/_core*.so     the binding (hexframe_module.cpp)
+#   build/python/hexframe/gmsh.py       hexframe_gmsh (gmsh_plugin) by this name
 # `import hexframe` with PYTHONPATH=build/python; cmake --install puts the
 # package in HEXFRAME_PYTHON_INSTALL_DIR (cmake/hexframe_install.cmake).
 # The interpreter is Debian's /usr/bin/python3 (the one with numpy and
@@ -19,11 +20,14 @@ pybind11_add_module(hexframe_python MODULE ${CMAKE_CURRENT_SOURCE_DIR}/hexframe_
 target_link_libraries(hexframe_python PRIVATE hexframe_core)
 set_target_properties(hexframe_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/hexframe)
-configure_file(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/__init__.py
-               ${CMAKE_BINARY_DIR}/python/hexframe/__init__.py COPYONLY)
+foreach(f __init__.py gmsh.py)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/${f} ${CMAKE_BINARY_DIR}/python/hexframe/${f}
+                 COPYONLY)
+endforeach()
 
 install(TARGETS hexframe_python LIBRARY DESTINATION ${HEXFRAME_PYTHON_INSTALL_DIR}/hexframe)
 install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/hexframe/__init__.py
+              ${CMAKE_CURRENT_SOURCE_DIR}/hexframe/gmsh.py
         DESTINATION ${HEXFRAME_PYTHON_INSTALL_DIR}/hexframe)
 
 if(NOT DEFINED HEXFRAME_BUILD_TESTS OR HEXFRAME_BUILD_TESTS)

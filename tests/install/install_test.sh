@@ -52,5 +52,5 @@ PY
 fi
 if [ -f "$build/python/hexframe_gmsh.py" ]; then
   (cd "$work" && PYTHONPATH="$prefix/$pydir" /usr/bin/python3 -c \
-    'import sys, hexframe_gmsh; p = hexframe_gmsh.library_path(); assert p.startswith(sys.argv[1]), p; print("installed hexframe_gmsh:", p)' "$prefix")
+    'import sys, hexframe.gmsh, hexframe_gmsh; assert hexframe.gmsh.optimize is hexframe_gmsh.optimize; p = hexframe_gmsh.library_path(); assert p.startswith(sys.argv[1]), p; print("installed hexframe_gmsh:", p)' "$prefix")
 fi

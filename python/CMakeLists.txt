@@ -16,7 +16,14 @@ if(NOT pybind11_FOUND)
   return()
 endif()
 
-pybind11_add_module(hexframe_python MODULE ${CMAKE_CURRENT_SOURCE_DIR}/hexframe_module.cpp)
+# Under the sanitizers, no link-time optimization (pybind11's default in
+# Release): the instrumented static core is linked as it was compiled.
+set(HEXFRAME_PYBIND11_EXTRAS)
+if(HEXFRAME_SANITIZE)
+  set(HEXFRAME_PYBIND11_EXTRAS NO_EXTRAS)
+endif()
+pybind11_add_module(hexframe_python MODULE ${HEXFRAME_PYBIND11_EXTRAS}
+                    ${CMAKE_CURRENT_SOURCE_DIR}/hexframe_module.cpp)
 target_link_libraries(hexframe_python PRIVATE hexframe_core)
 set_target_properties(hexframe_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/hexframe)

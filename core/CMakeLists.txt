@@ -26,8 +26,14 @@ endif()
 if(NOT EMSCRIPTEN)
   find_package(ZLIB)
 endif()
+# The static libhexframe's consumers link these too: what the installed
+# package config and hexframe.pc add for them (cmake/hexframe_install.cmake).
+set(HEXFRAME_CONFIG_DEPENDENCIES "")
+set(HEXFRAME_PC_EXTRA_LIBS "")
 if(ZLIB_FOUND)
   target_link_libraries(hexframe_core PUBLIC ZLIB::ZLIB)
+  string(APPEND HEXFRAME_CONFIG_DEPENDENCIES "find_dependency(ZLIB)\n")
+  string(APPEND HEXFRAME_PC_EXTRA_LIBS " -lz")
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/vtu_data.cpp
                               PROPERTIES COMPILE_DEFINITIONS HEXFRAME_HAVE_ZLIB=1)
 endif()
@@ -41,8 +47,12 @@ endif()
 if(EXODUS_INCLUDE_DIR AND EXODUS_LIBRARY)
   message(STATUS "hexframe: Exodus II support with ${EXODUS_LIBRARY}")
   target_link_libraries(hexframe_core PUBLIC ${EXODUS_LIBRARY})
+  string(APPEND HEXFRAME_PC_EXTRA_LIBS " ${EXODUS_LIBRARY}")
   target_include_directories(hexframe_core PRIVATE ${EXODUS_INCLUDE_DIR})
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/read_exodus.cpp
                               ${CMAKE_CURRENT_SOURCE_DIR}/hexframe/io/write_exodus.cpp
                               PROPERTIES COMPILE_DEFINITIONS HEXFRAME_HAVE_EXODUS=1)
 endif()
+
+set(HEXFRAME_CONFIG_DEPENDENCIES "${HEXFRAME_CONFIG_DEPENDENCIES}" PARENT_SCOPE)
+set(HEXFRAME_PC_EXTRA_LIBS "${HEXFRAME_PC_EXTRA_LIBS}" PARENT_SCOPE)

@@ -8,7 +8,7 @@ vertex indices in VTK/Gmsh local order. The functions:
     optimize(points, hexes, *, locked=None, **options) -> (points, report)
     optimize_mesh(meshio_mesh, *, return_report=False, **options) -> meshio.Mesh
     quality(points, hexes) -> dict
-    read(path) -> (points, hexes)          .msh, .mesh, .vtk (as the CLI)
+    read(path) -> (points, hexes)          .msh, .mesh, .vtk, .vtu, .inp (as the CLI)
     write(path, points, hexes)             the format from the extension
 
 Options are the keywords of `hexframe optimize --help` with "_" for "-"

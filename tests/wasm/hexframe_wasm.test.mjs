@@ -218,8 +218,14 @@ test('quality agrees with the native CLI on every format', { skip: !have_cli && 
     ['part22.msh', ['--msh-version', '22']],
     ['part22b.msh', ['--msh-version', '22', '--binary']],
     ['part41b.msh', ['--msh-version', '41', '--binary']],
-    ['part.mesh', []],
-    ['part.vtk', []],
+    // Gmsh's file holds points and lines too, which the other formats
+    // cannot hold: convert refuses unless asked to drop them.
+    ['part.mesh', ['--drop-unsupported']],
+    ['part.vtk', ['--drop-unsupported']],
+    ['partb.vtk', ['--binary', '--drop-unsupported']],
+    ['part.vtu', ['--drop-unsupported']],
+    ['parta.vtu', ['--ascii', '--drop-unsupported']],
+    ['part.inp', ['--drop-unsupported']],
   ];
   for (const [name, flags] of variants) {
     const path = join(work, name);

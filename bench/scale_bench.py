@@ -176,12 +176,20 @@ def fmt(x, d=2):
     return "-" if x is None else ("%.*f" % (d, x))
 
 
+def edge_cells(q):
+    """hexframe's lowest edge ratio / collapsed hexes / largest condition number (1e30: infinite)."""
+    if "min_edge_ratio" not in q:
+        return "-"
+    c = q["max_condition"]
+    return "%.3g / %d / %s" % (q["min_edge_ratio"], q["collapsed"], "inf" if c >= 1e30 else "%.3g" % c)
+
+
 def table(rs):
     lines = [
         "| hexes | read+topo+quality s | write s | setup s | frame s (it.) | untangle s | polish s (it.) | "
         "total wall s | total CPU s | peak RSS MB | Gmsh generate s (CPU) | Relocate3D s (CPU) | "
-        "min SJ / mean SJ / inverted: input | Relocate3D | hexframe |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"]
+        "min SJ / mean SJ / inverted: input | Relocate3D | hexframe | hexframe edge ratio / coll. / cond. |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|---|"]
     for r in rs:
         d = derived(r)
         st = d["stages"]
@@ -195,14 +203,15 @@ def table(rs):
             return "%.1f (%d)" % (s["seconds"], s["iterations"]) if it else "%.1f" % s["seconds"]
         g = r["gmsh"]
         rel = r.get("relocate3d")
-        lines.append("| %d | %.2f | %.2f | %.2f | %s | %s | %s | %.1f | %.1f | %.0f | %s (%s) | %s | %s | %s | %s |" % (
+        lines.append("| %d | %.2f | %.2f | %.2f | %s | %s | %s | %.1f | %.1f | %.0f | %s (%s) | %s | %s | %s | %s | %s |" % (
             r["hexes"], d["read_topo_quality"], d["write"], d["setup"], stage("frame"), stage("untangle", False),
             stage("polish"), d["total"], d["cpu"], r["optimize_cmd"]["rss_mb"], fmt(g.get("generate_s")),
             fmt(g.get("generate_cpu_s")),
             "%s (%s)" % (fmt(g.get("relocate_s")), fmt(g.get("relocate_cpu_s"))) if g.get("relocate_s") else "not run",
             "%.3f / %.3f / %d" % (r["input"]["min_sj"], r["input"]["avg_sj"], r["input"]["inverted"]),
             "%.3f / %.3f / %d" % (rel["min_sj"], rel["avg_sj"], rel["inverted"]) if rel else "-",
-            "%.3f / %.3f / %d" % (r["output"]["min_sj"], r["output"]["avg_sj"], r["output"]["inverted"])))
+            "%.3f / %.3f / %d" % (r["output"]["min_sj"], r["output"]["avg_sj"], r["output"]["inverted"]),
+            edge_cells(r["output"])))
     lines.append("")
     notes = []
     for r in rs:

@@ -205,40 +205,38 @@ inline EdgeBound edge_bound(const std::array<Eigen::Vector3d, 8>& p, int lv, dou
   return e;
 }
 
-// Whether moving corner lv of p (already moved in p) keeps the hex's edge
-// ratio at or above the bound's floor.
-inline bool edge_ratio_ok(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
-                          const EdgeBound& e) {
-  double lo = e.fixed_lo, hi = e.fixed_hi;
-  for (int k : kHexCornerFrame[lv]) {  // lv's three neighbours
-    const double l = ((p[k] - p[lv]) / size).squaredNorm();
-    lo = std::min(lo, l);
-    hi = std::max(hi, l);
-  }
-  return hi > 0 && quantize(std::sqrt(lo / hi)) >= e.floor;
-}
-
-// The hex's edge ratio with corner lv at p[lv], and its gradient in p[lv]:
-// r = sqrt(lo / hi) of the squared lengths (units of `size`), where only the
-// extremes among lv's three edges move.
-inline double edge_ratio_grad(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
-                              const EdgeBound& e, Eigen::Vector3d& g) {
+// The hex's edge ratio with corner lv at p[lv] (p already moved), and, when
+// g is given, its gradient in p[lv]: r = sqrt(lo / hi) of the squared
+// lengths (units of `size`), where only the extremes among lv's three edges
+// move. -1 when no edge has length.
+inline double edge_ratio_at(const std::array<Eigen::Vector3d, 8>& p, int lv, double size,
+                            const EdgeBound& e, Eigen::Vector3d* g = nullptr) {
   double lo = e.fixed_lo, hi = e.fixed_hi;
   int klo = -1, khi = -1;
-  for (int k : kHexCornerFrame[lv]) {
+  for (int k : kHexCornerFrame[lv]) {  // lv's three neighbours
     const double l = ((p[k] - p[lv]) / size).squaredNorm();
     if (l < lo) lo = l, klo = k;
     if (l > hi) hi = l, khi = k;
   }
-  g.setZero();
-  if (!(hi > 0) || !(lo > 0)) return hi > 0 ? 0.0 : 1.0;
+  if (g) g->setZero();
+  if (!(hi > 0)) return -1.0;
+  if (!(lo > 0)) return 0.0;
   const double r = std::sqrt(lo / hi);
-  // dr = r / 2 (dlo / lo - dhi / hi), d|x - p_k|^2 / size^2 = 2 (x - p_k) / size^2.
-  const double u = r / (size * size);
-  if (klo >= 0) g += (u / lo) * (p[lv] - p[klo]);
-  if (khi >= 0) g -= (u / hi) * (p[lv] - p[khi]);
+  if (g) {
+    // dr = r / 2 (dlo / lo - dhi / hi), d|x - p_k|^2 / size^2 = 2 (x - p_k) / size^2.
+    const double u = r / (size * size);
+    if (klo >= 0) *g += (u / lo) * (p[lv] - p[klo]);
+    if (khi >= 0) *g -= (u / hi) * (p[lv] - p[khi]);
+  }
   return r;
 }
+
+// Whether an edge ratio from edge_ratio_at keeps the bound's floor.
+inline bool edge_ratio_ok(double r, const EdgeBound& e) { return r >= 0 && quantize(r) >= e.floor; }
+
+// The edge-ratio term of the soft minimum for a ratio from edge_ratio_at (a
+// hex without edge length weighs as a perfect one: the SJ frames see it).
+inline double ratio_term(double r) { return r < 0 ? 1.0 : r; }
 
 struct Polisher {
   // Inputs.
@@ -374,8 +372,8 @@ struct Polisher {
     if (ratio_floor > 0 && weights)
       for (int i = b; i < in.topo.vert_hex_start[v + 1]; ++i) {
         Term t;
-        t.q = ratio_weight() * edge_ratio_grad(s.pts[i - b], in.topo.vert_hex_corner[i], vert_size[v],
-                                             s.edges[i - b], t.g);
+        t.q = ratio_weight() * ratio_term(edge_ratio_at(s.pts[i - b], in.topo.vert_hex_corner[i],
+                                                        vert_size[v], s.edges[i - b], &t.g));
         t.g *= ratio_weight();
         qmin = std::min(qmin, t.q);
         s.terms.push_back(t);
@@ -535,11 +533,9 @@ struct Polisher {
           s.nsj[i] = fr.sj();
           m1 = std::min(m1, s.nsj[i]);
           if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
-          if (!edge_ratio_ok(p, lv, vert_size[v], s.edges[i])) ok = false;
-          if (ratio_floor > 0) {
-            Eigen::Vector3d unused;
-            s.qs[5 * ninc + i] = ratio_weight() * edge_ratio_grad(p, lv, vert_size[v], s.edges[i], unused);
-          }
+          const double ratio = edge_ratio_at(p, lv, vert_size[v], s.edges[i]);
+          if (!edge_ratio_ok(ratio, s.edges[i])) ok = false;
+          if (ratio_floor > 0) s.qs[5 * ninc + i] = ratio_weight() * ratio_term(ratio);
           if (mean_mode) {
             if (s.nsj[i] < std::min(sj[h], mean_floor)) ok = false;
           } else if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) {

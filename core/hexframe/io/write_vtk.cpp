@@ -32,22 +32,17 @@ std::string write_clean(const HexMesh& mesh) {
   out += ' ';
   append_int(out, 9LL * mesh.nhexes() + 5LL * nquads);
   out += '\n';
-  for (const auto& hex : mesh.hexes) {
-    out += '8';
-    for (int v : hex) {
+  // One cell line: its vertex count, then its vertices.
+  auto put_cell = [&](char count, const auto& cell) {
+    out += count;
+    for (int v : cell) {
       out += ' ';
       append_int(out, v);
     }
     out += '\n';
-  }
-  for (const auto& quad : mesh.quads) {
-    out += '4';
-    for (int v : quad) {
-      out += ' ';
-      append_int(out, v);
-    }
-    out += '\n';
-  }
+  };
+  for (const auto& hex : mesh.hexes) put_cell('8', hex);
+  for (const auto& quad : mesh.quads) put_cell('4', quad);
   out += "\nCELL_TYPES ";
   append_int(out, mesh.nhexes() + nquads);
   out += '\n';

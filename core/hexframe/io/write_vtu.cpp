@@ -149,9 +149,10 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
   out += "      </Points>\n      <Cells>\n";
   raw.clear();
   text.clear();
-  for (const auto& hex : mesh.hexes) {
+  // One cell's vertex list (8 for a hex, 4 for a quad), in either variant.
+  auto put_cell = [&](const auto& cell) {
     if (!binary) text += "         ";
-    for (int v : hex) {
+    for (int v : cell) {
       if (binary) {
         vtu_put_word(raw, static_cast<std::uint64_t>(static_cast<long long>(v)), 8, true);
       } else {
@@ -160,19 +161,9 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
       }
     }
     if (!binary) text += '\n';
-  }
-  for (const auto& quad : mesh.quads) {
-    if (!binary) text += "         ";
-    for (int v : quad) {
-      if (binary) {
-        vtu_put_word(raw, static_cast<std::uint64_t>(static_cast<long long>(v)), 8, true);
-      } else {
-        text += ' ';
-        append_int(text, v);
-      }
-    }
-    if (!binary) text += '\n';
-  }
+  };
+  for (const auto& hex : mesh.hexes) put_cell(hex);
+  for (const auto& quad : mesh.quads) put_cell(quad);
   data_array(out, "Int64", "connectivity", 1, binary, raw, text);
   raw.clear();
   text.clear();

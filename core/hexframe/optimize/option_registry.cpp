@@ -140,6 +140,14 @@ void add_untangle(std::vector<OptionSpec>& r) {
   r.push_back(boolean("untangle-rescue", u, HF_BOOL(untangle_rescue),
                       "when inversions remain, release the boundary near them step by step "
                       "(boundary features only)"));
+  r.push_back(boolean("untangle-rescue-slide", u, HF_BOOL(untangle_rescue_slide),
+                      "corners and features may slide (features along their curves; in the "
+                      "rescue, corners on the surface and features off their curves); off, "
+                      "they stay until the rescue's last level moves them, within the "
+                      "deviation bound of where they are"));
+  r.push_back(boolean("untangle-rescue-only", u, HF_BOOL(untangle_rescue_only),
+                      "skip the pinned and sliding passes and start with the rescue, for an "
+                      "input that already went through them"));
 }
 
 void add_polish(std::vector<OptionSpec>& r) {

@@ -68,6 +68,19 @@ struct Options {
   // (corners slide, features leave their curves, then the surface within
   // max_boundary_deviation); docs/UNTANGLE_POLISH.md. Features mode only.
   bool untangle_rescue = true;
+  // Corners and features may slide: features along their curves in the
+  // untangler's sliding pass, and the rescue's first two levels (corners
+  // slide on their surface, features leave their curves). Off, corners and
+  // features stay until the rescue's last level, which moves them within
+  // max_boundary_deviation of where they are: what a caller that measures
+  // each vertex against its own entity needs (the Gmsh path's off-CAD pass,
+  // against the CAD).
+  bool untangle_rescue_slide = true;
+  // Start with the rescue, skipping the pinned and sliding passes: for an
+  // input that already went through them (the Gmsh path's off-CAD pass,
+  // from the first run's result). Only with untangle_rescue in the
+  // Features mode.
+  bool untangle_rescue_only = false;
 
   // Polish stage.
   int polish_max_iter = 100;      // rounds of the polish work queue

@@ -41,9 +41,13 @@ std::unique_ptr<Stage> make_stage(const std::string& name) {
   return make_polish_stage();
 }
 
-// Largest distance of a boundary vertex from the reference surface: the
-// closest point over the patches of its boundary quads (its input position
-// when no patch is known). Absolute length.
+// Largest distance a boundary vertex has gained from the reference surface:
+// its distance to the closest point over the patches of its boundary quads,
+// less its input position's (its distance from its input position when no
+// patch is known). Absolute length. When the reference is made from the
+// input, the input lies on it and this is the plain distance; a caller's
+// reference (the Gmsh path's mesh reference, with an input snapped onto the
+// CAD) may be off the input, and only the optimizer's share is bounded here.
 class DeviationMeter {
  public:
   DeviationMeter(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
@@ -68,18 +72,23 @@ class DeviationMeter {
     });
     return *std::max_element(worst.begin(), worst.end());
   }
-  // The distance of vertex v at p[v]; 0 for an interior or unmoved vertex.
+  // The deviation of vertex v at p[v]; 0 for an interior or unmoved vertex.
   double vertex(int v, const std::vector<Vector3d>& p) const {
     if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) return 0.0;
-    double d = vert_patches_[v].empty() ? (p[v] - input_[v]).norm() : -1.0;
+    if (vert_patches_[v].empty()) return (p[v] - input_[v]).norm();
+    return std::max(0.0, distance(v, p[v]) - distance(v, input_[v]));
+  }
+
+ private:
+  double distance(int v, const Vector3d& x) const {
+    double d = -1.0;
     for (int patch : vert_patches_[v]) {
-      const double dp = (p[v] - surface_.closest_on_patch(patch, p[v]).point).norm();
+      const double dp = (x - surface_.closest_on_patch(patch, x).point).norm();
       d = d < 0 ? dp : std::min(d, dp);
     }
     return d;
   }
 
- private:
   static constexpr int kChunk = 8192;
   const HexTopology& topo_;
   const ReferenceSurface& surface_;

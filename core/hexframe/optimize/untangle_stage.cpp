@@ -49,6 +49,20 @@ constexpr int kGrowEvery = 4;
 // fraction of the first.
 constexpr double kSweepGain = 0.05;
 
+// How far a vertex released off the surface by the rescue may go: within
+// `limit` of the patch it is measured on or, when the rescue may not slide
+// (Options::untangle_rescue_slide off), of the point where it was released
+// (on its point, curve or patch; a curve's reference may extend past its
+// ends, so it is not used).
+struct OffSurfaceBound {
+  double limit = 0;  // 0: not released
+  int patch = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d foot(const ReferenceSurface& surface, const Eigen::Vector3d& p) const {
+    return patch >= 0 ? surface.closest_on_patch(patch, p).point : point;
+  }
+};
+
 // chi(D, eps) and its first two derivatives in D, without cancellation.
 struct Chi {
   double c, c1, c2;
@@ -126,11 +140,11 @@ struct Untangler {
   ColourClasses sweep_classes;
   std::vector<double> sweep_de;
   std::vector<std::uint8_t> sweep_moved;
-  // Rescue (off-surface level): per vertex, when > 0, the vertex moves in
-  // 3D like an interior one but stays within this distance of its patch
-  // free_patch[v]; null when no vertex is released off the surface.
-  const std::vector<double>* free_limit = nullptr;
-  const std::vector<int>* free_patch = nullptr;
+  // Rescue (off-surface level): per vertex, when its limit is > 0, the
+  // vertex moves in 3D like an interior one but stays within that distance
+  // of its own entity (OffSurfaceBound); null when no vertex is released
+  // off the surface.
+  const std::vector<OffSurfaceBound>* free_bound = nullptr;
 
   Untangler(const StageInput& input, const BoundaryClasses& cls, std::vector<Eigen::Vector3d>& points)
       : in(input), classes(cls), x(points) {}
@@ -283,12 +297,13 @@ struct Untangler {
     for (int it = 0; it < 24; ++it, alpha *= 0.5) {
       const Eigen::Vector3d raw = x0 + alpha * step;
       Eigen::Vector3d cand = raw;
-      const bool clamped = free_limit && (*free_limit)[v] > 0;
+      const bool clamped = free_bound && (*free_bound)[v].limit > 0;
       if (clamped) {
-        // Released off the surface: keep within the limit of its patch.
-        const Eigen::Vector3d foot = in.surface.closest_on_patch((*free_patch)[v], raw).point;
+        // Released off the surface: keep within the limit of its entity.
+        const OffSurfaceBound& b = (*free_bound)[v];
+        const Eigen::Vector3d foot = b.foot(in.surface, raw);
         const double off = (raw - foot).norm();
-        if (off > (*free_limit)[v]) cand = foot + (raw - foot) * ((*free_limit)[v] / off);
+        if (off > b.limit) cand = foot + (raw - foot) * (b.limit / off);
       } else if (cls != VertClass::Interior) {
         cand = vertex_project(cls, entity, in.surface, raw);
         // A projection that takes back much of the step means the patch or
@@ -435,14 +450,13 @@ struct PassOutcome {
 PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
                           std::vector<Eigen::Vector3d>& points, int iter_offset,
                           int report_max_iter, int max_iter_override = -1,
-                          const std::vector<double>* free_limit = nullptr,
-                          const std::vector<int>* free_patch = nullptr, int patience = kPatience) {
+                          const std::vector<OffSurfaceBound>* free_bound = nullptr,
+                          int patience = kPatience) {
   PassOutcome out;
   out.inverted = count_inverted(in.mesh, points, out.min_sj);
   Untangler u(in, classes, points);
   u.setup();
-  u.free_limit = free_limit;
-  u.free_patch = free_patch;
+  u.free_bound = free_bound;
   if (u.movable.empty()) {
     out.note = "nothing can move";
     return out;
@@ -599,30 +613,46 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
   const double bound = in.options.max_boundary_deviation < 0
                            ? -1.0
                            : 0.9 * in.options.max_boundary_deviation * in.diagonal;
-  const char* level_name[3] = {"corners slide on the surface", "features leave their curves",
-                               "boundary leaves the surface"};
+  const char* level_name[4] = {"corners slide on the surface", "features leave their curves",
+                               "boundary leaves the surface",
+                               "corners and features move off their point or curve"};
+  const bool slide = in.options.untangle_rescue_slide;
   BoundaryClasses released = cl;
-  std::vector<double> limit;
-  for (int level = 0; level < 3 && res.pass.inverted > 0 && !res.pass.cancelled; ++level) {
+  // Without sliding, features hold still until the last level (as corners).
+  if (!slide)
+    for (auto& c : released.vert_class)
+      if (c == VertClass::Feature) c = VertClass::Corner;
+  std::vector<OffSurfaceBound> limit;
+  for (int level = 0; level < 4 && res.pass.inverted > 0 && !res.pass.cancelled; ++level) {
+    if (level < 2 && !slide) continue;
+    if (level == 3 && slide) break;  // level 2 took the corners and features
     if (level == 2 && bound == 0) break;
     const std::vector<std::uint8_t> region = inverted_neighbourhood(in, points, 2);
     int count = 0;
     for (int v = 0; v < nv; ++v) {
       if (!region[v] || mesh.vert_is_locked(v) || patch[v] < 0) continue;
       VertClass& c = released.vert_class[v];
+      const bool corner_or_feature = c == VertClass::Corner || c == VertClass::Feature;
       const bool take = (level == 0 && c == VertClass::Corner) ||
-                        (level == 1 && (c == VertClass::Corner || c == VertClass::Feature)) ||
-                        (level == 2 && c != VertClass::Interior && c != VertClass::Fixed);
+                        (level == 1 && corner_or_feature) ||
+                        (level == 2 && (c == VertClass::Surface || (slide && corner_or_feature))) ||
+                        (level == 3 && corner_or_feature);
       if (!take) continue;
       if (level < 2) {
         if (c == VertClass::Surface) continue;
         c = VertClass::Surface;
         released.vert_entity[v] = patch[v];
       } else {
-        if (limit.empty()) limit.assign(nv, 0.0);
-        if (c == VertClass::Interior && limit[v] > 0) continue;
+        if (limit.empty()) limit.assign(nv, OffSurfaceBound{});
+        OffSurfaceBound& b = limit[v];
+        b.limit = bound > 0 ? bound : 1e300;
+        // Without sliding, a vertex stays within the bound of where it is
+        // released, on its point, curve or patch: a caller measuring against
+        // another surface than the reference (the Gmsh path, the CAD) then
+        // sees it move at most the bound from there.
+        b.point = points[v];
+        if (slide) b.patch = patch[v];
         c = VertClass::Interior;
-        limit[v] = bound > 0 ? bound : 1e300;
       }
       ++count;
     }
@@ -631,7 +661,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
     const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
     PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
                                   budget, limit.empty() ? nullptr : &limit,
-                                  limit.empty() ? nullptr : &patch, level == 2 ? budget : kPatience);
+                                  level >= 2 ? budget : kPatience);
     res.iterations += b.iterations;
     res.solves += b.solves;
     const bool better = b.inverted < res.pass.inverted ||
@@ -651,6 +681,52 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
   return res;
 }
 
+// The untangler's first two passes: with the boundary pinned, then, if
+// that leaves inversions, with Surface (and, when the rescue may slide,
+// Feature) vertices sliding, from the first pass's result. Sets
+// result.iterations, cancelled and note; returns the better outcome, with
+// `points` at it.
+PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3d>& points,
+                                int max_iter, StageResult& result) {
+  // First with the boundary pinned: sliding vertices can park on the rim
+  // of their patch (where the projection stops them) and flatten a hex for
+  // good, and a pinned boundary has no rim; polish slides the boundary
+  // safely afterwards. Only if that leaves inversions (e.g. a hex with all
+  // its vertices on the boundary) does a second pass let the boundary
+  // slide, from the first pass's result.
+  bool slides = false;
+  for (VertClass c : in.classes.vert_class) slides |= c == VertClass::Surface || c == VertClass::Feature;
+  BoundaryClasses pinned;
+  if (slides) {
+    pinned = in.classes;
+    for (auto& c : pinned.vert_class)
+      if (c == VertClass::Surface || c == VertClass::Feature) c = VertClass::Corner;
+  }
+  PassOutcome a = untangle_pass(in, slides ? pinned : in.classes, points, 0, max_iter);
+  result.iterations = a.iterations;
+  result.cancelled = a.cancelled;
+  result.note = a.note + (slides ? " (boundary pinned)" : "");
+  if (a.inverted == 0 || a.cancelled || !slides) return a;
+  // Without rescue sliding, features stay put here too: the rescue's last
+  // level moves them, within the bound of where they are.
+  BoundaryClasses sliding = in.classes;
+  if (!in.options.untangle_rescue_slide)
+    for (auto& c : sliding.vert_class)
+      if (c == VertClass::Feature) c = VertClass::Corner;
+  std::vector<Eigen::Vector3d> retry = points;
+  PassOutcome b = untangle_pass(in, sliding, retry, a.iterations, a.iterations + max_iter);
+  result.iterations += b.iterations;
+  result.cancelled = b.cancelled;
+  result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
+  const long long solves = a.solves + b.solves;
+  if (b.inverted < a.inverted || (b.inverted == a.inverted && b.min_sj > a.min_sj)) {
+    points = retry;
+    a = b;
+  }
+  a.solves = solves;
+  return a;
+}
+
 class UntangleStage : public Stage {
  public:
   std::string name() const override { return "untangle"; }
@@ -668,40 +744,18 @@ class UntangleStage : public Stage {
       return result;
     }
     const int max_iter = std::max(0, in.options.untangle_max_iter);
-    // First with the boundary pinned: sliding vertices can park on the rim
-    // of their patch (where the projection stops them) and flatten a hex for
-    // good, and a pinned boundary has no rim; polish slides the boundary
-    // safely afterwards. Only if that leaves inversions (e.g. a hex with all
-    // its vertices on the boundary) does a second pass let the boundary
-    // slide, from the first pass's result.
-    bool slides = false;
-    for (VertClass c : in.classes.vert_class)
-      slides |= c == VertClass::Surface || c == VertClass::Feature;
-    BoundaryClasses pinned;
-    if (slides) {
-      pinned = in.classes;
-      for (auto& c : pinned.vert_class)
-        if (c == VertClass::Surface || c == VertClass::Feature) c = VertClass::Corner;
+    const bool rescue = in.options.boundary.mode == BoundaryMode::Features && in.options.untangle_rescue;
+    PassOutcome a;
+    long long solves = 0;
+    if (rescue && in.options.untangle_rescue_only) {
+      a.inverted = inverted0;
+      a.min_sj = min_sj;
+      result.note = "pinned and sliding passes skipped (--untangle-rescue-only)";
+    } else {
+      a = pinned_then_sliding(in, points, max_iter, result);
+      solves = a.solves;
     }
-    PassOutcome a = untangle_pass(in, slides ? pinned : in.classes, points, 0, max_iter);
-    long long solves = a.solves;
-    result.iterations = a.iterations;
-    result.cancelled = a.cancelled;
-    result.note = a.note + (slides ? " (boundary pinned)" : "");
-    if (a.inverted > 0 && !a.cancelled && slides) {
-      std::vector<Eigen::Vector3d> retry = points;
-      PassOutcome b = untangle_pass(in, in.classes, retry, a.iterations, a.iterations + max_iter);
-      solves += b.solves;
-      result.iterations += b.iterations;
-      result.cancelled = b.cancelled;
-      result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
-      if (b.inverted < a.inverted || (b.inverted == a.inverted && b.min_sj > a.min_sj)) {
-        points = retry;
-        a = b;
-      }
-    }
-    if (a.inverted > 0 && !a.cancelled && in.options.boundary.mode == BoundaryMode::Features &&
-        in.options.untangle_rescue) {
+    if (a.inverted > 0 && !a.cancelled && rescue) {
       RescueOutcome r = boundary_rescue(in, points, a, result.iterations,
                                         result.iterations + 3 * max_iter);
       result.iterations += r.iterations;

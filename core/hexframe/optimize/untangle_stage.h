@@ -37,8 +37,11 @@
 // vertices (slide on their nearest patch), then the Feature vertices (leave
 // their curve onto a patch), then every boundary vertex (off the surface,
 // within 0.9 x max_boundary_deviation x diagonal), one more pass per level,
-// each kept only if better; the note says what was released. Fixed and
-// locked vertices never move.
+// each kept only if better; the note says what was released. With
+// Options::untangle_rescue_slide off, corners and features never slide: the
+// off-surface level takes the Surface vertices only, and a last level lets
+// corners and features leave their point or curve within the same bound
+// of where they are. Fixed and locked vertices never move.
 // Stops (StageResult::note says which) as soon as no hex is inverted (polish
 // improves quality afterwards); after untangle_max_iter outer iterations
 // per pass; after 20 outer iterations without fewer inverted hexes or a 1 %

@@ -269,6 +269,72 @@ TEST(UntangleStage, RescueReleasesACornerWhenNothingElseCanUntangle) {
   EXPECT_EQ(points[far], g.mesh.points[far]);
 }
 
+TEST(UntangleStage, RescueWithoutSlidingKeepsCornersAndFeaturesNearTheirEntity) {
+  // The fold above, with the rescue's sliding levels off (the Gmsh path's
+  // off-CAD pass): a corner or feature vertex may then leave its point or
+  // curve only at the last level, within 0.9 x max_boundary_deviation x
+  // diagonal of it, never slide along a face.
+  const int n = 5;
+  GridCase g(n);
+  g.mesh.points[0] = Eigen::Vector3d(0, 1.8, 1.8);
+  g.options.untangle_rescue_slide = false;
+  g.options.max_boundary_deviation = 0.06;
+  const std::vector<Eigen::Vector3d> start = g.mesh.points;
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_EQ(r.note.find("corners slide"), std::string::npos) << r.note;
+  EXPECT_EQ(r.note.find("features leave"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("corners and features move off their point or curve"), std::string::npos)
+      << r.note;
+  EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  const double limit = 0.9 * 0.06 * std::sqrt(3.0) * g.surface_size() * (1 + 1e-12);
+  bool corner_moved = false;
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    const VertClass c = g.classes.vert_class[v];
+    if (c == VertClass::Corner) {
+      EXPECT_LE((points[v] - start[v]).norm(), limit) << "corner " << v;
+      corner_moved |= points[v] != start[v];
+    } else if (c == VertClass::Feature) {
+      const int curve = g.classes.vert_entity[v];
+      EXPECT_LE((g.surface.closest_on_curve(curve, points[v]).point - points[v]).norm(), limit)
+          << "feature " << v;
+    }
+  }
+  // Only moving the dragged corner itself undoes this fold (the last
+  // level). Clamped to its face instead of its start point, it slides past
+  // this bound (checked by hand: the corner and two features fail then).
+  EXPECT_TRUE(corner_moved);
+}
+
+TEST(UntangleStage, RescueOnlySkipsThePinnedAndSlidingPasses) {
+  // The corner fold again: the pinned and sliding passes cannot undo it, so
+  // starting with the rescue reaches the same end with fewer solves.
+  GridCase g(5);
+  g.mesh.points[0] = Eigen::Vector3d(0, 1.8, 1.8);
+  auto full = g.mesh.points;
+  const StageResult rf = g.run(*make_untangle_stage(), full);
+  ASSERT_EQ(inverted_count(g.mesh, full), 0) << rf.note;
+  ASSERT_NE(rf.note.find("boundary pinned"), std::string::npos) << rf.note;
+
+  g.options.untangle_rescue_only = true;
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  EXPECT_EQ(r.note.find("boundary pinned"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("rescue: corners slide on the surface"), std::string::npos) << r.note;
+  EXPECT_LT(r.iterations, rf.iterations);
+
+  // It needs the rescue: in the Corners mode the option changes nothing.
+  GridCase c(5);
+  c.mesh.points[0] = Eigen::Vector3d(0, 1.8, 1.8);
+  c.options.boundary.mode = BoundaryMode::Corners;
+  auto a = c.mesh.points, b = c.mesh.points;
+  c.run(*make_untangle_stage(), a);
+  c.options.untangle_rescue_only = true;
+  c.run(*make_untangle_stage(), b);
+  EXPECT_EQ(a, b);
+}
+
 TEST(UntangleStage, RescueIsOffInTheCornersMode) {
   // Same fold, every boundary vertex a corner as the user asked (the
   // paper's protocol): no rescue, the corners stay.

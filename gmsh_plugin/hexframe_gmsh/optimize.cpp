@@ -103,13 +103,6 @@ Finished finish(const ModelMesh& mm, const CadSurface& cad, const std::vector<Ei
   return f;
 }
 
-// The region of the off-CAD pass: the vertices of the hexes inverted in
-// `stats` and kPinRings rings of hexes around them. There, Corner and
-// Feature vertices become Fixed (the rescue would let them slide along a
-// patch, away from their CAD point or curve, and the snap would undo it);
-// Surface vertices keep their class, for the untangler's rescue to release
-// within the deviation bound. Returns how many Surface vertices the region
-// holds (periodic and locked ones excluded).
 // The first pass's untangle budget (outer iterations per pass), at most
 // Options::untangle_max_iter. Measured on the bench/cad parts that Gmsh's
 // subdivision leaves tangled (CPU seconds, inverted after), 200 / 50 / 20:
@@ -120,17 +113,21 @@ Finished finish(const ModelMesh& mm, const CadSurface& cad, const std::vector<Ei
 constexpr int kFirstPassUntangleIter = 50;
 
 // One ring more than the untangler's rescue region (inverted_neighbourhood,
-// 2 rings), so that no corner or feature it would release stays unpinned.
-constexpr int kPinRings = 3;
+// 2 rings), so that every vertex it could release is counted.
+constexpr int kReleaseRings = 3;
 
-int pin_around_inverted(const ModelMesh& mm, const QualityStats& stats, BoundaryClasses& classes) {
+// How many boundary vertices near the hexes inverted in `stats` (kReleaseRings
+// rings around them) the off-CAD pass could release: not Interior, Fixed,
+// locked or periodic. The pass runs only when there is one.
+int releasable_near_inverted(const ModelMesh& mm, const QualityStats& stats,
+                             const BoundaryClasses& classes) {
   const HexMesh& mesh = mm.mesh;
   std::vector<char> region(mesh.nverts(), 0), periodic(mesh.nverts(), 0);
   for (const PeriodicLink& link : mm.periodic) periodic[link.slave] = periodic[link.master] = 1;
   for (int h = 0; h < mesh.nhexes(); ++h)
     if (stats.sj[h] <= 0)
       for (int v : mesh.hexes[h]) region[v] = 1;
-  for (int ring = 0; ring < kPinRings; ++ring) {
+  for (int ring = 0; ring < kReleaseRings; ++ring) {
     std::vector<char> next = region;
     for (int v = 0; v < mesh.nverts(); ++v) {
       if (!region[v]) continue;
@@ -141,16 +138,9 @@ int pin_around_inverted(const ModelMesh& mm, const QualityStats& stats, Boundary
   }
   int n = 0;
   for (int v = 0; v < mesh.nverts(); ++v) {
-    VertClass& c = classes.vert_class[v];
-    if (!region[v] || periodic[v] || mesh.vert_is_locked(v) || c == VertClass::Interior ||
-        c == VertClass::Fixed)
-      continue;
-    if (c == VertClass::Surface) {
-      ++n;
-    } else {
-      c = VertClass::Fixed;
-      classes.vert_entity[v] = -1;
-    }
+    const VertClass c = classes.vert_class[v];
+    n += region[v] && !periodic[v] && !mesh.vert_is_locked(v) && c != VertClass::Interior &&
+         c != VertClass::Fixed;
   }
   return n;
 }
@@ -239,9 +229,9 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
                         &info.nodes_unparametrized);
   // Option (a) of issue 22: hexes still inverted on the CAD, typically with
   // two faces on one patch, which cannot be valid while all their nodes
-  // stay on it. Around them (pin_around_inverted) the untangler runs again
-  // from the written positions with its boundary rescue, which lets surface
-  // nodes leave the surface within 0.9 of the bound, then polish; finish()
+  // stay on it. The untangler runs again from the written positions with
+  // its boundary rescue, which lets the boundary nodes near them leave their
+  // patch, curve or point within 0.9 of the bound, then polish; finish()
   // keeps a node off the CAD only within the bound. Adopted only when
   // better than the first result.
   // Options::time_limit_s bounds the whole call: the pass gets what is left.
@@ -250,9 +240,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   };
   if (bound > 0 && fin.stats.inverted > 0 && !report.cancelled && time_left() > 0 &&
       options.boundary.mode == BoundaryMode::Features) {
-    BoundaryClasses freed = classes;
-    const int nfreed = pin_around_inverted(mm, fin.stats, freed);
-    if (nfreed > 0) {
+    if (releasable_near_inverted(mm, fin.stats, classes) > 0) {
       mm.mesh.points = fin.written;
       std::vector<StageReport> extra;
       for (const char* method : {"untangle", "polish"}) {
@@ -262,7 +250,15 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
         o.untangle_max_iter = options.untangle_max_iter;
         o.method = method;
         o.untangle_rescue = true;
-        Report r = core(mm.mesh, o, progress, &freed, &inner);
+        // Sliding a corner or a feature node along a patch takes it away
+        // from its CAD point or curve, which the snap undoes; released only
+        // within the bound of its own entity, keep_off_cad can keep it.
+        o.untangle_rescue_slide = false;
+        // The first run's pinned and sliding passes left these hexes
+        // inverted; running them again from the snapped result was measured
+        // to take most of this pass's time for nothing.
+        o.untangle_rescue_only = true;
+        Report r = core(mm.mesh, o, progress, &classes, &inner);
         for (StageReport st : r.stages) {
           st.name += " (off-CAD pass)";
           extra.push_back(st);

@@ -12,8 +12,9 @@
 //         untangle_rescue and polish_release off and at most 50 untangle
 //         iterations per pass; then finish: snap_to_model and keep_off_cad
 //         (write_back.h). When hexes are still inverted there, an off-CAD
-//         pass (untangle with its rescue, then polish, on the full
-//         untangle_max_iter) runs around them and is adopted when better.
+//         pass (untangle with its rescue, without its sliding levels, then
+//         polish, on the full untangle_max_iter) runs around them and is
+//         adopted when better.
 //         Periodic slaves are Fixed during the run and set from their
 //         masters afterwards; when that moved any slave, a second core run
 //         with masters and slaves Fixed lets their neighbours adapt.

@@ -313,11 +313,17 @@ TEST_F(GmshOptimize, NodesLeaveTheCadWithinTheBoundToEndValid) {
   const auto now = node_positions();
   double largest = 0;
   for (const hg::OffCadRecord& o : info.off_cad) {
-    ASSERT_GE(o.dim, 1);
+    ASSERT_GE(o.dim, 0);
+    ASSERT_LE(o.dim, 2);
     EXPECT_LE(o.distance, options.max_boundary_deviation * (1 + 1e-9));
     const Eigen::Vector3d x = now.at(o.node);
+    // A node of a model point (the rescue's last level may move it) is
+    // measured against the point itself.
     std::vector<double> closest, junk;
-    ::gmsh::model::getClosestPoint(o.dim, o.tag, {x.x(), x.y(), x.z()}, closest, junk);
+    if (o.dim == 0)
+      ::gmsh::model::getValue(0, o.tag, {}, closest);
+    else
+      ::gmsh::model::getClosestPoint(o.dim, o.tag, {x.x(), x.y(), x.z()}, closest, junk);
     const double d = (x - Eigen::Vector3d(closest[0], closest[1], closest[2])).norm() / diagonal;
     EXPECT_NEAR(d, o.distance, 1e-6) << "node " << o.node;
     largest = std::max(largest, o.distance);

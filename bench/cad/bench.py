@@ -10,7 +10,7 @@ off the CAD, the CAD queries made, the wall and CPU time of the whole command
 table for docs/BENCHMARKS.md on stdout.
 
 usage: /usr/bin/python3 bench/cad/bench.py [--bin build/bin/hexframe-gmsh]
-           [--only NAME,...] [--sizes-index 0,1,2] [--timeout 600] [--markdown]
+           [--only NAME,...] [--sizes-index 0,1,2] [--timeout 600] [--markdown] [--from-json]
 Run bench/cad/fetch_parts.py first.
 """
 import argparse
@@ -113,7 +113,13 @@ def main():
     ap.add_argument("--timeout", type=float, default=600)
     ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--extra", default="", help="more hexframe-gmsh options, space-separated")
+    ap.add_argument("--from-json", action="store_true",
+                    help="print the table of bench/results/cad_parts.json without running")
     a = ap.parse_args()
+    if a.from_json:
+        with open(RESULTS) as f:
+            print(markdown(json.load(f)["runs"]))
+        return 0
     with open(os.path.join(HERE, "manifest.json")) as f:
         parts = json.load(f)["parts"]
     only = set(filter(None, a.only.split(",")))

@@ -36,6 +36,15 @@ constexpr double kChiStart = 0.1;
 // iterations), and kPatience iterations without a new best would give up
 // while it is still converging.
 constexpr int kPatience = 20;
+// The rescue's corner and feature levels give up after this many outer
+// iterations without a better iterate while none has had fewer inverted
+// hexes than the level started with: then it cannot release what the
+// inversions need, and the off-surface level after it may. Measured on the
+// shared meshes (against kPatience there), vertex solves of the stage:
+// dragon_in -20 %, sphinx -62 %, Tic-tac-toe -15 %, motor_tail -23 %;
+// min SJ the same on 46 of 48 rows, sphinx 0.311 -> 0.237 and motor_tail
+// 0.334 -> 0.421 (the levels end elsewhere and polish starts from there).
+constexpr int kHopeless = 6;
 // A vertex that moves less than this (times its edge length) does not wake
 // its neighbours.
 constexpr double kMoveTol = 1e-4;
@@ -451,7 +460,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
                           std::vector<Eigen::Vector3d>& points, int iter_offset,
                           int report_max_iter, int max_iter_override = -1,
                           const std::vector<OffSurfaceBound>* free_bound = nullptr,
-                          int patience = kPatience) {
+                          int patience = kPatience, int hopeless = 0) {
   PassOutcome out;
   out.inverted = count_inverted(in.mesh, points, out.min_sj);
   Untangler u(in, classes, points);
@@ -480,6 +489,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       max_iter_override >= 0 ? max_iter_override : std::max(0, in.options.untangle_max_iter);
   const int sweeps = std::max(1, in.options.untangle_sweeps);
   int since_best = 0;
+  const int start_count = out.inverted;
   double stall_dmin = dmin;
   int stall_inverted = out.inverted;
   out.note = "iteration limit";
@@ -529,7 +539,8 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       stall_inverted = out.inverted;
       stall_dmin = dmin;
       since_best = 0;
-    } else if (++since_best >= patience) {
+    } else if (++since_best >= patience ||
+               (hopeless > 0 && since_best >= hopeless && best_count >= start_count)) {
       out.note = "no progress";
       break;
     } else if (since_best % kGrowEvery == 0) {
@@ -661,7 +672,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
     const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
     PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
                                   budget, limit.empty() ? nullptr : &limit,
-                                  level >= 2 ? budget : kPatience);
+                                  level >= 2 ? budget : kPatience, level >= 2 ? 0 : kHopeless);
     res.iterations += b.iterations;
     res.solves += b.solves;
     const bool better = b.inverted < res.pass.inverted ||

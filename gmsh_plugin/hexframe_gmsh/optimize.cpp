@@ -104,12 +104,10 @@ Finished finish(const ModelMesh& mm, const CadSurface& cad, const std::vector<Ei
 }
 
 // The first pass's untangle budget (outer iterations per pass), at most
-// Options::untangle_max_iter. Measured on the bench/cad parts that Gmsh's
-// subdivision leaves tangled (CPU seconds, inverted after), 200 / 50 / 20:
-// io1-pe-203 14.1 (0) / 6.4 (0) / 5.5 (0); mambo 15.0 (2) / 18.8 (0) /
-// 4.4 (0); plate_part at size 10 12.7 (0) / 11.3 (0) / 13.9 (1); mambo at
-// size 5 28.8 (0) / 14.0 (0) / 8.9 (0); the crankshaft 20.6 / 19.2 / 21.2
-// (151 each).
+// Options::untangle_max_iter. Measured on the tangled bench/cad runs with
+// the current off-CAD pass (bench/results/experiments.md): 20 and 30 are up
+// to 3x faster but leave the crankshaft at size 9 with 3 and 1 inverted
+// hexes, where 50 leaves none; the outcome is not monotonic in the budget.
 constexpr int kFirstPassUntangleIter = 50;
 
 // One ring more than the untangler's rescue region (inverted_neighbourhood,

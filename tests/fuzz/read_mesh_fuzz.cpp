@@ -2,7 +2,8 @@
 //
 // HEXFRAME_FUZZ_NAME is the file name handed to read_mesh_bytes, which picks
 // the reader by extension ("fuzz.msh", "fuzz.mesh", "fuzz.vtk", "fuzz.vtu",
-// "fuzz.inp"). A reader may
+// "fuzz.inp", "fuzz.exo": the Exodus II reader writes the bytes to a
+// temporary file for libexodusii, so that harness is slower). A reader may
 // throw hexframe::Error; anything else (a crash, a sanitizer report, another
 // exception, an allocation beyond the fuzzer's limit) is a bug. A mesh that
 // reads is also written back and read again, which must succeed, and so

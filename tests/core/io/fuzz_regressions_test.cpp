@@ -1,9 +1,11 @@
 // Fuzzer regressions: every input a libFuzzer harness once crashed on
 // (tests/fuzz/regressions/<format>/*, the format being the reader's file
-// extension: msh, mesh, vtk, vtu, inp) goes through hexframe::read_mesh_bytes under
-// that extension. Each must give a mesh (which then writes and reads back,
-// as the harness checks) or a hexframe::Error; any other exception or a crash
-// fails. Skipped only when no regression file exists at all.
+// extension: msh, mesh, vtk, vtu, inp, exo) goes through
+// hexframe::read_mesh_bytes under that extension (in a build without
+// libexodusii an .exo input is refused, which also passes). Each must give a
+// mesh (which then writes and reads back, as the harness checks) or a
+// hexframe::Error; any other exception or a crash fails. Skipped only when no
+// regression file exists at all.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -33,7 +35,7 @@ std::vector<fs::path> regression_files(const std::string& format) {
 
 TEST(FuzzRegressions, EveryCrashInputGivesAMeshOrAnError) {
   int total = 0;
-  for (const std::string format : {"msh", "mesh", "vtk", "vtu", "inp"}) {
+  for (const std::string format : {"msh", "mesh", "vtk", "vtu", "inp", "exo"}) {
     for (const fs::path& file : regression_files(format)) {
       SCOPED_TRACE(file.string());
       ++total;

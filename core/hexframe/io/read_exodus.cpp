@@ -3,6 +3,7 @@
 #include <memory>
 #include <vector>
 
+#include "hexframe/io/check_netcdf.h"
 #include "hexframe/io/exodus_file.h"
 #include "hexframe/io/element_loss.h"
 #include "hexframe/util/error.h"
@@ -42,6 +43,7 @@ bool is_3d(const std::string& type) {
 }  // namespace
 
 HexMesh read_exodus(const std::string& bytes, const std::string& name) {
+  check_netcdf(bytes, name);  // libnetcdf trusts the header's lengths
   ExodusFile f(bytes, name, /*write=*/false);
   const int id = f.id();
   char title[MAX_LINE_LENGTH + 1] = {0};

@@ -13,8 +13,10 @@
 //         keeps the file's bytes (node sets, side sets, variables, maps, names
 //         all stay); coordinate spans hold the node index (length 0), as
 //         write_exodus rewrites coordinates through the library.
-// Throws hexframe::Error "name: ..." when the library cannot read the file
-// (netCDF names no place) or on a block whose nodes are out of range.
+// Throws hexframe::Error "name:byte N: ..." when the netCDF header does not
+// fit the file (io/check_netcdf.h, checked before the library sees it),
+// "name: ..." when the library cannot read the file (netCDF names no place)
+// or on a block whose nodes are out of range.
 #pragma once
 
 #include <string>

@@ -389,6 +389,10 @@ class VtkReader {
       long long used = 0;
       cell_start_.push_back(0);
       for (long long c = 0; c < a; ++c) {
+        // the earlier cells may have used up the size (a <= b is not enough)
+        if (used >= b)
+          throw scan_.error(t2.line, "CELLS size " + std::to_string(b) + " leaves no room for cell " +
+                                         std::to_string(c) + " of " + std::to_string(a));
         long line = 0;
         const int k = values.next(&line, nullptr);
         if (k < 0 || used + 1 + k > b)

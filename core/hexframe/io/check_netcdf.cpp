@@ -72,17 +72,22 @@ std::uint64_t list_count(Header& h, std::uint32_t tag, int count_size, const cha
 }
 
 // `what`: "dimension", "attribute" or "variable".
-void skip_name(Header& h, int count_size, const std::string& what) {
+std::string read_name(Header& h, const std::string& bytes, int count_size, const std::string& what) {
   const std::size_t at = h.pos();
-  h.skip(h.word(count_size, ("a " + what + " name").c_str()), at, "a " + what + " name");
+  const std::uint64_t n = h.word(count_size, ("a " + what + " name").c_str());
+  h.skip(n, at, "a " + what + " name");
+  return bytes.substr(at + count_size, n);
 }
 
-void skip_attributes(Header& h, int count_size, bool cdf5) {
+std::vector<NetcdfAttribute> read_attributes(Header& h, const std::string& bytes, int count_size, bool cdf5) {
+  std::vector<NetcdfAttribute> atts;
   const std::uint64_t n = list_count(h, kAttribute, count_size, "attribute list");
   for (std::uint64_t a = 0; a < n; ++a) {
-    skip_name(h, count_size, "attribute");
+    NetcdfAttribute att;
+    att.name = read_name(h, bytes, count_size, "attribute");
     const std::size_t at = h.pos();
-    const int size = type_size(h.word(4, "an attribute"), cdf5);
+    att.type = static_cast<int>(h.word(4, "an attribute"));
+    const int size = type_size(att.type, cdf5);
     if (size == 0) h.fail(at, "an attribute of an unknown netCDF type");
     const std::size_t values_at = h.pos();
     const std::uint64_t count = h.word(count_size, "an attribute");
@@ -90,13 +95,16 @@ void skip_attributes(Header& h, int count_size, bool cdf5) {
       h.fail(values_at, "the netCDF header declares an attribute of " + std::to_string(count) +
                             " values, beyond the end of the file");
     h.skip(count * size, values_at, "attribute values");
+    att.count = count;
+    atts.push_back(std::move(att));
   }
+  return atts;
 }
 
 }  // namespace
 
-void check_netcdf(const std::string& bytes, const std::string& name) {
-  if (bytes.size() >= 4 && bytes.compare(0, 4, "\x89HDF") == 0) return;  // netCDF-4: the library's own checks
+NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
+  if (bytes.size() >= 4 && bytes.compare(0, 4, "\x89HDF") == 0) return {};  // netCDF-4: the library's own checks
   if (bytes.size() < 4 || bytes.compare(0, 3, "CDF") != 0 || (bytes[3] != 1 && bytes[3] != 2 && bytes[3] != 5))
     throw error_at_byte(name, 0, "not an Exodus II file (neither netCDF classic nor netCDF-4)");
   const bool cdf5 = bytes[3] == 5;
@@ -106,13 +114,14 @@ void check_netcdf(const std::string& bytes, const std::string& name) {
   const std::uint64_t numrecs = h.word(count_size, "the record count");
   const bool streaming = numrecs == (cdf5 ? UINT64_MAX : 0xFFFFFFFFu);
 
+  NetcdfHeader out;
   std::vector<std::uint64_t> dims;  // lengths; 0 = the record dimension
   const std::uint64_t ndims = list_count(h, kDimension, count_size, "dimension list");
   for (std::uint64_t d = 0; d < ndims; ++d) {
-    skip_name(h, count_size, "dimension");
+    out.dimensions.push_back(read_name(h, bytes, count_size, "dimension"));
     dims.push_back(h.word(count_size, "a dimension"));
   }
-  skip_attributes(h, count_size, cdf5);
+  read_attributes(h, bytes, count_size, cdf5);
 
   struct Var {
     std::size_t at;
@@ -123,7 +132,8 @@ void check_netcdf(const std::string& bytes, const std::string& name) {
   const std::uint64_t nvars = list_count(h, kVariable, count_size, "variable list");
   for (std::uint64_t v = 0; v < nvars; ++v) {
     Var var{h.pos(), 1, 0, false};
-    skip_name(h, count_size, "variable");
+    NetcdfVariable nv;
+    nv.name = read_name(h, bytes, count_size, "variable");
     const std::uint64_t rank = h.word(count_size, "a variable");
     if (rank > h.left() / count_size)
       h.fail(var.at, "a variable of rank " + std::to_string(rank) + ", beyond the end of the file");
@@ -141,7 +151,8 @@ void check_netcdf(const std::string& bytes, const std::string& name) {
       }
       elements = elements > bytes.size() / dims[id] ? bytes.size() + 1 : elements * dims[id];
     }
-    skip_attributes(h, count_size, cdf5);
+    nv.attributes = read_attributes(h, bytes, count_size, cdf5);
+    out.variables.push_back(std::move(nv));
     const std::size_t type_at = h.pos();
     const int size = type_size(h.word(4, "a variable"), cdf5);
     if (size == 0) h.fail(type_at, "a variable of an unknown netCDF type");
@@ -174,6 +185,7 @@ void check_netcdf(const std::string& bytes, const std::string& name) {
       h.fail(v.at, "a netCDF variable's data runs past the end of the file (" + std::to_string(bytes.size()) +
                        " bytes): the file is cut short or damaged");
   }
+  return out;
 }
 
 }  // namespace hexframe

@@ -10,16 +10,37 @@
 // file. Only the header's layout is checked, not what Exodus II puts in it.
 //
 // Input : the file's bytes and its name (for messages).
+// Output: the dimensions' names, the variables' names and their attributes
+//         (name, netCDF type, value count), in file order; empty for
+//         netCDF-4.
 // Throws hexframe::Error "name:byte N: cause" at the first violation.
 // Files that are not netCDF classic are left to the library: an HDF5-based
 // netCDF-4 file ("\x89HDF" at byte 0) passes unchecked, anything else is
 // refused as not an Exodus II file. Cost O(header size + number of variables).
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace hexframe {
 
-void check_netcdf(const std::string& bytes, const std::string& name);
+struct NetcdfAttribute {
+  std::string name;
+  int type = 0;  // NC_BYTE 1, NC_CHAR 2, ... NC_UINT64 11
+  std::uint64_t count = 0;
+};
+
+struct NetcdfVariable {
+  std::string name;
+  std::vector<NetcdfAttribute> attributes;
+};
+
+struct NetcdfHeader {
+  std::vector<std::string> dimensions;
+  std::vector<NetcdfVariable> variables;
+};
+
+NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name);
 
 }  // namespace hexframe

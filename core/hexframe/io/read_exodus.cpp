@@ -1,5 +1,6 @@
 #include "hexframe/io/read_exodus.h"
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -40,10 +41,31 @@ bool is_3d(const std::string& type) {
   return false;
 }
 
+// libexodusii's ex_get_elem_block strcpy()s from an uninitialised buffer
+// when block k has its "num_el_in_blk<k>" dimension but no "connect<k>"
+// variable, or that variable no "elem_type" text (found by fuzzing, seen by
+// valgrind; under ASan it corrupted the heap): both are checked in the
+// header first. Only for netCDF classic (an empty header otherwise).
+void check_block(const NetcdfHeader& header, int k, int id, const std::string& name) {
+  const std::string k_text = std::to_string(k);
+  if (std::find(header.dimensions.begin(), header.dimensions.end(), "num_el_in_blk" + k_text) ==
+      header.dimensions.end())
+    return;
+  const std::string conn = "connect" + k_text;
+  for (const NetcdfVariable& v : header.variables) {
+    if (v.name != conn) continue;
+    for (const NetcdfAttribute& a : v.attributes)
+      if (a.name == "elem_type" && a.type == 2 && a.count >= 1 && a.count <= MAX_STR_LENGTH + 1) return;
+    throw Error(name + ": element block " + std::to_string(id) + " has no element type (\"elem_type\" of " + conn +
+                ", text of at most " + std::to_string(MAX_STR_LENGTH + 1) + " bytes)");
+  }
+  throw Error(name + ": element block " + std::to_string(id) + " has no connectivity variable " + conn);
+}
+
 }  // namespace
 
 HexMesh read_exodus(const std::string& bytes, const std::string& name) {
-  check_netcdf(bytes, name);  // libnetcdf trusts the header's lengths
+  const NetcdfHeader header = check_netcdf(bytes, name);  // libnetcdf trusts the header's lengths
   ExodusFile f(bytes, name, /*write=*/false);
   const int id = f.id();
   char title[MAX_LINE_LENGTH + 1] = {0};
@@ -71,7 +93,11 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   std::vector<int> ids(nblk);
   if (nblk > 0) f.check(ex_get_elem_blk_ids(id, ids.data()), "reading the element block ids");
   for (int b = 0; b < nblk; ++b) {
-    char type[MAX_STR_LENGTH + 1] = {0};
+    // ex_get_elem_block finds a block by its id: a repeated id would read another block's variables
+    if (std::find(ids.begin(), ids.begin() + b, ids[b]) != ids.begin() + b)
+      throw Error(name + ": element block id " + std::to_string(ids[b]) + " is given twice");
+    check_block(header, b + 1, ids[b], name);
+    char type[MAX_STR_LENGTH + 2] = {0};  // the library writes at most MAX_STR_LENGTH + 1 bytes
     int n = 0, npe = 0, nattr = 0;
     f.check(ex_get_elem_block(id, ids[b], type, &n, &npe, &nattr), "reading element block " + std::to_string(ids[b]));
     if (n < 0 || npe < 0 || (npe > 0 && static_cast<std::size_t>(n) > bytes.size() / npe))

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include "hexframe/util/error.h"
 
@@ -55,6 +56,11 @@ TEST(CheckNetcdf, ValidFilePassesAndEveryCutIsRefused) {
   const std::string s = tiny_cdf1();
   ASSERT_EQ(s.size(), 96u);
   EXPECT_EQ(refusal(s), "");
+  const NetcdfHeader h = check_netcdf(s, "t.exo");
+  EXPECT_EQ(h.dimensions, std::vector<std::string>{"n"});
+  ASSERT_EQ(h.variables.size(), 1u);
+  EXPECT_EQ(h.variables[0].name, "x");
+  EXPECT_TRUE(h.variables[0].attributes.empty());
   for (std::size_t cut = 0; cut < s.size(); ++cut) {
     const std::string why = refusal(s.substr(0, cut));
     EXPECT_NE(why.find("t.exo:byte "), std::string::npos) << "cut at " << cut << ": '" << why << "'";

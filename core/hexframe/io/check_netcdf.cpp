@@ -152,13 +152,17 @@ NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
       elements = elements > bytes.size() / dims[id] ? bytes.size() + 1 : elements * dims[id];
     }
     nv.attributes = read_attributes(h, bytes, count_size, cdf5);
-    out.variables.push_back(std::move(nv));
     const std::size_t type_at = h.pos();
-    const int size = type_size(h.word(4, "a variable"), cdf5);
+    nv.type = static_cast<int>(h.word(4, "a variable"));
+    const int size = type_size(nv.type, cdf5);
     if (size == 0) h.fail(type_at, "a variable of an unknown netCDF type");
     h.word(count_size, "a variable");  // vsize: may be capped for huge variables, so recomputed here
     var.begin = h.word(offset_size, "a variable");
     var.slice = elements > bytes.size() / size ? bytes.size() + 1 : elements * size;
+    nv.record = var.record;
+    nv.begin = var.begin;
+    nv.bytes = var.slice;
+    out.variables.push_back(std::move(nv));
     vars.push_back(var);
   }
   const std::uint64_t header_end = h.pos();

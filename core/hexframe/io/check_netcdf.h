@@ -10,9 +10,9 @@
 // file. Only the header's layout is checked, not what Exodus II puts in it.
 //
 // Input : the file's bytes and its name (for messages).
-// Output: the dimensions' names, the variables' names and their attributes
-//         (name, netCDF type, value count), in file order; empty for
-//         netCDF-4.
+// Output: the dimensions' names, the variables (name, attributes, type,
+//         where their data lies: inside the file, checked), in file order;
+//         empty for netCDF-4.
 // Throws hexframe::Error "name:byte N: cause" at the first violation.
 // Files that are not netCDF classic are left to the library: an HDF5-based
 // netCDF-4 file ("\x89HDF" at byte 0) passes unchecked, anything else is
@@ -34,6 +34,10 @@ struct NetcdfAttribute {
 struct NetcdfVariable {
   std::string name;
   std::vector<NetcdfAttribute> attributes;
+  int type = 0;
+  bool record = false;        // along the record dimension
+  std::uint64_t begin = 0;    // file offset of its data
+  std::uint64_t bytes = 0;    // its data's size (one record's, for a record variable)
 };
 
 struct NetcdfHeader {

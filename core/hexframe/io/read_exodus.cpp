@@ -41,25 +41,37 @@ bool is_3d(const std::string& type) {
   return false;
 }
 
+const NetcdfVariable* find_variable(const NetcdfHeader& header, const std::string& var) {
+  for (const NetcdfVariable& v : header.variables)
+    if (v.name == var) return &v;
+  return nullptr;
+}
+
 // libexodusii's ex_get_elem_block strcpy()s from an uninitialised buffer
-// when block k has its "num_el_in_blk<k>" dimension but no "connect<k>"
-// variable, or that variable no "elem_type" text (found by fuzzing, seen by
-// valgrind; under ASan it corrupted the heap): both are checked in the
-// header first. Only for netCDF classic (an empty header otherwise).
-void check_block(const NetcdfHeader& header, int k, int id, const std::string& name) {
+// when block k (not a NULL block: eb_status 0) lacks its "num_el_in_blk<k>"
+// dimension, its "connect<k>" variable or that variable's "elem_type" text
+// (found by fuzzing, seen by valgrind; under ASan it corrupted the heap):
+// all are checked in the header first. Only for netCDF classic (an empty
+// header otherwise).
+void check_block(const NetcdfHeader& header, const std::string& bytes, int k, int id, const std::string& name) {
+  if (header.variables.empty()) return;
+  const std::string block = name + ": element block " + std::to_string(id);
+  const NetcdfVariable* status = find_variable(header, "eb_status");
+  if (!status || status->type != 4 || status->record || status->bytes < 4 * static_cast<std::uint64_t>(k))
+    throw Error(block + ": no eb_status entry for it");
+  const std::size_t at = static_cast<std::size_t>(status->begin) + 4 * (k - 1);
+  if (bytes.compare(at, 4, std::string(4, '\0')) == 0) return;  // a NULL block: the library reads nothing
   const std::string k_text = std::to_string(k);
   if (std::find(header.dimensions.begin(), header.dimensions.end(), "num_el_in_blk" + k_text) ==
       header.dimensions.end())
-    return;
+    throw Error(block + " has no dimension num_el_in_blk" + k_text);
   const std::string conn = "connect" + k_text;
-  for (const NetcdfVariable& v : header.variables) {
-    if (v.name != conn) continue;
-    for (const NetcdfAttribute& a : v.attributes)
-      if (a.name == "elem_type" && a.type == 2 && a.count >= 1 && a.count <= MAX_STR_LENGTH + 1) return;
-    throw Error(name + ": element block " + std::to_string(id) + " has no element type (\"elem_type\" of " + conn +
-                ", text of at most " + std::to_string(MAX_STR_LENGTH + 1) + " bytes)");
-  }
-  throw Error(name + ": element block " + std::to_string(id) + " has no connectivity variable " + conn);
+  const NetcdfVariable* v = find_variable(header, conn);
+  if (!v) throw Error(block + " has no connectivity variable " + conn);
+  for (const NetcdfAttribute& a : v->attributes)
+    if (a.name == "elem_type" && a.type == 2 && a.count >= 1 && a.count <= MAX_STR_LENGTH + 1) return;
+  throw Error(block + " has no element type (\"elem_type\" of " + conn + ", text of at most " +
+              std::to_string(MAX_STR_LENGTH + 1) + " bytes)");
 }
 
 }  // namespace
@@ -96,7 +108,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
     // ex_get_elem_block finds a block by its id: a repeated id would read another block's variables
     if (std::find(ids.begin(), ids.begin() + b, ids[b]) != ids.begin() + b)
       throw Error(name + ": element block id " + std::to_string(ids[b]) + " is given twice");
-    check_block(header, b + 1, ids[b], name);
+    check_block(header, bytes, b + 1, ids[b], name);
     char type[MAX_STR_LENGTH + 2] = {0};  // the library writes at most MAX_STR_LENGTH + 1 bytes
     int n = 0, npe = 0, nattr = 0;
     f.check(ex_get_elem_block(id, ids[b], type, &n, &npe, &nattr), "reading element block " + std::to_string(ids[b]));

@@ -121,7 +121,7 @@ NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
     out.dimensions.push_back(read_name(h, bytes, count_size, "dimension"));
     dims.push_back(h.word(count_size, "a dimension"));
   }
-  read_attributes(h, bytes, count_size, cdf5);
+  out.attributes = read_attributes(h, bytes, count_size, cdf5);
 
   struct Var {
     std::size_t at;

@@ -10,7 +10,8 @@
 // file. Only the header's layout is checked, not what Exodus II puts in it.
 //
 // Input : the file's bytes and its name (for messages).
-// Output: the dimensions' names, the variables (name, attributes, type,
+// Output: the dimensions' names, the global attributes (name, netCDF type,
+//         value count), the variables (name, attributes, type,
 //         where their data lies: inside the file, checked), in file order;
 //         empty for netCDF-4.
 // Throws hexframe::Error "name:byte N: cause" at the first violation.
@@ -42,6 +43,7 @@ struct NetcdfVariable {
 
 struct NetcdfHeader {
   std::vector<std::string> dimensions;
+  std::vector<NetcdfAttribute> attributes;  // the global ones
   std::vector<NetcdfVariable> variables;
 };
 

@@ -49,6 +49,10 @@ class ExodusFile {
       std::remove(path_.c_str());
       throw Error(name + ": not a readable Exodus II file (the netCDF library cannot open it)");
     }
+    // The 32-bit API whatever the file's int64_status says: ex_open ORs
+    // that attribute into the API mode, so a file claiming 64-bit API ids
+    // made ex_get_elem_blk_ids write 8-byte ids into int buffers (fuzzing).
+    ex_set_int64_status(id_, 0);
   }
   ~ExodusFile() {
     if (id_ >= 0) ex_close(id_);

@@ -74,10 +74,30 @@ void check_block(const NetcdfHeader& header, const std::string& bytes, int k, in
               std::to_string(MAX_STR_LENGTH + 1) + " bytes)");
 }
 
+// ex_open reads these global attributes into one number on its stack: an
+// attribute of several values overwrote it ("stack smashing detected" in
+// ex_open_int, found by fuzzing with int64_status of 91 values).
+void check_global_attributes(const NetcdfHeader& header, const std::string& name) {
+  static const char* const kScalars[] = {"version",
+                                         "api_version",
+                                         "api version",
+                                         "floating_point_word_size",
+                                         "floating point word size",
+                                         "file_size",
+                                         "maximum_name_length",
+                                         "int64_status"};
+  for (const NetcdfAttribute& a : header.attributes)
+    for (const char* s : kScalars)
+      if (a.name == s && a.count != 1)
+        throw Error(name + ": the Exodus II attribute \"" + a.name + "\" has " + std::to_string(a.count) +
+                    " values (1 expected)");
+}
+
 }  // namespace
 
 HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   const NetcdfHeader header = check_netcdf(bytes, name);  // libnetcdf trusts the header's lengths
+  check_global_attributes(header, name);
   ExodusFile f(bytes, name, /*write=*/false);
   const int id = f.id();
   char title[MAX_LINE_LENGTH + 1] = {0};

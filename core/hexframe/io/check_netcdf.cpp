@@ -162,6 +162,7 @@ NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
     nv.record = var.record;
     nv.begin = var.begin;
     nv.bytes = var.slice;
+    nv.values = elements;
     out.variables.push_back(std::move(nv));
     vars.push_back(var);
   }

@@ -39,6 +39,7 @@ struct NetcdfVariable {
   bool record = false;        // along the record dimension
   std::uint64_t begin = 0;    // file offset of its data
   std::uint64_t bytes = 0;    // its data's size (one record's, for a record variable)
+  std::uint64_t values = 0;   // its number of values (one record's)
 };
 
 struct NetcdfHeader {

@@ -74,6 +74,19 @@ void check_block(const NetcdfHeader& header, const std::string& bytes, int k, in
               std::to_string(MAX_STR_LENGTH + 1) + " bytes)");
 }
 
+// libexodusii reads coordinates, ids, connectivity and node sets with
+// nc_get_var (the whole variable) into buffers sized by the dimensions it
+// reports: a variable over other dimensions wrote past them (ex_get_coord,
+// found by fuzzing). Each must hold exactly what the buffer holds.
+void check_values(const NetcdfHeader& header, const std::string& var, std::uint64_t expected,
+                  const std::string& name) {
+  if (header.variables.empty()) return;
+  const NetcdfVariable* v = find_variable(header, var);
+  if (v && (v->record || v->values != expected))
+    throw Error(name + ": the Exodus II variable " + var + " holds " + std::to_string(v->values) + " values (" +
+                std::to_string(expected) + " expected)");
+}
+
 // ex_open reads these global attributes into one number on its stack: an
 // attribute of several values overwrote it ("stack smashing detected" in
 // ex_open_int, found by fuzzing with int64_status of 91 values).
@@ -108,6 +121,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   if (static_cast<std::size_t>(nnodes) > bytes.size()) throw Error(name + ": more nodes declared than the file can hold");
   HexMesh mesh;
   std::vector<double> x(nnodes), y(nnodes), z(nnodes);
+  for (const char* c : {"coordx", "coordy", "coordz"}) check_values(header, c, static_cast<std::uint64_t>(nnodes), name);
   f.check(ex_get_coord(id, x.data(), y.data(), z.data()), "reading the coordinates");
   auto src = std::make_shared<SourceFile>();
   src->path = name;
@@ -123,6 +137,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   std::vector<std::uint8_t> locked(nnodes, 0);
   bool any_locked = false;
   std::vector<int> ids(nblk);
+  check_values(header, "eb_prop1", static_cast<std::uint64_t>(nblk), name);
   if (nblk > 0) f.check(ex_get_elem_blk_ids(id, ids.data()), "reading the element block ids");
   for (int b = 0; b < nblk; ++b) {
     // ex_get_elem_block finds a block by its id: a repeated id would read another block's variables
@@ -136,6 +151,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
       throw Error(name + ": element block " + std::to_string(ids[b]) + " declares more elements than the file can hold");
     const std::string t = upper(type);
     std::vector<int> conn(static_cast<std::size_t>(n) * npe);
+    check_values(header, "connect" + std::to_string(b + 1), conn.size(), name);
     if (!conn.empty()) f.check(ex_get_elem_conn(id, ids[b], conn.data()), "reading element block " + std::to_string(ids[b]));
     for (int c : conn)
       if (c < 1 || c > nnodes)
@@ -160,7 +176,11 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   }
   if (nns > 0) {
     std::vector<int> ns_ids(nns);
+    check_values(header, "ns_prop1", static_cast<std::uint64_t>(nns), name);
     f.check(ex_get_node_set_ids(id, ns_ids.data()), "reading the node set ids");
+    for (int s = 0; s < nns; ++s)
+      if (std::find(ns_ids.begin(), ns_ids.begin() + s, ns_ids[s]) != ns_ids.begin() + s)
+        throw Error(name + ": node set id " + std::to_string(ns_ids[s]) + " is given twice");
     std::vector<std::vector<char>> buf(nns, std::vector<char>(MAX_STR_LENGTH + 1, 0));
     std::vector<char*> names(nns);
     for (int s = 0; s < nns; ++s) names[s] = buf[s].data();
@@ -171,6 +191,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
       f.check(ex_get_node_set_param(id, ns_ids[s], &n, &ndf), "reading node set " + std::to_string(ns_ids[s]));
       if (n < 0 || n > nnodes * 4 + 16) throw Error(name + ": node set \"fixed\" declares " + std::to_string(n) + " nodes");
       std::vector<int> list(n);
+      check_values(header, "node_ns" + std::to_string(s + 1), list.size(), name);
       if (n > 0) f.check(ex_get_node_set(id, ns_ids[s], list.data()), "reading node set \"fixed\"");
       for (int v : list) {
         if (v < 1 || v > nnodes) throw Error(name + ": node set \"fixed\" refers to node " + std::to_string(v));

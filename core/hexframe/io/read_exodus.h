@@ -14,9 +14,12 @@
 //         all stay); coordinate spans hold the node index (length 0), as
 //         write_exodus rewrites coordinates through the library.
 // Throws hexframe::Error "name:byte N: ..." when the netCDF header does not
-// fit the file (io/check_netcdf.h, checked before the library sees it),
-// "name: ..." when the library cannot read the file (netCDF names no place)
-// or on a block whose nodes are out of range.
+// fit the file (io/check_netcdf.h, checked before the library sees it);
+// "name: ..." when the header does not hold what libexodusii would read
+// into fixed buffers (a block's connect<k> or elem_type, the variables'
+// value counts, ex_open's one-value attributes: damaged files made the
+// library overrun them), when the library cannot read the file (netCDF
+// names no place), or on a block whose nodes are out of range.
 #pragma once
 
 #include <string>

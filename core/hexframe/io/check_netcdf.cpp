@@ -1,6 +1,7 @@
 #include "hexframe/io/check_netcdf.h"
 
 #include <cstdint>
+#include <set>
 #include <vector>
 
 #include "hexframe/util/error.h"
@@ -117,7 +118,9 @@ NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
   NetcdfHeader out;
   std::vector<std::uint64_t> dims;  // lengths; 0 = the record dimension
   const std::uint64_t ndims = list_count(h, kDimension, count_size, "dimension list");
+  std::vector<std::size_t> dim_at;
   for (std::uint64_t d = 0; d < ndims; ++d) {
+    dim_at.push_back(h.pos());
     out.dimensions.push_back(read_name(h, bytes, count_size, "dimension"));
     dims.push_back(h.word(count_size, "a dimension"));
   }
@@ -167,6 +170,17 @@ NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
     vars.push_back(var);
   }
   const std::uint64_t header_end = h.pos();
+  // netCDF names are unique; libnetcdf's lookup of a repeated one found
+  // another variable than the first (a 64-value "eb_prop1" read into one
+  // block id, found by fuzzing read_exodus)
+  std::set<std::string> seen;
+  for (std::size_t d = 0; d < out.dimensions.size(); ++d)
+    if (!seen.insert(out.dimensions[d]).second)
+      h.fail(dim_at[d], "the netCDF dimension name \"" + out.dimensions[d] + "\" is given twice");
+  seen.clear();
+  for (std::size_t v = 0; v < vars.size(); ++v)
+    if (!seen.insert(out.variables[v].name).second)
+      h.fail(vars[v].at, "the netCDF variable name \"" + out.variables[v].name + "\" is given twice");
 
   // The record size: the record variables' slices, each padded to 4 bytes
   // unless there is only one; the unpadded sum bounds it from below.

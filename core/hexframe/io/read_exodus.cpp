@@ -119,6 +119,10 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   if (ndim != 3) throw Error(name + ": an Exodus II file of dimension " + std::to_string(ndim) + " (3 needed)");
   if (nnodes < 0 || nblk < 0 || nns < 0 || nelem < 0) throw Error(name + ": negative counts in the Exodus II header");
   if (static_cast<std::size_t>(nnodes) > bytes.size()) throw Error(name + ": more nodes declared than the file can hold");
+  // each block and node set has an id in the file (4 bytes at least); a
+  // header saying 2e9 made the id buffers 8 GB (found by fuzzing)
+  if (static_cast<std::size_t>(nblk) > bytes.size() / 4 || static_cast<std::size_t>(nns) > bytes.size() / 4)
+    throw Error(name + ": more element blocks or node sets declared than the file can hold");
   HexMesh mesh;
   std::vector<double> x(nnodes), y(nnodes), z(nnodes);
   for (const char* c : {"coordx", "coordy", "coordz"}) check_values(header, c, static_cast<std::uint64_t>(nnodes), name);

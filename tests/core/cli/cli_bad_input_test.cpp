@@ -8,8 +8,8 @@
 // hexes) must give exit 0 or 3 with an output no worse than the input and no
 // NaN anywhere. Sources: Gmsh's box (MSH 4.1 / 2.2, ASCII / binary) and
 // `hexframe convert` of it (.mesh, .vtk ASCII and BINARY, .vtu base64 and
-// ascii, .inp), cut and edited here; small meshes
-// written as MEDIT text. Each suite prints its case count ("corpus: N cases").
+// ascii, .inp, and .exo in a build with libexodusii), cut and edited here;
+// small meshes written as MEDIT text. Each suite prints its case count ("corpus: N cases").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,8 +20,10 @@
 #include <regex>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "cli_support.h"
+#include "hexframe/io/read_exodus.h"
 
 namespace fs = std::filesystem;
 using namespace hexframe::test;
@@ -57,6 +59,10 @@ class BadInput : public ::testing::Test {
                   cli("convert " + quoted(dir_->file("box41.msh")) + " " + quoted(dir_->file("box.vtk"))).code == 0;
       for (const char* out : {"boxb.vtk --binary", "box.vtu", "boxa.vtu --ascii", "box.inp"})
         have_box_ = have_box_ && cli("convert " + quoted(dir_->file("box41.msh")) + " " + dir_->file(out)).code == 0;
+      if (hexframe::have_exodus())
+        have_box_ = have_box_ && cli("convert " + quoted(dir_->file("box41.msh")) + " " +
+                                     quoted(dir_->file("box.exo")) + " --drop-unsupported")
+                                         .code == 0;
     }
   }
   static void TearDownTestSuite() {
@@ -138,8 +144,10 @@ int BadInput::cases_ = 0;
 // Cut every source at 40 offsets: each cut is refused, or (a cut in trailing
 // non-hex data only) reads to the same hexes and vertices as the whole file.
 TEST_F(BadInput, TruncatedAtFortyOffsets) {
-  for (const std::string name : {"box41.msh", "box41b.msh", "box22.msh", "box22b.msh", "box.mesh", "box.vtk",
-                                 "boxb.vtk", "box.vtu", "boxa.vtu", "box.inp"}) {
+  std::vector<std::string> names = {"box41.msh", "box41b.msh", "box22.msh", "box22b.msh", "box.mesh",
+                                    "box.vtk",   "boxb.vtk",   "box.vtu",   "boxa.vtu",   "box.inp"};
+  if (hexframe::have_exodus()) names.push_back("box.exo");
+  for (const std::string& name : names) {
     const std::string whole = source(name);
     const Quality full = quality(dir_->file(name));
     ASSERT_EQ(full.code, 0) << full.json;

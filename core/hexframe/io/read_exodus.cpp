@@ -1,8 +1,10 @@
 #include "hexframe/io/read_exodus.h"
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
+#include "hexframe/io/check_netcdf.h"
 #include "hexframe/io/exodus_file.h"
 #include "hexframe/io/element_loss.h"
 #include "hexframe/util/error.h"
@@ -39,9 +41,76 @@ bool is_3d(const std::string& type) {
   return false;
 }
 
+const NetcdfVariable* find_variable(const NetcdfHeader& header, const std::string& var) {
+  for (const NetcdfVariable& v : header.variables)
+    if (v.name == var) return &v;
+  return nullptr;
+}
+
+// libexodusii's ex_get_elem_block strcpy()s from an uninitialised buffer
+// when block k (not a NULL block: eb_status 0) lacks its "num_el_in_blk<k>"
+// dimension, its "connect<k>" variable or that variable's "elem_type" text
+// (found by fuzzing, seen by valgrind; under ASan it corrupted the heap):
+// all are checked in the header first. Only for netCDF classic (an empty
+// header otherwise).
+void check_block(const NetcdfHeader& header, const std::string& bytes, int k, int id, const std::string& name) {
+  if (header.variables.empty()) return;
+  const std::string block = name + ": element block " + std::to_string(id);
+  const NetcdfVariable* status = find_variable(header, "eb_status");
+  if (!status || status->type != 4 || status->record || status->bytes < 4 * static_cast<std::uint64_t>(k))
+    throw Error(block + ": no eb_status entry for it");
+  const std::size_t at = static_cast<std::size_t>(status->begin) + 4 * (k - 1);
+  if (bytes.compare(at, 4, std::string(4, '\0')) == 0) return;  // a NULL block: the library reads nothing
+  const std::string k_text = std::to_string(k);
+  if (std::find(header.dimensions.begin(), header.dimensions.end(), "num_el_in_blk" + k_text) ==
+      header.dimensions.end())
+    throw Error(block + " has no dimension num_el_in_blk" + k_text);
+  const std::string conn = "connect" + k_text;
+  const NetcdfVariable* v = find_variable(header, conn);
+  if (!v) throw Error(block + " has no connectivity variable " + conn);
+  for (const NetcdfAttribute& a : v->attributes)
+    if (a.name == "elem_type" && a.type == 2 && a.count >= 1 && a.count <= MAX_STR_LENGTH + 1) return;
+  throw Error(block + " has no element type (\"elem_type\" of " + conn + ", text of at most " +
+              std::to_string(MAX_STR_LENGTH + 1) + " bytes)");
+}
+
+// libexodusii reads coordinates, ids, connectivity and node sets with
+// nc_get_var (the whole variable) into buffers sized by the dimensions it
+// reports: a variable over other dimensions wrote past them (ex_get_coord,
+// found by fuzzing). Each must hold exactly what the buffer holds.
+void check_values(const NetcdfHeader& header, const std::string& var, std::uint64_t expected,
+                  const std::string& name) {
+  if (header.variables.empty()) return;
+  const NetcdfVariable* v = find_variable(header, var);
+  if (v && (v->record || v->values != expected))
+    throw Error(name + ": the Exodus II variable " + var + " holds " + std::to_string(v->values) + " values (" +
+                std::to_string(expected) + " expected)");
+}
+
+// ex_open reads these global attributes into one number on its stack: an
+// attribute of several values overwrote it ("stack smashing detected" in
+// ex_open_int, found by fuzzing with int64_status of 91 values).
+void check_global_attributes(const NetcdfHeader& header, const std::string& name) {
+  static const char* const kScalars[] = {"version",
+                                         "api_version",
+                                         "api version",
+                                         "floating_point_word_size",
+                                         "floating point word size",
+                                         "file_size",
+                                         "maximum_name_length",
+                                         "int64_status"};
+  for (const NetcdfAttribute& a : header.attributes)
+    for (const char* s : kScalars)
+      if (a.name == s && a.count != 1)
+        throw Error(name + ": the Exodus II attribute \"" + a.name + "\" has " + std::to_string(a.count) +
+                    " values (1 expected)");
+}
+
 }  // namespace
 
 HexMesh read_exodus(const std::string& bytes, const std::string& name) {
+  const NetcdfHeader header = check_netcdf(bytes, name);  // libnetcdf trusts the header's lengths
+  check_global_attributes(header, name);
   ExodusFile f(bytes, name, /*write=*/false);
   const int id = f.id();
   char title[MAX_LINE_LENGTH + 1] = {0};
@@ -50,8 +119,13 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   if (ndim != 3) throw Error(name + ": an Exodus II file of dimension " + std::to_string(ndim) + " (3 needed)");
   if (nnodes < 0 || nblk < 0 || nns < 0 || nelem < 0) throw Error(name + ": negative counts in the Exodus II header");
   if (static_cast<std::size_t>(nnodes) > bytes.size()) throw Error(name + ": more nodes declared than the file can hold");
+  // each block and node set has an id in the file (4 bytes at least); a
+  // header saying 2e9 made the id buffers 8 GB (found by fuzzing)
+  if (static_cast<std::size_t>(nblk) > bytes.size() / 4 || static_cast<std::size_t>(nns) > bytes.size() / 4)
+    throw Error(name + ": more element blocks or node sets declared than the file can hold");
   HexMesh mesh;
   std::vector<double> x(nnodes), y(nnodes), z(nnodes);
+  for (const char* c : {"coordx", "coordy", "coordz"}) check_values(header, c, static_cast<std::uint64_t>(nnodes), name);
   f.check(ex_get_coord(id, x.data(), y.data(), z.data()), "reading the coordinates");
   auto src = std::make_shared<SourceFile>();
   src->path = name;
@@ -67,15 +141,21 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   std::vector<std::uint8_t> locked(nnodes, 0);
   bool any_locked = false;
   std::vector<int> ids(nblk);
+  check_values(header, "eb_prop1", static_cast<std::uint64_t>(nblk), name);
   if (nblk > 0) f.check(ex_get_elem_blk_ids(id, ids.data()), "reading the element block ids");
   for (int b = 0; b < nblk; ++b) {
-    char type[MAX_STR_LENGTH + 1] = {0};
+    // ex_get_elem_block finds a block by its id: a repeated id would read another block's variables
+    if (std::find(ids.begin(), ids.begin() + b, ids[b]) != ids.begin() + b)
+      throw Error(name + ": element block id " + std::to_string(ids[b]) + " is given twice");
+    check_block(header, bytes, b + 1, ids[b], name);
+    char type[MAX_STR_LENGTH + 2] = {0};  // the library writes at most MAX_STR_LENGTH + 1 bytes
     int n = 0, npe = 0, nattr = 0;
     f.check(ex_get_elem_block(id, ids[b], type, &n, &npe, &nattr), "reading element block " + std::to_string(ids[b]));
     if (n < 0 || npe < 0 || (npe > 0 && static_cast<std::size_t>(n) > bytes.size() / npe))
       throw Error(name + ": element block " + std::to_string(ids[b]) + " declares more elements than the file can hold");
     const std::string t = upper(type);
     std::vector<int> conn(static_cast<std::size_t>(n) * npe);
+    check_values(header, "connect" + std::to_string(b + 1), conn.size(), name);
     if (!conn.empty()) f.check(ex_get_elem_conn(id, ids[b], conn.data()), "reading element block " + std::to_string(ids[b]));
     for (int c : conn)
       if (c < 1 || c > nnodes)
@@ -100,7 +180,11 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   }
   if (nns > 0) {
     std::vector<int> ns_ids(nns);
+    check_values(header, "ns_prop1", static_cast<std::uint64_t>(nns), name);
     f.check(ex_get_node_set_ids(id, ns_ids.data()), "reading the node set ids");
+    for (int s = 0; s < nns; ++s)
+      if (std::find(ns_ids.begin(), ns_ids.begin() + s, ns_ids[s]) != ns_ids.begin() + s)
+        throw Error(name + ": node set id " + std::to_string(ns_ids[s]) + " is given twice");
     std::vector<std::vector<char>> buf(nns, std::vector<char>(MAX_STR_LENGTH + 1, 0));
     std::vector<char*> names(nns);
     for (int s = 0; s < nns; ++s) names[s] = buf[s].data();
@@ -111,6 +195,7 @@ HexMesh read_exodus(const std::string& bytes, const std::string& name) {
       f.check(ex_get_node_set_param(id, ns_ids[s], &n, &ndf), "reading node set " + std::to_string(ns_ids[s]));
       if (n < 0 || n > nnodes * 4 + 16) throw Error(name + ": node set \"fixed\" declares " + std::to_string(n) + " nodes");
       std::vector<int> list(n);
+      check_values(header, "node_ns" + std::to_string(s + 1), list.size(), name);
       if (n > 0) f.check(ex_get_node_set(id, ns_ids[s], list.data()), "reading node set \"fixed\"");
       for (int v : list) {
         if (v < 1 || v > nnodes) throw Error(name + ": node set \"fixed\" refers to node " + std::to_string(v));

@@ -26,7 +26,7 @@ bool same_file(const std::string& a, const std::string& b) {
 void check_outputs(const std::string& input, const std::string& mesh_out, const std::string& report_out,
                    bool in_place) {
   if (format_of_name(mesh_out) == Format::Unknown)
-    throw Error(mesh_out + ": unknown output format (expected .msh, .mesh, .vtk, .vtu or .inp)");
+    throw Error(mesh_out + ": unknown output format (expected " + std::string(known_extensions()) + ")");
   check_not_input(input, mesh_out, in_place);
   if (!report_out.empty()) {
     if (same_file(report_out, input))

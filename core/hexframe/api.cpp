@@ -38,7 +38,7 @@ HexMesh read_mesh_bytes(const std::string& bytes, const std::string& name,
 
 HexMesh read_mesh(const std::string& path, HexTopology* topology) {
   if (format_of_name(path) == Format::Unknown)
-    throw Error(path + ": unknown mesh format (expected .msh, .mesh, .vtk, .vtu or .inp)");
+    throw Error(path + ": unknown mesh format (expected " + std::string(known_extensions()) + ")");
   return read_checked(read_file(path), path, topology);  // the file's bytes move into the mesh
 }
 
@@ -46,7 +46,7 @@ std::string write_mesh_bytes(const HexMesh& mesh, const std::string& name,
                              const WriteOptions& options) {
   const Format format = format_of_name(name);
   if (format == Format::Unknown)
-    throw Error(name + ": unknown output format (expected .msh, .mesh, .vtk, .vtu or .inp)");
+    throw Error(name + ": unknown output format (expected " + std::string(known_extensions()) + ")");
   if (!options.drop_unsupported) refuse_element_loss(mesh, format, name);
   return write_by_format(format, mesh, options.msh_version, options.binary);
 }

@@ -28,6 +28,8 @@ Format format_of_name(const std::string& name) {
   return Format::Unknown;
 }
 
+const char* known_extensions() { return ".msh, .mesh, .vtk, .vtu, .inp, .exo or .e"; }
+
 const char* format_name(Format format) {
   switch (format) {
     case Format::Msh: return "Gmsh MSH";
@@ -49,7 +51,7 @@ HexMesh read_by_format(Format format, const std::string& bytes, const std::strin
     case Format::Inp: return read_inp(bytes, name);
     case Format::Exodus: return read_exodus(bytes, name);
     default:
-      throw Error(name + ": unknown mesh format (expected .msh, .mesh, .vtk, .vtu or .inp)");
+      throw Error(name + ": unknown mesh format (expected " + known_extensions() + ")");
   }
 }
 
@@ -67,7 +69,7 @@ std::string write_by_format(Format format, const HexMesh& mesh, int msh_version,
     case Format::Inp: return write_inp(mesh, binary);
     case Format::Exodus: return write_exodus(mesh);
     default:
-      throw Error("unknown output format (expected .msh, .mesh, .vtk, .vtu or .inp)");
+      throw Error(std::string("unknown output format (expected ") + known_extensions() + ")");
   }
 }
 

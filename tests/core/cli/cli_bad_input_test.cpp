@@ -370,7 +370,9 @@ TEST_F(BadInputHandmade, EmptyFilesDirectoriesMissingFiles) {
     expect_refused(dir_->file("folder" + ext), false, false, "directory");
     expect_refused(dir_->file("missing" + ext), false, false, "cannot open");
   }
-  expect_refused_bytes("unknown.stl", "solid x\nendsolid x\n", false);
+  // The message lists every extension there is a reader for.
+  write_text(dir_->file("unknown.stl"), "solid x\nendsolid x\n");
+  expect_refused(dir_->file("unknown.stl"), false, false, "(expected .msh, .mesh, .vtk, .vtu, .inp, .exo or .e)");
   expect_refused_bytes("noext", "MeshVersionFormatted 2\n", false);
   // a MEDIT text in a .msh, a .msh in a .vtk
   expect_refused_bytes("medit-in.msh", medit(grid(1).pts, grid(1).hexes));

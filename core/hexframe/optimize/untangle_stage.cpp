@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_colouring.h"
@@ -432,6 +433,15 @@ struct Untangler {
   }
 };
 
+// `classes` with its Feature vertices (and, with `surfaces`, its Surface
+// vertices) held still as Corner vertices.
+BoundaryClasses held_still(const BoundaryClasses& classes, bool surfaces) {
+  BoundaryClasses out = classes;
+  for (auto& c : out.vert_class)
+    if (c == VertClass::Feature || (surfaces && c == VertClass::Surface)) c = VertClass::Corner;
+  return out;
+}
+
 // Number of inverted hexes (Verdict SJ <= 0) and the minimum SJ.
 int count_inverted(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& x, double& min_sj) {
   int inverted = 0;
@@ -628,16 +638,12 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
                                "boundary leaves the surface",
                                "corners and features move off their point or curve"};
   const bool slide = in.options.untangle_rescue_slide;
-  BoundaryClasses released = cl;
   // Without sliding, features hold still until the last level (as corners).
-  if (!slide)
-    for (auto& c : released.vert_class)
-      if (c == VertClass::Feature) c = VertClass::Corner;
+  BoundaryClasses released = slide ? cl : held_still(cl, false);
   std::vector<OffSurfaceBound> limit;
-  for (int level = 0; level < 4 && res.pass.inverted > 0 && !res.pass.cancelled; ++level) {
-    if (level < 2 && !slide) continue;
-    if (level == 3 && slide) break;  // level 2 took the corners and features
-    if (level == 2 && bound == 0) break;
+  for (int level : slide ? std::vector<int>{0, 1, 2} : std::vector<int>{2, 3}) {
+    if (res.pass.inverted == 0 || res.pass.cancelled) break;
+    if (level >= 2 && bound == 0) break;
     const std::vector<std::uint8_t> region = inverted_neighbourhood(in, points, 2);
     int count = 0;
     for (int v = 0; v < nv; ++v) {
@@ -707,24 +713,17 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   // slide, from the first pass's result.
   bool slides = false;
   for (VertClass c : in.classes.vert_class) slides |= c == VertClass::Surface || c == VertClass::Feature;
-  BoundaryClasses pinned;
-  if (slides) {
-    pinned = in.classes;
-    for (auto& c : pinned.vert_class)
-      if (c == VertClass::Surface || c == VertClass::Feature) c = VertClass::Corner;
-  }
-  PassOutcome a = untangle_pass(in, slides ? pinned : in.classes, points, 0, max_iter);
+  PassOutcome a =
+      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter);
   result.iterations = a.iterations;
   result.cancelled = a.cancelled;
   result.note = a.note + (slides ? " (boundary pinned)" : "");
   if (a.inverted == 0 || a.cancelled || !slides) return a;
   // Without rescue sliding, features stay put here too: the rescue's last
   // level moves them, within the bound of where they are.
-  BoundaryClasses sliding = in.classes;
-  if (!in.options.untangle_rescue_slide)
-    for (auto& c : sliding.vert_class)
-      if (c == VertClass::Feature) c = VertClass::Corner;
   std::vector<Eigen::Vector3d> retry = points;
+  const BoundaryClasses sliding =
+      in.options.untangle_rescue_slide ? in.classes : held_still(in.classes, false);
   PassOutcome b = untangle_pass(in, sliding, retry, a.iterations, a.iterations + max_iter);
   result.iterations += b.iterations;
   result.cancelled = b.cancelled;

@@ -13,6 +13,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/optimize/hex_jacobian.h"
+#include "hexframe/optimize/untangle_barrier.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/portable_cbrt.h"
@@ -73,23 +74,6 @@ struct OffSurfaceBound {
   }
 };
 
-// chi(D, eps) and its first two derivatives in D, without cancellation.
-struct Chi {
-  double c, c1, c2;
-};
-Chi chi_of(double d, double eps) {
-  const double r = std::sqrt(eps * eps + d * d);
-  const double r_minus_d = d >= 0 ? eps * eps / (r + d) : r - d;
-  const double c = d >= 0 ? 0.5 * (d + r) : eps * eps / (2.0 * r_minus_d);
-  return {c, c / r, c * r_minus_d / (r * r * r)};
-}
-
-// chi(D, eps) alone, the same bits as chi_of(d, eps).c.
-double chi_value(double d, double eps) {
-  const double r = std::sqrt(eps * eps + d * d);
-  return d >= 0 ? 0.5 * (d + r) : eps * eps / (2.0 * (r - d));
-}
-
 // Per local corner lv, the frames that depend on it (ascending) and the
 // corner's coefficients in them: hex_frame_uses / hex_frame_coeff looked up
 // once instead of per frame and call.
@@ -116,10 +100,7 @@ std::array<CornerFrames, 8> make_corner_frames() {
 
 // One frame's barrier f(J).
 double frame_barrier(const Eigen::Matrix3d& j, double eps, double lambda) {
-  const double t = j.squaredNorm();
-  const double d = j.determinant();
-  const double c = chi_value(d, eps);
-  return t / portable_cbrt(c * c) + lambda * (d * d + 1.0) / c;
+  return barrier_value(j.squaredNorm(), j.determinant(), eps, lambda);
 }
 
 struct Untangler {
@@ -224,30 +205,20 @@ struct Untangler {
         const Eigen::Matrix3d j = hex_frame_matrix(p, cf.frame[f]) * inv_s;
         const double t = j.squaredNorm();
         const double d = j.determinant();
-        const Chi ch = kDerivatives ? chi_of(d, eps) : Chi{chi_value(d, eps), 0.0, 0.0};
-        const double phi = 1.0 / portable_cbrt(ch.c * ch.c);  // chi^(-2/3), same bits in wasm
-        const double psi = (d * d + 1.0) / ch.c;
-        e += t * phi + lambda * psi;
-        if constexpr (kDerivatives) {
+        if constexpr (!kDerivatives) {
+          const double c = chi_value(d, eps);
+          e += t * (1.0 / portable_cbrt(c * c)) + lambda * ((d * d + 1.0) / c);
+        } else {
+          const BarrierTerms bt = barrier_terms(t, d, eps, lambda);
+          e += bt.f;
           // J = J0 + u g^T with u = pos / s: det J is affine in u with slope
           // a = cof(J) g, tr(J^T J) has gradient b = 2 J g and Hessian 2|g|^2 I.
           const Eigen::Vector3d& g = cf.coeff[f];
           const Eigen::Vector3d a = cofactor(j) * g;
           const Eigen::Vector3d b = 2.0 * j * g;
-          // phi' = -(2/3) phi chi'/chi, phi'' = (10/9) phi chi'^2/chi^2 - (2/3) phi chi''/chi
-          // ((2/3) phi / chi computed once: negating it is exact).
-          const double q = (2.0 / 3.0) * phi / ch.c;
-          const double phi1 = -q * ch.c1;
-          const double phi2 = (10.0 / 9.0) * phi / (ch.c * ch.c) * ch.c1 * ch.c1 - q * ch.c2;
-          const double psi1 = 2.0 * d / ch.c - (d * d + 1.0) * ch.c1 / (ch.c * ch.c);
-          const double psi2 = 2.0 / ch.c - 4.0 * d * ch.c1 / (ch.c * ch.c) +
-                              (d * d + 1.0) * (2.0 * ch.c1 * ch.c1 / (ch.c * ch.c * ch.c) -
-                                               ch.c2 / (ch.c * ch.c));
-          const double s1 = t * phi1 + lambda * psi1;
-          *grad += (phi * b + s1 * a) * inv_s;
-          Eigen::Matrix3d hu = (t * phi2 + lambda * psi2) * (a * a.transpose()) +
-                               phi1 * (a * b.transpose() + b * a.transpose());
-          hu.diagonal().array() += 2.0 * cf.coeff_sq[f] * phi;
+          *grad += (bt.phi * b + bt.s1 * a) * inv_s;
+          Eigen::Matrix3d hu = bt.s2 * (a * a.transpose()) + bt.phi1 * (a * b.transpose() + b * a.transpose());
+          hu.diagonal().array() += 2.0 * cf.coeff_sq[f] * bt.phi;
           *hess += hu * (inv_s * inv_s);
         }
       }

@@ -133,8 +133,6 @@ void add_untangle(std::vector<OptionSpec>& r) {
                       "untangle outer iterations"));
   r.push_back(integer("untangle-sweeps", u, 1, HF_INTEGER(untangle_sweeps),
                       "vertex Newton sweeps per outer iteration, at most"));
-  r.push_back(boolean("untangle-newton", u, HF_BOOL(untangle_newton),
-                      "a global Newton step over the interior vertices each outer iteration"));
   r.push_back(number("untangle-lambda", u, 0, false, kInf, true, HF_NUMBER(untangle_lambda),
                      "weight of the untangler's volume term"));
   r.push_back(integer("untangle-rings", u, 0, HF_INTEGER(untangle_rings),

@@ -60,10 +60,6 @@ struct Options {
   // Untangle stage.
   int untangle_max_iter = 200;    // outer iterations (eps updates)
   int untangle_sweeps = 1;        // vertex Newton sweeps per outer iteration (at most)
-  // Each outer iteration starts with one global Newton step over the free
-  // interior vertices of the region (optimize/untangle_newton.h); the
-  // vertex sweeps then move the boundary vertices that may move.
-  bool untangle_newton = false;
   double untangle_lambda = 1.0;   // weight of the volume term (det^2 + 1) / chi
   // Hexes within this many layers of an inverted one are worked on (more
   // when the stage makes no progress); the rest of the mesh stays put.

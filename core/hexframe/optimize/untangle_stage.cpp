@@ -14,7 +14,6 @@
 #include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/optimize/untangle_barrier.h"
-#include "hexframe/optimize/untangle_newton.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/portable_cbrt.h"
@@ -137,11 +136,6 @@ struct Untangler {
   // of its own entity (OffSurfaceBound); null when no vertex is released
   // off the surface.
   const std::vector<OffSurfaceBound>* free_bound = nullptr;
-  // The global Newton step over the region's interior vertices
-  // (Options::untangle_newton); null when off. The sweeps then visit only
-  // the other vertices.
-  std::unique_ptr<BarrierNewton> newton;
-  long long cg_iterations = 0;
 
   Untangler(const StageInput& input, const BoundaryClasses& cls, std::vector<Eigen::Vector3d>& points)
       : in(input), classes(cls), x(points) {}
@@ -336,33 +330,6 @@ struct Untangler {
       if (vert_in[v]) dirty[v] = 1;
   }
 
-  // Whether the global Newton step moves v (rather than the sweeps).
-  bool newton_moves(int v) const {
-    return newton && classes.vert_class[v] == VertClass::Interior &&
-           !(free_bound && (*free_bound)[v].limit > 0);
-  }
-
-  // One global Newton step over the dirty interior vertices; the stars of
-  // those that moved are marked for the next iteration. Returns the energy
-  // change and the number of free vertices.
-  double newton_step(int& nfree) {
-    std::vector<int> fv;
-    for (int v : movable)
-      if (dirty[v] && newton_moves(v)) fv.push_back(v);
-    nfree = static_cast<int>(fv.size());
-    if (fv.empty()) return 0;
-    for (int v : fv) dirty[v] = 0;
-    std::vector<Eigen::Vector3d> before(fv.size());
-    for (std::size_t i = 0; i < fv.size(); ++i) before[i] = x[fv[i]];
-    newton->set_free(fv);
-    const NewtonStepInfo info = newton->step(x, eps, lambda, vert_size, *pool);
-    cg_iterations += info.cg_iterations;
-    if (!info.moved) return 0;
-    for (std::size_t i = 0; i < fv.size(); ++i)
-      if ((x[fv[i]] - before[i]).norm() > kMoveTol * vert_size[fv[i]]) mark_star(fv[i]);
-    return info.energy_change;
-  }
-
   // One sweep over the dirty movable vertices: greedily coloured in index
   // order so that no two vertices of a colour share a hex
   // (analysis/vertex_colouring.h), the colours in turn, the vertices of one
@@ -374,7 +341,7 @@ struct Untangler {
   double sweep(int& nvisited) {
     std::vector<int> verts;
     for (int v : movable)
-      if (dirty[v] && !newton_moves(v)) verts.push_back(v);
+      if (dirty[v]) verts.push_back(v);
     nvisited = static_cast<int>(verts.size());
     colour_by_hexes(verts, in.topo, hex_colours, sweep_classes);
     sweep_de.assign(verts.size(), 0.0);
@@ -434,7 +401,6 @@ struct Untangler {
     }
     dirty.assign(nv, 0);
     hex_colours.assign(nh, 0);
-    if (in.options.untangle_newton) newton = std::make_unique<BarrierNewton>(mesh, in.topo, inv_hex_size);
   }
 };
 
@@ -468,8 +434,6 @@ struct PassOutcome {
   double min_sj = 0;
   bool cancelled = false;
   long long solves = 0;  // vertex Newton solves (sweep visits)
-  long long newton_vertices = 0;  // free vertices of the global Newton steps, summed
-  long long cg_iterations = 0;    // of those steps' solves
   std::string note;
 };
 
@@ -514,12 +478,9 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
     const double e_prev = energy;
     double de_first = 0;
     for (int s = 0; s < sweeps; ++s) {
-      int nvisited = 0, nfree = 0;
-      double de = u.newton ? u.newton_step(nfree) : 0.0;
-      de += u.sweep(nvisited);
+      int nvisited = 0;
+      const double de = u.sweep(nvisited);
       out.solves += nvisited;
-      out.newton_vertices += nfree;
-      nvisited += nfree;
       energy += de;
       if (s == 0) de_first = de;
       // Later sweeps only revisit the neighbours of vertices that moved;
@@ -569,7 +530,6 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
     energy = u.total_energy(dmin);
     u.mark_region(rings);
   }
-  out.cg_iterations = u.cg_iterations;
   if (out.inverted > best_count || (out.inverted == best_count && out.min_sj < best_sj)) {
     points = best_points;
     out.inverted = best_count;
@@ -617,8 +577,6 @@ struct RescueOutcome {
   PassOutcome pass;
   int iterations = 0;
   long long solves = 0;
-  long long newton_vertices = 0;
-  long long cg_iterations = 0;
   std::string note;
 };
 
@@ -694,8 +652,6 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
                                   level >= 2 ? budget : kPatience, level >= 2 ? 0 : kHopeless);
     res.iterations += b.iterations;
     res.solves += b.solves;
-    res.newton_vertices += b.newton_vertices;
-    res.cg_iterations += b.cg_iterations;
     const bool better = b.inverted < res.pass.inverted ||
                         (b.inverted == res.pass.inverted && b.min_sj > res.pass.min_sj);
     res.note += std::string(res.note.empty() ? "" : "; ") + level_name[level] + " (" +
@@ -744,15 +700,11 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   result.cancelled = b.cancelled;
   result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
   const long long solves = a.solves + b.solves;
-  const long long newton_vertices = a.newton_vertices + b.newton_vertices;
-  const long long cg_iterations = a.cg_iterations + b.cg_iterations;
   if (b.inverted < a.inverted || (b.inverted == a.inverted && b.min_sj > a.min_sj)) {
     points = retry;
     a = b;
   }
   a.solves = solves;
-  a.newton_vertices = newton_vertices;
-  a.cg_iterations = cg_iterations;
   return a;
 }
 
@@ -775,7 +727,7 @@ class UntangleStage : public Stage {
     const int max_iter = std::max(0, in.options.untangle_max_iter);
     const bool rescue = in.options.boundary.mode == BoundaryMode::Features && in.options.untangle_rescue;
     PassOutcome a;
-    long long solves = 0, newton_vertices = 0, cg_iterations = 0;
+    long long solves = 0;
     if (rescue && in.options.untangle_rescue_only) {
       a.inverted = inverted0;
       a.min_sj = min_sj;
@@ -783,25 +735,18 @@ class UntangleStage : public Stage {
     } else {
       a = pinned_then_sliding(in, points, max_iter, result);
       solves = a.solves;
-      newton_vertices = a.newton_vertices;
-      cg_iterations = a.cg_iterations;
     }
     if (a.inverted > 0 && !a.cancelled && rescue) {
       RescueOutcome r = boundary_rescue(in, points, a, result.iterations,
                                         result.iterations + 3 * max_iter);
       result.iterations += r.iterations;
       solves += r.solves;
-      newton_vertices += r.newton_vertices;
-      cg_iterations += r.cg_iterations;
       result.cancelled = result.cancelled || r.pass.cancelled;
       if (!r.note.empty()) result.note += "; rescue: " + r.note;
       a = r.pass;
     }
     if (a.inverted > 0) result.note += ": " + std::to_string(a.inverted) + " inverted remain";
     result.note += "; " + std::to_string(solves) + " vertex solves";
-    if (in.options.untangle_newton)
-      result.note += ", Newton steps over " + std::to_string(newton_vertices) + " vertices with " +
-                     std::to_string(cg_iterations) + " CG iterations";
     return result;
   }
 };

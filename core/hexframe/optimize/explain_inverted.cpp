@@ -18,29 +18,28 @@ bool vert_pinned(const BoundaryClasses& classes, int v, bool corners_move) {
   return c == VertClass::Fixed || (c == VertClass::Corner && !corners_move);
 }
 
-// Whether some frame of hex h with det <= 0 has only pinned vertices.
-bool hex_has_pinned_bad_frame(const HexMesh& mesh, const BoundaryClasses& classes,
-                              const std::vector<Eigen::Vector3d>& points, int h, bool corners_move) {
+}  // namespace
+
+bool has_still_inverted_frame(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points, int h,
+                              const std::vector<std::uint8_t>& still) {
   const auto& hv = mesh.hexes[h];
   std::array<Eigen::Vector3d, 8> p;
   for (int lv = 0; lv < 8; ++lv) p[lv] = points[hv[lv]];
   for (int f = 0; f < 9; ++f) {
     bool degenerate = false;
     if (hex_frame_sj(p, f, degenerate) > 0) continue;
-    bool pinned = true;
+    bool all_still = true;
     if (f == 0) {
-      for (int lv = 0; lv < 8 && pinned; ++lv) pinned = vert_pinned(classes, hv[lv], corners_move);
+      for (int lv = 0; lv < 8 && all_still; ++lv) all_still = still[hv[lv]] != 0;
     } else {
       const int lv = f - 1;
-      pinned = vert_pinned(classes, hv[lv], corners_move);
-      for (int k : kHexCornerFrame[lv]) pinned = pinned && vert_pinned(classes, hv[k], corners_move);
+      all_still = still[hv[lv]] != 0;
+      for (int k : kHexCornerFrame[lv]) all_still = all_still && still[hv[k]] != 0;
     }
-    if (pinned) return true;
+    if (all_still) return true;
   }
   return false;
 }
-
-}  // namespace
 
 std::vector<InvertedHex> explain_inverted(const HexMesh& mesh, const HexTopology& topo,
                                           const BoundaryClasses& classes,
@@ -48,6 +47,8 @@ std::vector<InvertedHex> explain_inverted(const HexMesh& mesh, const HexTopology
                                           const std::vector<double>& sj, bool corners_move,
                                           const std::vector<double>& vert_deviation, double bound) {
   std::vector<InvertedHex> out;
+  std::vector<std::uint8_t> pinned(mesh.nverts(), 0);
+  for (int v = 0; v < mesh.nverts(); ++v) pinned[v] = vert_pinned(classes, v, corners_move);
   std::vector<int> folded;
   bool folded_done = false;
   for (int h = 0; h < mesh.nhexes(); ++h) {
@@ -58,7 +59,7 @@ std::vector<InvertedHex> explain_inverted(const HexMesh& mesh, const HexTopology
     }
     InvertedHex e;
     e.hex = h;
-    if (hex_has_pinned_bad_frame(mesh, classes, points, h, corners_move)) {
+    if (has_still_inverted_frame(mesh, points, h, pinned)) {
       e.reason = InvertedReason::Pinned;
     } else if (std::binary_search(folded.begin(), folded.end(), h)) {
       e.reason = InvertedReason::Folded;

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,5 +39,10 @@ std::vector<InvertedHex> explain_inverted(const HexMesh& mesh, const HexTopology
                                           const std::vector<double>& sj, bool corners_move,
                                           const std::vector<double>& vert_deviation, double bound);
 
+// Whether some frame of hex h (Verdict's nine) with SJ <= 0 has only
+// vertices with still[v] != 0: no move of the other vertices changes it.
+// The untangler stops a pass when every inverted hex has one.
+bool has_still_inverted_frame(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& points, int h,
+                              const std::vector<std::uint8_t>& still);
 
 }  // namespace hexframe

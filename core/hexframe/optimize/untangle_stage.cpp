@@ -10,8 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "hexframe/analysis/folded_hexes.h"
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_colouring.h"
+#include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/optimize/untangle_barrier.h"
 #include "hexframe/util/assert.h"
@@ -464,6 +466,21 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   u.eps = dmin < kChiStart ? 2.0 * std::sqrt(kChiStart * (kChiStart - dmin)) : kEpsFloor;
   double energy = u.total_energy(dmin);
   int rings = std::max(0, in.options.untangle_rings);
+  // The pass is stuck when every inverted hex has an inverted frame of
+  // vertices it cannot move, or is folded on a patch (analysis/
+  // folded_hexes.h) while the boundary stays on the surface (no
+  // free_bound): then only a later pass that releases more can help.
+  std::vector<std::uint8_t> still(in.mesh.nverts(), 1);
+  for (int v : u.movable) still[v] = 0;
+  const std::vector<int> folded =
+      free_bound ? std::vector<int>{} : folded_hexes(in.mesh, in.topo, in.classes);
+  const auto all_stuck = [&] {
+    for (int h = 0; h < in.mesh.nhexes(); ++h)
+      if (u.hex_dmin[h] <= 0 && !has_still_inverted_frame(in.mesh, points, h, still) &&
+          !std::binary_search(folded.begin(), folded.end(), h))
+        return false;
+    return true;
+  };
   u.mark_region(rings);
 
   const int max_iter =
@@ -512,6 +529,10 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
     }
     if (out.inverted == 0) {
       out.note = "untangled";
+      break;
+    }
+    if (out.inverted <= best_count && all_stuck()) {
+      out.note = "stuck (each inverted hex is folded on its patch or has an inverted frame of vertices held still)";
       break;
     }
     // Progress: fewer inverted, or the worst determinant up by 1 %.

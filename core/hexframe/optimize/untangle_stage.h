@@ -45,8 +45,12 @@
 // Stops (StageResult::note says which) as soon as no hex is inverted (polish
 // improves quality afterwards); after untangle_max_iter outer iterations
 // per pass; after 20 outer iterations without fewer inverted hexes or a 1 %
-// rise of dmin (the rescue's last level runs its whole budget); or when StageInput::progress (called after every outer
-// iteration) returns false. It returns the best iterate seen (fewest
+// rise of dmin (the rescue's last level runs its whole budget); as soon as
+// the pass is stuck: every inverted hex has an inverted frame of vertices
+// the pass cannot move, or, while the boundary stays on the surface, is
+// folded on a patch (analysis/folded_hexes.h), so only a later pass can
+// help; or when StageInput::progress (called after every outer iteration)
+// returns false. It returns the best iterate seen (fewest
 // inverted, then highest min SJ), so it never ends with more inverted hexes
 // than it started with. A mesh with nothing inverted is returned unchanged.
 // Options: untangle_max_iter, untangle_sweeps (sweeps per outer iteration),

@@ -156,6 +156,22 @@ TEST(UntangleStage, NoteCountsVertexSolves) {
   EXPECT_EQ(valid.run(*make_untangle_stage(), same).note, "not needed: no inverted hex");
 }
 
+// A corner frame of four pinned boundary vertices turned inside out: no move
+// can fix it, so the pass stops once the rest is untangled instead of
+// waiting out its patience (20 iterations without progress).
+TEST(UntangleStage, StopsWhenEveryInvertedHexIsStuck) {
+  GridCase g(3, true);
+  g.options.boundary.mode = BoundaryMode::Corners;  // pinned, no rescue
+  g.mesh.points[1] = Eigen::Vector3d(-0.5, 0, 0);  // vertex (1, 0, 0), on an edge
+  ASSERT_LE(hex_scaled_jacobian(g.mesh, g.mesh.points, 0), 0);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_NE(r.note.find("stuck"), std::string::npos) << r.note;
+  EXPECT_LT(r.iterations, 20) << r.note;
+  EXPECT_LE(hex_scaled_jacobian(g.mesh, points, 0), 0);
+  EXPECT_EQ(inverted_count(g.mesh, points), 1) << r.note;
+}
+
 TEST(UntangleStage, UntanglesHeavilyPerturbedGrid) {
   for (unsigned seed : {1u, 2u, 3u}) {
     GridCase g(5, /*corners_only=*/true);

@@ -40,6 +40,10 @@ constexpr double kChiStart = 0.1;
 // iterations), and kPatience iterations without a new best would give up
 // while it is still converging.
 constexpr int kPatience = 20;
+// The first pass (boundary pinned) gives up sooner: what it cannot untangle
+// usually needs the boundary to move, and the later passes start from its
+// best iterate either way.
+constexpr int kPinnedPatience = 10;
 // The rescue's corner and feature levels give up after this many outer
 // iterations without a better iterate while none has had fewer inverted
 // hexes than the level started with: then it cannot release what the
@@ -706,7 +710,8 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   bool slides = false;
   for (VertClass c : in.classes.vert_class) slides |= c == VertClass::Surface || c == VertClass::Feature;
   PassOutcome a =
-      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter);
+      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter,
+                    -1, nullptr, slides ? kPinnedPatience : kPatience);
   result.iterations = a.iterations;
   result.cancelled = a.cancelled;
   result.note = a.note + (slides ? " (boundary pinned)" : "");

@@ -45,7 +45,8 @@
 // Stops (StageResult::note says which) as soon as no hex is inverted (polish
 // improves quality afterwards); after untangle_max_iter outer iterations
 // per pass; after 20 outer iterations without fewer inverted hexes or a 1 %
-// rise of dmin (the rescue's last level runs its whole budget); as soon as
+// rise of dmin (10 in the pinned pass when a sliding pass follows; the
+// rescue's last level runs its whole budget); as soon as
 // the pass is stuck: every inverted hex has an inverted frame of vertices
 // the pass cannot move, or, while the boundary stays on the surface, is
 // folded on a patch (analysis/folded_hexes.h), so only a later pass can

@@ -12,6 +12,7 @@
 
 #include "hexframe/analysis/folded_hexes.h"
 #include "hexframe/analysis/quality.h"
+#include "hexframe/analysis/vertex_rings.h"
 #include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/hex_jacobian.h"
@@ -319,21 +320,12 @@ struct Untangler {
   // (Verdict SJ <= 0), grown by `rings` layers of hexes sharing a vertex.
   // The rest of the mesh is left as it is.
   void mark_region(int rings) {
-    const HexMesh& mesh = in.mesh;
-    std::vector<std::uint8_t> vert_in(mesh.nverts(), 0);
-    for (int h = 0; h < mesh.nhexes(); ++h)
-      if (hex_dmin[h] <= 0)
-        for (int v : mesh.hexes[h]) vert_in[v] = 1;
-    for (int r = 0; r < rings; ++r) {
-      std::vector<std::uint8_t> next = vert_in;
-      for (int v = 0; v < mesh.nverts(); ++v)
-        if (vert_in[v])
-          for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
-            for (int w : mesh.hexes[in.topo.vert_hexes[i]]) next[w] = 1;
-      vert_in.swap(next);
-    }
-    for (int v = 0; v < mesh.nverts(); ++v)
-      if (vert_in[v]) dirty[v] = 1;
+    std::vector<int> inverted;
+    for (int h = 0; h < in.mesh.nhexes(); ++h)
+      if (hex_dmin[h] <= 0) inverted.push_back(h);
+    const std::vector<std::uint8_t> region = vertex_rings(in.mesh, in.topo, inverted, rings);
+    for (int v = 0; v < in.mesh.nverts(); ++v)
+      if (region[v]) dirty[v] = 1;
   }
 
   // One sweep over the dirty movable vertices: greedily coloured in index
@@ -567,21 +559,10 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
 // of hexes sharing a vertex.
 std::vector<std::uint8_t> inverted_neighbourhood(const StageInput& in,
                                                  const std::vector<Eigen::Vector3d>& x, int rings) {
-  const HexMesh& mesh = in.mesh;
-  std::vector<std::uint8_t> in_region(mesh.nverts(), 0);
-  for (int h = 0; h < mesh.nhexes(); ++h)
-    if (hex_scaled_jacobian(mesh, x, h) <= 0)
-      for (int v : mesh.hexes[h]) in_region[v] = 1;
-  for (int r = 0; r < rings; ++r) {
-    std::vector<std::uint8_t> next = in_region;
-    for (int v = 0; v < mesh.nverts(); ++v) {
-      if (!in_region[v]) continue;
-      for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
-        for (int w : mesh.hexes[in.topo.vert_hexes[i]]) next[w] = 1;
-    }
-    in_region.swap(next);
-  }
-  return in_region;
+  std::vector<int> inverted;
+  for (int h = 0; h < in.mesh.nhexes(); ++h)
+    if (hex_scaled_jacobian(in.mesh, x, h) <= 0) inverted.push_back(h);
+  return vertex_rings(in.mesh, in.topo, inverted, rings);
 }
 
 // Boundary rescue, when hexes stay inverted with the boundary on its

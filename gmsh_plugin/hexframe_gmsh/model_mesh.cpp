@@ -55,29 +55,34 @@ class SurfaceAdjacency {
   std::unordered_map<long, std::set<int>> cache_;
 };
 
-}  // namespace
-
-EntityRef resolve_parent(int dim, int tag) {
-  EntityRef e{dim, tag};
-  for (int guard = 0; guard < 8; ++guard) {
-    int pdim = -1, ptag = -1;
-    gmsh_call("getParent", [&] { ::gmsh::model::getParent(e.dim, e.tag, pdim, ptag); });
-    if (pdim < 0 || ptag < 0) break;
-    e = {pdim, ptag};
+// Dense vertex id per Gmsh node tag (-1: not a node of a hexahedron).
+class NodeIndex {
+ public:
+  explicit NodeIndex(const std::vector<std::size_t>& tags) {
+    index_.reserve(2 * tags.size());
+    for (std::size_t v = 0; v < tags.size(); ++v) index_.emplace(tags[v], static_cast<int>(v));
   }
-  return e;
-}
+  int of(std::size_t tag) const {
+    auto it = index_.find(tag);
+    return it == index_.end() ? -1 : it->second;
+  }
 
-ModelMesh read_model_mesh() {
-  require_gmsh_initialized();
-  ModelMesh mm;
-  HexMesh& mesh = mm.mesh;
+ private:
+  std::unordered_map<std::size_t, int> index_;
+};
 
-  // 1. Hexes per volume entity (hex_tags = resolved volume).
+// The 8-node hexahedra of every volume entity: 8 node tags each, and the
+// resolved volume they belong to.
+struct HexList {
+  std::vector<std::size_t> nodes;
+  std::vector<int> volume;
+};
+
+// Step 1: hexes per volume entity (hex_tags = resolved volume).
+HexList read_hexes() {
   ::gmsh::vectorpair volumes;
   gmsh_call("getEntities", [&] { ::gmsh::model::getEntities(volumes, 3); });
-  std::vector<std::size_t> hex_nodes;
-  std::vector<int> hex_volume;
+  HexList hexes;
   for (const auto& [dim, tag] : volumes) {
     std::vector<std::size_t> etags, ntags;
     gmsh_call("getElementsByType",
@@ -85,10 +90,10 @@ ModelMesh read_model_mesh() {
     if (ntags.size() != 8 * etags.size())
       throw Error("gmsh: volume " + std::to_string(tag) + ": hexahedron node list is not 8 per element");
     const int vol = resolve_parent(dim, tag).tag;
-    hex_nodes.insert(hex_nodes.end(), ntags.begin(), ntags.end());
-    hex_volume.insert(hex_volume.end(), etags.size(), vol);
+    hexes.nodes.insert(hexes.nodes.end(), ntags.begin(), ntags.end());
+    hexes.volume.insert(hexes.volume.end(), etags.size(), vol);
   }
-  if (hex_nodes.empty()) {
+  if (hexes.nodes.empty()) {
     std::vector<int> types;
     gmsh_call("getElementTypes", [&] { ::gmsh::model::mesh::getElementTypes(types, 3); });
     const bool high_order = std::any_of(types.begin(), types.end(),
@@ -97,26 +102,29 @@ ModelMesh read_model_mesh() {
                              "(set Mesh.ElementOrder=1)"
                            : "gmsh: the current model has no 8-node hexahedra (element type 5)");
   }
+  return hexes;
+}
 
-  // 2. Dense vertex numbering in ascending node-tag order.
-  mm.node_tags = hex_nodes;
+// Step 2: dense vertex numbering in ascending node-tag order; fills
+// mm.node_tags, mesh.hexes and mesh.hex_tags.
+NodeIndex number_vertices(const HexList& hexes, ModelMesh& mm) {
+  mm.node_tags = hexes.nodes;
   std::sort(mm.node_tags.begin(), mm.node_tags.end());
   mm.node_tags.erase(std::unique(mm.node_tags.begin(), mm.node_tags.end()), mm.node_tags.end());
+  NodeIndex index(mm.node_tags);
+  HexMesh& mesh = mm.mesh;
+  mesh.hexes.resize(hexes.volume.size());
+  mesh.hex_tags = hexes.volume;
+  for (std::size_t h = 0; h < hexes.volume.size(); ++h)
+    for (int lv = 0; lv < 8; ++lv) mesh.hexes[h][lv] = index.of(hexes.nodes[8 * h + lv]);
+  return index;
+}
+
+// Step 3: positions and classification from the entities the nodes are on;
+// a node on no entity is asked for its position alone.
+void read_positions(const NodeIndex& index, ModelMesh& mm) {
   const int nverts = static_cast<int>(mm.node_tags.size());
-  std::unordered_map<std::size_t, int> index;
-  index.reserve(2 * mm.node_tags.size());
-  for (int v = 0; v < nverts; ++v) index.emplace(mm.node_tags[v], v);
-  auto vert_of = [&](std::size_t tag) {
-    auto it = index.find(tag);
-    return it == index.end() ? -1 : it->second;
-  };
-
-  mesh.hexes.resize(hex_volume.size());
-  mesh.hex_tags = hex_volume;
-  for (std::size_t h = 0; h < hex_volume.size(); ++h)
-    for (int lv = 0; lv < 8; ++lv) mesh.hexes[h][lv] = vert_of(hex_nodes[8 * h + lv]);
-
-  // 3. Positions and classification from the entities the nodes are on.
+  HexMesh& mesh = mm.mesh;
   mesh.points.assign(nverts, Eigen::Vector3d::Zero());
   mm.entity.assign(nverts, EntityRef{});
   ::gmsh::vectorpair entities;
@@ -131,7 +139,7 @@ ModelMesh read_model_mesh() {
     const EntityRef parent = resolve_parent(dim, tag);
     if (parent.dim != dim || parent.tag != tag) mm.partitioned = true;
     for (std::size_t i = 0; i < ntags.size(); ++i) {
-      const int v = vert_of(ntags[i]);
+      const int v = index.of(ntags[i]);
       if (v < 0) continue;
       mesh.points[v] = {coord[3 * i], coord[3 * i + 1], coord[3 * i + 2]};
       mm.entity[v] = parent;
@@ -143,40 +151,44 @@ ModelMesh read_model_mesh() {
     gmsh_call("getNode", [&] { ::gmsh::model::mesh::getNode(mm.node_tags[v], coord, param); });
     if (coord.size() >= 3) mesh.points[v] = {coord[0], coord[1], coord[2]};
   }
+}
 
-  // 4. Nodes shared with non-hex 3D elements are locked.
-  mesh.locked.assign(nverts, 0);
-  {
-    std::vector<int> types;
-    gmsh_call("getElementTypes", [&] { ::gmsh::model::mesh::getElementTypes(types, 3); });
-    for (int type : types) {
-      if (type == kHex8) continue;
-      std::vector<std::size_t> etags, ntags;
-      gmsh_call("getElementsByType",
-                [&] { ::gmsh::model::mesh::getElementsByType(type, etags, ntags, -1); });
-      for (std::size_t t : ntags) {
-        const int v = vert_of(t);
-        if (v >= 0 && !mesh.locked[v]) {
-          mesh.locked[v] = 1;
-          ++mm.nlocked;
-        }
+// Step 4: nodes shared with non-hex 3D elements are locked.
+void lock_mixed_nodes(const NodeIndex& index, ModelMesh& mm) {
+  HexMesh& mesh = mm.mesh;
+  mesh.locked.assign(mm.node_tags.size(), 0);
+  std::vector<int> types;
+  gmsh_call("getElementTypes", [&] { ::gmsh::model::mesh::getElementTypes(types, 3); });
+  for (int type : types) {
+    if (type == kHex8) continue;
+    std::vector<std::size_t> etags, ntags;
+    gmsh_call("getElementsByType",
+              [&] { ::gmsh::model::mesh::getElementsByType(type, etags, ntags, -1); });
+    for (std::size_t t : ntags) {
+      const int v = index.of(t);
+      if (v >= 0 && !mesh.locked[v]) {
+        mesh.locked[v] = 1;
+        ++mm.nlocked;
       }
     }
   }
+}
 
-  validate_mesh(mesh, "gmsh model");
-  mm.topo = build_topology(mesh, "gmsh model");
-
-  Eigen::Vector3d lo = mesh.points[0], hi = mesh.points[0];
-  for (const auto& p : mesh.points) {
+double bounding_diagonal(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  mm.diagonal = (hi - lo).norm();
+  return (hi - lo).norm();
+}
 
-  // 5. Classes.
+// Step 5: a class per vertex from its entity; dense curve and patch ids in
+// vertex order (patch_ids: surface tag -> patch id, continued by step 6).
+void classify_vertices(std::map<int, int>& patch_ids, ModelMesh& mm) {
   BoundaryClasses& bc = mm.classes;
-  std::map<int, int> patch_ids, curve_ids;
+  const int nverts = mm.mesh.nverts();
+  std::map<int, int> curve_ids;
   bc.vert_class.assign(nverts, VertClass::Interior);
   bc.vert_entity.assign(nverts, -1);
   for (int v = 0; v < nverts; ++v) {
@@ -195,71 +207,82 @@ ModelMesh read_model_mesh() {
     } else {
       c = VertClass::Fixed;
     }
-    if (mesh.locked[v]) {
+    if (mm.mesh.locked[v]) {
       c = VertClass::Fixed;
       bc.vert_entity[v] = -1;
     }
     bc.vert_class[v] = c;
   }
+}
 
-  // 6. A surface patch per boundary quad.
+// The surface, among `candidates`, nearest to the centre of quad `verts`
+// (CAD query; a discrete surface answers zeros and simply loses); the first
+// candidate when none answers.
+int nearest_surface(const std::set<int>& candidates, const std::array<int, 4>& verts,
+                    const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int v : verts) c += points[v] / 4.0;
+  double best = std::numeric_limits<double>::infinity();
+  int surface = -1;
+  for (int s : candidates) {
+    std::vector<double> closest, uv;
+    try {
+      gmsh_call("getClosestPoint", [&] {
+        ::gmsh::model::getClosestPoint(2, s, {c.x(), c.y(), c.z()}, closest, uv);
+      });
+    } catch (const Error&) {
+      continue;
+    }
+    if (closest.size() < 3) continue;
+    const double d = (Eigen::Vector3d(closest[0], closest[1], closest[2]) - c).norm();
+    if (d < best) {
+      best = d;
+      surface = s;
+    }
+  }
+  return surface < 0 ? *candidates.begin() : surface;
+}
+
+// The Gmsh surface a boundary quad lies on (-1: none): the one most of its
+// surface nodes are on; else the one adjacent to the entities of all four.
+int quad_surface(const std::array<int, 4>& verts, const ModelMesh& mm, SurfaceAdjacency& adjacency) {
+  std::map<int, int> votes;
+  for (int v : verts)
+    if (mm.entity[v].dim == 2) ++votes[mm.entity[v].tag];
+  if (!votes.empty())
+    return std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
+             return a.second < b.second;
+           })->first;
+  std::set<int> common;
+  bool first = true;
+  for (int v : verts) {
+    const EntityRef e = mm.entity[v];
+    if (e.dim < 0 || e.dim > 2) continue;
+    const std::set<int>& s = adjacency.of(e);
+    if (first) {
+      common = s;
+      first = false;
+    } else {
+      std::set<int> both;
+      std::set_intersection(common.begin(), common.end(), s.begin(), s.end(),
+                            std::inserter(both, both.begin()));
+      common.swap(both);
+    }
+  }
+  if (common.empty()) return -1;
+  if (common.size() == 1) return *common.begin();
+  return nearest_surface(common, verts, mm.mesh.points);
+}
+
+// Step 6: a surface patch per boundary quad; quads on no surface share one
+// orphan patch (patch_tag -1).
+void assign_quad_patches(std::map<int, int>& patch_ids, ModelMesh& mm) {
+  BoundaryClasses& bc = mm.classes;
   SurfaceAdjacency adjacency;
   int orphan_patch = -1;
   bc.quad_patch.assign(mm.topo.nboundary(), -1);
   for (int q = 0; q < mm.topo.nboundary(); ++q) {
-    const auto& verts = mm.topo.boundary[q].verts;
-    std::map<int, int> votes;
-    for (int v : verts)
-      if (mm.entity[v].dim == 2) ++votes[mm.entity[v].tag];
-    int surface = -1;
-    if (!votes.empty()) {
-      surface = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
-                  return a.second < b.second;
-                })->first;
-    } else {
-      std::set<int> common;
-      bool first = true;
-      for (int v : verts) {
-        const EntityRef e = mm.entity[v];
-        if (e.dim < 0 || e.dim > 2) continue;
-        const std::set<int>& s = adjacency.of(e);
-        if (first) {
-          common = s;
-          first = false;
-        } else {
-          std::set<int> both;
-          std::set_intersection(common.begin(), common.end(), s.begin(), s.end(),
-                                std::inserter(both, both.begin()));
-          common.swap(both);
-        }
-      }
-      if (common.size() == 1) {
-        surface = *common.begin();
-      } else if (common.size() > 1) {
-        // Nearest candidate to the quad centre (CAD query; a discrete surface
-        // answers zeros and simply loses).
-        Eigen::Vector3d c = Eigen::Vector3d::Zero();
-        for (int v : verts) c += mesh.points[v] / 4.0;
-        double best = std::numeric_limits<double>::infinity();
-        for (int s : common) {
-          std::vector<double> closest, uv;
-          try {
-            gmsh_call("getClosestPoint", [&] {
-              ::gmsh::model::getClosestPoint(2, s, {c.x(), c.y(), c.z()}, closest, uv);
-            });
-          } catch (const Error&) {
-            continue;
-          }
-          if (closest.size() < 3) continue;
-          const double d = (Eigen::Vector3d(closest[0], closest[1], closest[2]) - c).norm();
-          if (d < best) {
-            best = d;
-            surface = s;
-          }
-        }
-        if (surface < 0) surface = *common.begin();
-      }
-    }
+    const int surface = quad_surface(mm.topo.boundary[q].verts, mm, adjacency);
     if (surface >= 0) {
       bc.quad_patch[q] = dense_id(patch_ids, mm.patch_tag, surface);
     } else {
@@ -270,11 +293,12 @@ ModelMesh read_model_mesh() {
       bc.quad_patch[q] = orphan_patch;
     }
   }
-  bc.npatches = static_cast<int>(mm.patch_tag.size());
-  bc.ncurves = static_cast<int>(mm.curve_tag.size());
+}
 
-  // 7. Periodic entities: slaves follow their masters, so they are Fixed here.
-  std::vector<char> is_slave(nverts, 0);
+// Step 7: periodic entities: slaves follow their masters, so they are Fixed here.
+void link_periodic(const NodeIndex& index, ModelMesh& mm) {
+  BoundaryClasses& bc = mm.classes;
+  std::vector<char> is_slave(mm.node_tags.size(), 0);
   for (int dim = 0; dim <= 2; ++dim) {
     ::gmsh::vectorpair ents;
     gmsh_call("getEntities", [&] { ::gmsh::model::getEntities(ents, dim); });
@@ -294,7 +318,7 @@ ModelMesh read_model_mesh() {
       }
       int transform = -1;
       for (std::size_t i = 0; i < slaves.size(); ++i) {
-        const int s = vert_of(slaves[i]), m = vert_of(masters[i]);
+        const int s = index.of(slaves[i]), m = index.of(masters[i]);
         if (s < 0 || m < 0 || s == m || is_slave[s]) continue;
         if (transform < 0) {
           transform = static_cast<int>(mm.transforms.size());
@@ -307,6 +331,39 @@ ModelMesh read_model_mesh() {
       }
     }
   }
+}
+
+}  // namespace
+
+EntityRef resolve_parent(int dim, int tag) {
+  EntityRef e{dim, tag};
+  for (int guard = 0; guard < 8; ++guard) {
+    int pdim = -1, ptag = -1;
+    gmsh_call("getParent", [&] { ::gmsh::model::getParent(e.dim, e.tag, pdim, ptag); });
+    if (pdim < 0 || ptag < 0) break;
+    e = {pdim, ptag};
+  }
+  return e;
+}
+
+ModelMesh read_model_mesh() {
+  require_gmsh_initialized();
+  ModelMesh mm;
+  const HexList hexes = read_hexes();
+  const NodeIndex index = number_vertices(hexes, mm);
+  read_positions(index, mm);
+  lock_mixed_nodes(index, mm);
+
+  validate_mesh(mm.mesh, "gmsh model");
+  mm.topo = build_topology(mm.mesh, "gmsh model");
+  mm.diagonal = bounding_diagonal(mm.mesh.points);
+
+  std::map<int, int> patch_ids;
+  classify_vertices(patch_ids, mm);
+  assign_quad_patches(patch_ids, mm);
+  mm.classes.npatches = static_cast<int>(mm.patch_tag.size());
+  mm.classes.ncurves = static_cast<int>(mm.curve_tag.size());
+  link_periodic(index, mm);
   return mm;
 }
 

@@ -59,6 +59,50 @@ bool circumcircle(const Eigen::Vector3d& A, const Eigen::Vector3d& B, const Eige
   return true;
 }
 
+// A CAD answer that lies on the node it was asked for, with a usable direction.
+bool answers(const SurfacePoint& sp, const Eigen::Vector3d& p, double tol) {
+  return sp.point.allFinite() && (sp.point - p).norm() <= tol && sp.direction.allFinite() &&
+         sp.direction.norm() > 0.5;
+}
+
+// The Gmsh type of an entity ("Plane", "Line", ...), empty when Gmsh fails.
+std::string type_of(int dim, int tag) {
+  std::string type;
+  try {
+    gmsh_call("getType", [&] { ::gmsh::model::getType(dim, tag, type); });
+  } catch (const Error&) {
+  }
+  return type;
+}
+
+// Nodes known to lie on each patch/curve: their own nodes, and the vertices
+// of the boundary quads of each patch (up to kSamples of them); the boundary
+// quads of each patch.
+struct EntityNodes {
+  std::vector<std::vector<int>> patch_verts, curve_verts, patch_quads;
+};
+
+EntityNodes entity_nodes(const ModelMesh& mm) {
+  const BoundaryClasses& bc = mm.classes;
+  EntityNodes out;
+  out.patch_verts.resize(bc.npatches);
+  out.curve_verts.resize(bc.ncurves);
+  out.patch_quads.resize(bc.npatches);
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const EntityRef e = mm.entity[v];
+    if (e.dim == 2 && bc.vert_entity[v] >= 0) out.patch_verts[bc.vert_entity[v]].push_back(v);
+    if (e.dim == 1 && bc.vert_entity[v] >= 0) out.curve_verts[bc.vert_entity[v]].push_back(v);
+  }
+  for (int q = 0; q < mm.topo.nboundary(); ++q) {
+    const int patch = bc.quad_patch[q];
+    if (patch < 0) continue;
+    out.patch_quads[patch].push_back(q);
+    if (out.patch_verts[patch].size() < static_cast<std::size_t>(kSamples))
+      for (int v : mm.topo.boundary[q].verts) out.patch_verts[patch].push_back(v);
+  }
+  return out;
+}
+
 }  // namespace
 
 bool CadSurface::cad_patch(int tag, const Eigen::Vector3d& p, SurfacePoint& sp) const {
@@ -174,196 +218,185 @@ CadSurface::CadSurface(const ModelMesh& mm, int threads) : mm_(mm), reference_po
   patch_cad_.assign(bc.npatches, 1);
   curve_cad_.assign(bc.ncurves, 1);
   patch_sign_.assign(bc.npatches, 1);
-  curve_bounds_.assign(bc.ncurves, {0.0, 0.0});
-  for (int curve = 0; curve < bc.ncurves; ++curve) {
+  read_curve_bounds();
+  const EntityNodes nodes = entity_nodes(mm);
+  for (int patch = 0; patch < bc.npatches; ++patch)
+    probe_patch(patch, nodes.patch_verts[patch], nodes.patch_quads[patch], tol);
+  for (int curve = 0; curve < bc.ncurves; ++curve) probe_curve(curve, nodes.curve_verts[curve], tol);
+
+  // Closed forms, kept only when every sampled node agrees with them.
+  planes_.assign(bc.npatches, Plane{});
+  lines_.assign(bc.ncurves, Line{});
+  cylinders_.assign(bc.npatches, Cylinder{});
+  tori_.assign(bc.npatches, Torus{});
+  circles_.assign(bc.ncurves, Circle{});
+  for (int patch = 0; patch < bc.npatches; ++patch) fit_patch(patch, nodes.patch_verts[patch], tol);
+  for (int curve = 0; curve < bc.ncurves; ++curve) fit_line(curve, nodes.curve_verts[curve], tol);
+  for (int curve = 0; curve < bc.ncurves; ++curve) fit_circle(curve, nodes.curve_verts[curve], tol);
+
+  // Always built: it answers mesh-only entities, and CAD queries that fail
+  // (a point past the edge of a trimmed face) retry from its answer.
+  fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes, threads);
+}
+
+void CadSurface::read_curve_bounds() {
+  curve_bounds_.assign(mm_.classes.ncurves, {0.0, 0.0});
+  for (int curve = 0; curve < mm_.classes.ncurves; ++curve) {
     std::vector<double> lo, hi;
     try {
       gmsh_call("getParametrizationBounds", [&] {
-        ::gmsh::model::getParametrizationBounds(1, mm.curve_tag[curve], lo, hi);
+        ::gmsh::model::getParametrizationBounds(1, mm_.curve_tag[curve], lo, hi);
       });
     } catch (const Error&) {
     }
     if (lo.size() == 1 && hi.size() == 1) curve_bounds_[curve] = {lo[0], hi[0]};
   }
+}
 
-  // Nodes known to lie on each patch/curve: their own nodes, and the
-  // vertices of the boundary quads of each patch.
-  std::vector<std::vector<int>> patch_verts(bc.npatches), curve_verts(bc.ncurves);
-  std::vector<std::vector<int>> patch_quads(bc.npatches);
-  for (int v = 0; v < mm.mesh.nverts(); ++v) {
-    const EntityRef e = mm.entity[v];
-    if (e.dim == 2 && bc.vert_entity[v] >= 0) patch_verts[bc.vert_entity[v]].push_back(v);
-    if (e.dim == 1 && bc.vert_entity[v] >= 0) curve_verts[bc.vert_entity[v]].push_back(v);
+void CadSurface::probe_patch(int patch, const std::vector<int>& verts, const std::vector<int>& quads,
+                             double tol) {
+  const int tag = mm_.patch_tag[patch];
+  if (tag < 0 || verts.empty()) {
+    patch_cad_[patch] = 0;
+    return;
   }
-  for (int q = 0; q < mm.topo.nboundary(); ++q) {
-    const int patch = bc.quad_patch[q];
-    if (patch < 0) continue;
-    patch_quads[patch].push_back(q);
-    if (patch_verts[patch].size() < static_cast<std::size_t>(kSamples))
-      for (int v : mm.topo.boundary[q].verts) patch_verts[patch].push_back(v);
-  }
-
-  auto answers = [&](const SurfacePoint& sp, const Eigen::Vector3d& p) {
-    return sp.point.allFinite() && (sp.point - p).norm() <= tol && sp.direction.allFinite() &&
-           sp.direction.norm() > 0.5;
-  };
-  for (int patch = 0; patch < bc.npatches; ++patch) {
-    const int tag = mm.patch_tag[patch];
-    if (tag < 0 || patch_verts[patch].empty()) {
+  for (int v : spread(verts, kSamples)) {
+    SurfacePoint sp;
+    if (!cad_patch(tag, mm_.mesh.points[v], sp) || !answers(sp, mm_.mesh.points[v], tol)) {
       patch_cad_[patch] = 0;
-      continue;
+      return;
     }
-    for (int v : spread(patch_verts[patch], kSamples)) {
-      SurfacePoint sp;
-      if (!cad_patch(tag, mm.mesh.points[v], sp) || !answers(sp, mm.mesh.points[v])) {
-        patch_cad_[patch] = 0;
-        break;
-      }
-    }
-    if (!patch_cad_[patch]) continue;
-    // Outward sign: vote with the boundary quads' outward normals.
-    double vote = 0;
-    for (int q : spread(patch_quads[patch], kSignSamples)) {
-      const auto& qv = mm.topo.boundary[q].verts;
-      const auto& P = mm.mesh.points;
-      const Eigen::Vector3d n = (P[qv[2]] - P[qv[0]]).cross(P[qv[3]] - P[qv[1]]);
-      const Eigen::Vector3d c = (P[qv[0]] + P[qv[1]] + P[qv[2]] + P[qv[3]]) / 4.0;
-      SurfacePoint sp;
-      if (cad_patch(tag, c, sp)) vote += n.normalized().dot(sp.direction);
-    }
-    patch_sign_[patch] = vote < 0 ? -1 : 1;
   }
-  for (int curve = 0; curve < bc.ncurves; ++curve) {
-    if (curve_verts[curve].empty()) {
+  // Outward sign: vote with the boundary quads' outward normals.
+  double vote = 0;
+  for (int q : spread(quads, kSignSamples)) {
+    const auto& qv = mm_.topo.boundary[q].verts;
+    const auto& P = mm_.mesh.points;
+    const Eigen::Vector3d n = (P[qv[2]] - P[qv[0]]).cross(P[qv[3]] - P[qv[1]]);
+    const Eigen::Vector3d c = (P[qv[0]] + P[qv[1]] + P[qv[2]] + P[qv[3]]) / 4.0;
+    SurfacePoint sp;
+    if (cad_patch(tag, c, sp)) vote += n.normalized().dot(sp.direction);
+  }
+  patch_sign_[patch] = vote < 0 ? -1 : 1;
+}
+
+void CadSurface::probe_curve(int curve, const std::vector<int>& verts, double tol) {
+  if (verts.empty()) {
+    curve_cad_[curve] = 0;
+    return;
+  }
+  for (int v : spread(verts, kSamples)) {
+    SurfacePoint sp;
+    if (!cad_curve(curve, mm_.mesh.points[v], sp) || !answers(sp, mm_.mesh.points[v], tol)) {
       curve_cad_[curve] = 0;
-      continue;
-    }
-    for (int v : spread(curve_verts[curve], kSamples)) {
-      SurfacePoint sp;
-      if (!cad_curve(curve, mm.mesh.points[v], sp) || !answers(sp, mm.mesh.points[v])) {
-        curve_cad_[curve] = 0;
-        break;
-      }
+      return;
     }
   }
+}
 
-  // Closed forms for planes and lines, kept only when every sampled node
-  // agrees with them.
-  planes_.assign(bc.npatches, Plane{});
-  lines_.assign(bc.ncurves, Line{});
-  auto type_of = [](int dim, int tag) {
-    std::string type;
-    try {
-      gmsh_call("getType", [&] { ::gmsh::model::getType(dim, tag, type); });
-    } catch (const Error&) {
-    }
-    return type;
+void CadSurface::fit_patch(int patch, const std::vector<int>& verts, double tol) {
+  if (!patch_cad_[patch]) return;
+  const std::string type = type_of(2, mm_.patch_tag[patch]);
+  if (type != "Plane" && type != "Cylinder" && type != "Torus") return;
+  const std::vector<int> samples = spread(verts, 64);
+  std::vector<SurfacePoint> answers_at;  // CAD answers at the samples
+  for (int v : samples) {
+    SurfacePoint sp;
+    if (!cad_patch(mm_.patch_tag[patch], mm_.mesh.points[v], sp)) break;
+    answers_at.push_back(sp);
+  }
+  if (answers_at.size() != samples.size()) return;
+  const SurfacePoint& first = answers_at[0];
+  if (type == "Plane") {
+    bool flat = true;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      flat = flat && std::abs(first.direction.dot(mm_.mesh.points[samples[i]] - first.point)) <= tol &&
+             answers_at[i].direction.dot(first.direction) > 1 - 1e-12;
+    if (flat) planes_[patch] = {true, first.point, first.direction};
+  } else if (type == "Torus") {
+    tori_[patch] = fit_torus(mm_.patch_tag[patch], samples, answers_at, tol);
+  } else {
+    fit_cylinder(patch, samples, answers_at, tol);
+  }
+}
+
+// Cylinder: the axis is along n0 x ni, and the normal lines meet on it.
+void CadSurface::fit_cylinder(int patch, const std::vector<int>& samples, const std::vector<SurfacePoint>& at,
+                              double tol) {
+  const SurfacePoint& first = at[0];
+  std::size_t other = 0;
+  for (std::size_t i = 1; i < at.size() && !other; ++i)
+    if (first.direction.cross(at[i].direction).norm() > 0.1) other = i;
+  if (!other) return;
+  const Eigen::Vector3d n0 = first.direction, ni = at[other].direction;
+  Cylinder cyl;
+  cyl.a = n0.cross(ni).normalized();
+  const Eigen::Vector3d w = first.point - at[other].point;
+  const double b = n0.dot(ni), d = n0.dot(w), e = ni.dot(w);
+  const double s0 = (b * e - d) / (1 - b * b);
+  cyl.c = first.point + s0 * n0;
+  auto radial = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d r = x - cyl.c;
+    return Eigen::Vector3d(r - cyl.a * cyl.a.dot(r));
   };
-  cylinders_.assign(bc.npatches, Cylinder{});
-  tori_.assign(bc.npatches, Torus{});
-  circles_.assign(bc.ncurves, Circle{});
-  for (int patch = 0; patch < bc.npatches; ++patch) {
-    if (!patch_cad_[patch]) continue;
-    const std::string type = type_of(2, mm.patch_tag[patch]);
-    if (type != "Plane" && type != "Cylinder" && type != "Torus") continue;
-    const std::vector<int> samples = spread(patch_verts[patch], 64);
-    std::vector<SurfacePoint> answers_at;  // CAD answers at the samples
-    for (int v : samples) {
-      SurfacePoint sp;
-      if (!cad_patch(mm.patch_tag[patch], mm.mesh.points[v], sp)) break;
-      answers_at.push_back(sp);
-    }
-    if (answers_at.size() != samples.size()) continue;
-    const SurfacePoint& first = answers_at[0];
-    if (type == "Plane") {
-      bool flat = true;
-      for (std::size_t i = 0; i < samples.size(); ++i)
-        flat = flat && std::abs(first.direction.dot(mm.mesh.points[samples[i]] - first.point)) <= tol &&
-               answers_at[i].direction.dot(first.direction) > 1 - 1e-12;
-      if (flat) planes_[patch] = {true, first.point, first.direction};
-      continue;
-    }
-    if (type == "Torus") {
-      tori_[patch] = fit_torus(mm_.patch_tag[patch], samples, answers_at, tol);
-      continue;
-    }
-    // Cylinder: the axis is along n0 x ni, and the normal lines meet on it.
-    std::size_t other = 0;
-    for (std::size_t i = 1; i < answers_at.size() && !other; ++i)
-      if (first.direction.cross(answers_at[i].direction).norm() > 0.1) other = i;
-    if (!other) continue;
-    const Eigen::Vector3d n0 = first.direction, ni = answers_at[other].direction;
-    Cylinder cyl;
-    cyl.a = n0.cross(ni).normalized();
-    const Eigen::Vector3d w = first.point - answers_at[other].point;
-    const double b = n0.dot(ni), d = n0.dot(w), e = ni.dot(w);
-    const double s0 = (b * e - d) / (1 - b * b);
-    cyl.c = first.point + s0 * n0;
-    auto radial = [&](const Eigen::Vector3d& x) {
-      const Eigen::Vector3d r = x - cyl.c;
-      return Eigen::Vector3d(r - cyl.a * cyl.a.dot(r));
-    };
-    cyl.r = radial(first.point).norm();
-    if (!(cyl.r > tol)) continue;
-    cyl.radial_sign = n0.dot(radial(first.point)) >= 0 ? 1.0 : -1.0;
-    bool fits = true;
-    for (std::size_t i = 0; i < samples.size() && fits; ++i) {
-      const Eigen::Vector3d rx = radial(mm.mesh.points[samples[i]]);
-      fits = std::abs(rx.norm() - cyl.r) <= tol &&
-             cyl.radial_sign * answers_at[i].direction.dot(rx.normalized()) > 1 - 1e-9;
-    }
-    cyl.on = fits;
-    cylinders_[patch] = cyl;
+  cyl.r = radial(first.point).norm();
+  if (!(cyl.r > tol)) return;
+  cyl.radial_sign = n0.dot(radial(first.point)) >= 0 ? 1.0 : -1.0;
+  bool fits = true;
+  for (std::size_t i = 0; i < samples.size() && fits; ++i) {
+    const Eigen::Vector3d rx = radial(mm_.mesh.points[samples[i]]);
+    fits = std::abs(rx.norm() - cyl.r) <= tol &&
+           cyl.radial_sign * at[i].direction.dot(rx.normalized()) > 1 - 1e-9;
   }
-  for (int curve = 0; curve < bc.ncurves; ++curve) {
-    const auto [t0, t1] = curve_bounds_[curve];
-    if (!curve_cad_[curve] || !(t0 < t1) || type_of(1, mm.curve_tag[curve]) != "Line") continue;
-    std::vector<double> ends;
-    try {
-      gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, mm.curve_tag[curve], {t0, t1}, ends); });
-    } catch (const Error&) {
-      continue;
-    }
-    if (ends.size() != 6) continue;
-    Line line{true, vec(ends, 0), vec(ends, 1)};
-    if (!((line.b - line.a).norm() > tol)) continue;
-    const Eigen::Vector3d d = (line.b - line.a).normalized();
-    for (int v : spread(curve_verts[curve], 64)) {
-      const Eigen::Vector3d r = mm.mesh.points[v] - line.a;
-      line.on = line.on && (r - r.dot(d) * d).norm() <= tol;
-    }
-    lines_[curve] = line;
-  }
-  for (int curve = 0; curve < bc.ncurves; ++curve) {
-    const auto [t0, t1] = curve_bounds_[curve];
-    if (!curve_cad_[curve] || !(t0 < t1) || type_of(1, mm.curve_tag[curve]) != "Circle") continue;
-    const int tag = mm.curve_tag[curve];
-    const double tm = t0 + (t1 - t0) / 3, tn = t0 + 2 * (t1 - t0) / 3;
-    std::vector<double> pts, der;
-    try {
-      gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, tag, {t0, tm, tn}, pts); });
-      gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(1, tag, {tm}, der); });
-    } catch (const Error&) {
-      continue;
-    }
-    if (pts.size() != 9 || der.size() != 3) continue;
-    Circle circle;
-    if (!circumcircle(vec(pts, 0), vec(pts, 1), vec(pts, 2), tol, circle.c, circle.m, circle.r)) continue;
-    const Eigen::Vector3d u = (vec(pts, 1) - circle.c).normalized();
-    circle.tangent_sign = vec(der).dot(circle.m.cross(u)) >= 0 ? 1.0 : -1.0;
-    bool fits = circle.r > tol;
-    for (int v : spread(curve_verts[curve], 64)) {
-      const Eigen::Vector3d w = mm.mesh.points[v] - circle.c;
-      const Eigen::Vector3d wp = w - circle.m * circle.m.dot(w);
-      fits = fits && std::abs(circle.m.dot(w)) <= tol && std::abs(wp.norm() - circle.r) <= tol;
-    }
-    circle.on = fits;
-    circles_[curve] = circle;
-  }
+  cyl.on = fits;
+  cylinders_[patch] = cyl;
+}
 
-  // Always built: it answers mesh-only entities, and CAD queries that fail
-  // (a point past the edge of a trimmed face) retry from its answer.
-  fallback_ = make_mesh_surface(mm.mesh, reference_points_, mm.topo, mm.classes, threads);
+void CadSurface::fit_line(int curve, const std::vector<int>& verts, double tol) {
+  const auto [t0, t1] = curve_bounds_[curve];
+  if (!curve_cad_[curve] || !(t0 < t1) || type_of(1, mm_.curve_tag[curve]) != "Line") return;
+  std::vector<double> ends;
+  try {
+    gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, mm_.curve_tag[curve], {t0, t1}, ends); });
+  } catch (const Error&) {
+    return;
+  }
+  if (ends.size() != 6) return;
+  Line line{true, vec(ends, 0), vec(ends, 1)};
+  if (!((line.b - line.a).norm() > tol)) return;
+  const Eigen::Vector3d d = (line.b - line.a).normalized();
+  for (int v : spread(verts, 64)) {
+    const Eigen::Vector3d r = mm_.mesh.points[v] - line.a;
+    line.on = line.on && (r - r.dot(d) * d).norm() <= tol;
+  }
+  lines_[curve] = line;
+}
+
+void CadSurface::fit_circle(int curve, const std::vector<int>& verts, double tol) {
+  const auto [t0, t1] = curve_bounds_[curve];
+  if (!curve_cad_[curve] || !(t0 < t1) || type_of(1, mm_.curve_tag[curve]) != "Circle") return;
+  const int tag = mm_.curve_tag[curve];
+  const double tm = t0 + (t1 - t0) / 3, tn = t0 + 2 * (t1 - t0) / 3;
+  std::vector<double> pts, der;
+  try {
+    gmsh_call("getValue", [&] { ::gmsh::model::getValue(1, tag, {t0, tm, tn}, pts); });
+    gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(1, tag, {tm}, der); });
+  } catch (const Error&) {
+    return;
+  }
+  if (pts.size() != 9 || der.size() != 3) return;
+  Circle circle;
+  if (!circumcircle(vec(pts, 0), vec(pts, 1), vec(pts, 2), tol, circle.c, circle.m, circle.r)) return;
+  const Eigen::Vector3d u = (vec(pts, 1) - circle.c).normalized();
+  circle.tangent_sign = vec(der).dot(circle.m.cross(u)) >= 0 ? 1.0 : -1.0;
+  bool fits = circle.r > tol;
+  for (int v : spread(verts, 64)) {
+    const Eigen::Vector3d w = mm_.mesh.points[v] - circle.c;
+    const Eigen::Vector3d wp = w - circle.m * circle.m.dot(w);
+    fits = fits && std::abs(circle.m.dot(w)) <= tol && std::abs(wp.norm() - circle.r) <= tol;
+  }
+  circle.on = fits;
+  circles_[curve] = circle;
 }
 
 int CadSurface::n_mesh_only_patches() const {

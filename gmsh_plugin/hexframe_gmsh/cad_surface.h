@@ -117,8 +117,17 @@ class CadSurface final : public ReferenceSurface {
     double r = 0;
     double tangent_sign = 1;  // CAD tangent = tangent_sign * m x radial
   };
+  // Construction steps, in this order; `verts` are the nodes known to lie on
+  // the entity, `tol` the on-entity tolerance (length).
+  void read_curve_bounds();
+  void probe_patch(int patch, const std::vector<int>& verts, const std::vector<int>& quads, double tol);
+  void probe_curve(int curve, const std::vector<int>& verts, double tol);
+  void fit_patch(int patch, const std::vector<int>& verts, double tol);
+  void fit_cylinder(int patch, const std::vector<int>& samples, const std::vector<SurfacePoint>& at, double tol);
   Torus fit_torus(int tag, const std::vector<int>& samples, const std::vector<SurfacePoint>& at,
                   double tol) const;
+  void fit_line(int curve, const std::vector<int>& verts, double tol);
+  void fit_circle(int curve, const std::vector<int>& verts, double tol);
   std::vector<Plane> planes_;
   std::vector<Line> lines_;
   std::vector<Cylinder> cylinders_;

@@ -143,20 +143,20 @@ int releasable_near_inverted(const ModelMesh& mm, const QualityStats& stats,
   return n;
 }
 
-}  // namespace
+// What the front end passes down to each core run.
+struct Run {
+  const Options& options;
+  const ProgressFn& progress;
+  const CoreOptimizer& core;
+  std::chrono::steady_clock::time_point start;
+  // Options::time_limit_s bounds the whole call: a later pass gets what is left.
+  double time_left() const {
+    return options.time_limit_s > 0 ? options.time_limit_s - seconds_since(start) : 1e300;
+  }
+};
 
-Report optimize(const Options& options, const ProgressFn& progress, RunInfo* info_out,
-                const CoreOptimizer& core_in) {
-  const CoreOptimizer core = core_in ? core_in : CoreOptimizer(&hexframe::optimize);
-  RunInfo info;
-  const auto t_start = std::chrono::steady_clock::now();
-  require_gmsh_initialized();
-  const QuietGmsh quiet;
-  auto t0 = std::chrono::steady_clock::now();
-  ModelMesh mm = read_model_mesh();
-  const CadSurface cad(mm, options.threads);
-  info.seconds_read = seconds_since(t0);
-
+// RunInfo's description of the model as read: sizes and classes.
+void describe_model(const ModelMesh& mm, const CadSurface& cad, RunInfo& info) {
   info.nhexes = mm.mesh.nhexes();
   info.nverts = mm.mesh.nverts();
   info.locked = mm.nlocked;
@@ -176,19 +176,17 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
       case VertClass::Fixed: ++info.fixed; break;
     }
   }
+}
 
-  const std::vector<Eigen::Vector3d> input = mm.mesh.points;
-  const QualityStats input_stats = quality_stats(mm.mesh, input, 10, options.threads);
-  const BoundaryClasses classes = apply_mode(mm.classes, options.boundary.mode);
-
-  t0 = std::chrono::steady_clock::now();
-  // The optimizer moves the boundary on the mesh's own reference surface
-  // (the input's boundary quads, make_mesh_surface): a query costs about a
-  // microsecond there against 30 us to 1 ms for a Gmsh CAD projection. The
-  // CAD is queried to finish, when the result is snapped onto it
-  // (snap_to_model). The core's boundary rescue and polish release stay off:
-  // they let corners and features slide off their CAD entity, which the snap
-  // undoes and which then inverts hexes (measured on the bench/cad parts).
+// The core's options for the first pass, from the user's.
+// The optimizer moves the boundary on the mesh's own reference surface
+// (the input's boundary quads, make_mesh_surface): a query costs about a
+// microsecond there against 30 us to 1 ms for a Gmsh CAD projection. The
+// CAD is queried to finish, when the result is snapped onto it
+// (snap_to_model). The core's boundary rescue and polish release stay off:
+// they let corners and features slide off their CAD entity, which the snap
+// undoes and which then inverts hexes (measured on the bench/cad parts).
+Options first_pass_options(const Options& options) {
   Options core_options = options;
   core_options.untangle_rescue = false;
   core_options.polish_release = false;
@@ -199,102 +197,97 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   // with their nodes on the CAD; the off-CAD pass, with the full
   // untangle_max_iter, is what fixes them.
   core_options.untangle_max_iter = std::min(core_options.untangle_max_iter, kFirstPassUntangleIter);
-  const ReferenceSurface& inner = cad.inner();
-  Report report = core(mm.mesh, core_options, progress, &classes, &inner);
-  if (!mm.periodic.empty() && !report.cancelled &&
-      follow_periodic_masters(mm, mm.mesh.points) > 0) {
-    // Slaves jumped to their masters' images: let their neighbours adapt
-    // with every periodic node held.
-    BoundaryClasses held = classes;
-    for (const PeriodicLink& link : mm.periodic) {
-      held.vert_class[link.slave] = VertClass::Fixed;
-      held.vert_class[link.master] = VertClass::Fixed;
-      held.vert_entity[link.slave] = held.vert_entity[link.master] = -1;
-    }
-    Report second = core(mm.mesh, core_options, progress, &held, &cad);
-    for (StageReport s : second.stages) {
-      s.name += " (periodic pass)";
-      report.stages.push_back(s);
-    }
-    report.seconds += second.seconds;
-    report.cancelled = report.cancelled || second.cancelled;
-    info.periodic_second_pass = true;
-  }
+  return core_options;
+}
 
-  const double bound =
-      options.max_boundary_deviation > 0 ? options.max_boundary_deviation * mm.diagonal : 0;
-  Finished fin = finish(mm, cad, input, mm.mesh.points, bound, options.threads,
-                        &info.nodes_unparametrized);
-  // Option (a) of issue 22: hexes still inverted on the CAD, typically with
-  // two faces on one patch, which cannot be valid while all their nodes
-  // stay on it. The untangler runs again from the written positions with
-  // its boundary rescue, which lets the boundary nodes near them leave their
-  // patch, curve or point within 0.9 of the bound, then polish; finish()
-  // keeps a node off the CAD only within the bound. Adopted only when
-  // better than the first result.
-  // Options::time_limit_s bounds the whole call: the pass gets what is left.
-  auto time_left = [&] {
-    return options.time_limit_s > 0 ? options.time_limit_s - seconds_since(t_start) : 1e300;
-  };
-  if (bound > 0 && fin.stats.inverted > 0 && !report.cancelled && time_left() > 0 &&
-      options.boundary.mode == BoundaryMode::Features) {
-    if (releasable_near_inverted(mm, fin.stats, classes) > 0) {
-      mm.mesh.points = fin.written;
-      std::vector<StageReport> extra;
-      for (const char* method : {"untangle", "polish"}) {
-        if (report.cancelled || time_left() <= 0) break;
-        Options o = core_options;
-        if (options.time_limit_s > 0) o.time_limit_s = time_left();
-        o.untangle_max_iter = options.untangle_max_iter;
-        o.method = method;
-        o.untangle_rescue = true;
-        // Sliding a corner or a feature node along a patch takes it away
-        // from its CAD point or curve, which the snap undoes; released only
-        // within the bound of its own entity, keep_off_cad can keep it.
-        o.untangle_rescue_slide = false;
-        // The first run's pinned and sliding passes left these hexes
-        // inverted; running them again from the snapped result was measured
-        // to take most of this pass's time for nothing.
-        o.untangle_rescue_only = true;
-        Report r = core(mm.mesh, o, progress, &classes, &inner);
-        for (StageReport st : r.stages) {
-          st.name += " (off-CAD pass)";
-          extra.push_back(st);
-        }
-        report.cancelled = report.cancelled || r.cancelled;
-        report.seconds += r.seconds;
-      }
-      int unparam = 0;
-      Finished second = finish(mm, cad, input, mm.mesh.points, bound, options.threads, &unparam);
-      const bool adopted = worse_than(fin.stats, second.stats);
-      for (StageReport& st : extra) {
-        if (!adopted) st.note += (st.note.empty() ? "" : "; ") + std::string("not adopted: not better on the CAD");
-        report.stages.push_back(st);
-      }
-      if (adopted) {
-        fin = std::move(second);
-        info.nodes_unparametrized = unparam;
-        info.off_cad_pass = true;
-      }
-    }
+// After the first pass, periodic slaves jump to their masters' images; when
+// any moved, the core runs again with every periodic node held so that their
+// neighbours adapt. Its stages are appended to `report`.
+void periodic_pass(const Run& run, const Options& core_options, const BoundaryClasses& classes,
+                   const CadSurface& cad, ModelMesh& mm, Report& report, RunInfo& info) {
+  if (mm.periodic.empty() || report.cancelled || follow_periodic_masters(mm, mm.mesh.points) <= 0) return;
+  BoundaryClasses held = classes;
+  for (const PeriodicLink& link : mm.periodic) {
+    held.vert_class[link.slave] = VertClass::Fixed;
+    held.vert_class[link.master] = VertClass::Fixed;
+    held.vert_entity[link.slave] = held.vert_entity[link.master] = -1;
   }
-  info.seconds_core = seconds_since(t0) - fin.seconds;
-  info.cad_queries = cad.cad_queries();
-  info.seconds_cad = cad.cad_seconds();
-  t0 = std::chrono::steady_clock::now();
-  info.inverted_on_cad = fin.on_cad.inverted;
-  info.min_sj_on_cad = fin.on_cad.min_sj;
+  Report second = run.core(mm.mesh, core_options, run.progress, &held, &cad);
+  for (StageReport s : second.stages) {
+    s.name += " (periodic pass)";
+    report.stages.push_back(s);
+  }
+  report.seconds += second.seconds;
+  report.cancelled = report.cancelled || second.cancelled;
+  info.periodic_second_pass = true;
+}
+
+// Option (a) of issue 22: hexes still inverted on the CAD, typically with
+// two faces on one patch, which cannot be valid while all their nodes
+// stay on it. The untangler runs again from the written positions with
+// its boundary rescue, which lets the boundary nodes near them leave their
+// patch, curve or point within 0.9 of the bound, then polish; finish()
+// keeps a node off the CAD only within the bound. Adopted (into `fin`) only
+// when better than the first result; its stages are appended to `report`
+// either way.
+void off_cad_pass(const Run& run, const Options& core_options, const BoundaryClasses& classes,
+                  const CadSurface& cad, const std::vector<Eigen::Vector3d>& input, double bound,
+                  ModelMesh& mm, Finished& fin, Report& report, RunInfo& info) {
+  const Options& options = run.options;
+  if (!(bound > 0 && fin.stats.inverted > 0 && !report.cancelled && run.time_left() > 0 &&
+        options.boundary.mode == BoundaryMode::Features))
+    return;
+  if (releasable_near_inverted(mm, fin.stats, classes) <= 0) return;
+  mm.mesh.points = fin.written;
+  std::vector<StageReport> extra;
+  for (const char* method : {"untangle", "polish"}) {
+    if (report.cancelled || run.time_left() <= 0) break;
+    Options o = core_options;
+    if (options.time_limit_s > 0) o.time_limit_s = run.time_left();
+    o.untangle_max_iter = options.untangle_max_iter;
+    o.method = method;
+    o.untangle_rescue = true;
+    // Sliding a corner or a feature node along a patch takes it away
+    // from its CAD point or curve, which the snap undoes; released only
+    // within the bound of its own entity, keep_off_cad can keep it.
+    o.untangle_rescue_slide = false;
+    // The first run's pinned and sliding passes left these hexes
+    // inverted; running them again from the snapped result was measured
+    // to take most of this pass's time for nothing.
+    o.untangle_rescue_only = true;
+    Report r = run.core(mm.mesh, o, run.progress, &classes, &cad.inner());
+    for (StageReport st : r.stages) {
+      st.name += " (off-CAD pass)";
+      extra.push_back(st);
+    }
+    report.cancelled = report.cancelled || r.cancelled;
+    report.seconds += r.seconds;
+  }
+  int unparam = 0;
+  Finished second = finish(mm, cad, input, mm.mesh.points, bound, options.threads, &unparam);
+  const bool adopted = worse_than(fin.stats, second.stats);
+  for (StageReport& st : extra) {
+    if (!adopted) st.note += (st.note.empty() ? "" : "; ") + std::string("not adopted: not better on the CAD");
+    report.stages.push_back(st);
+  }
+  if (adopted) {
+    fin = std::move(second);
+    info.nodes_unparametrized = unparam;
+    info.off_cad_pass = true;
+  }
+}
+
+// The report's output, deviation and message for the nodes as written. The
+// core's rule (optimize/quality_order.h) decides: more collapsed hexes is
+// worse, fewer inverted wins over a higher minimum. When the result is worse
+// than the input, `fin` is emptied (nothing is written) and its stats become
+// the input's.
+void judge_result(const QualityStats& input_stats, double max_boundary_deviation, double rel, Finished& fin,
+                  Report& report) {
   std::vector<NodeUpdate>& updates = fin.updates;
   std::vector<OffCadNode>& off = fin.off;
   QualityStats& output_stats = fin.stats;
   const QualityStats& on_cad = fin.on_cad;
-  report.nhexes = mm.mesh.nhexes();
-  report.nverts = mm.mesh.nverts();
-  report.input = summarize(input_stats);
-  const double rel = mm.diagonal > 0 ? 1 / mm.diagonal : 0;
-  const bool cancelled_note = report.cancelled;
-  // The core's rule (optimize/quality_order.h) on the nodes as written:
-  // more collapsed hexes is worse, fewer inverted wins over a higher minimum.
   if (worse_than(output_stats, input_stats)) {
     report.kept_input = true;
     report.output = report.input;
@@ -305,28 +298,32 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
     updates.clear();
     off.clear();
     output_stats = input_stats;
-  } else {
-    report.kept_input = false;
-    report.output = summarize(output_stats);
-    double deviation = 0;
-    for (const OffCadNode& o : off) deviation = std::max(deviation, o.distance);
-    report.boundary_deviation = deviation * rel;
-    report.message = std::string(updates.empty() ? "unchanged" : "optimized") + ": min SJ " +
-                     fmt("%.3f -> %.3f", input_stats.min_sj, output_stats.min_sj) + ", inverted " +
-                     std::to_string(input_stats.inverted) + " -> " +
-                     std::to_string(output_stats.inverted);
-    if (off.empty()) {
-      report.message += ", every node on its CAD entity";
-    } else {
-      report.message += "; " + std::to_string(off.size()) + " nodes left the CAD by up to " +
-                        fmt("%.2g", deviation * rel) + " of the diagonal (--max-boundary-deviation " +
-                        fmt("%.3g", options.max_boundary_deviation) +
-                        "): with every node on the CAD, " + std::to_string(on_cad.inverted) +
-                        " inverted and min SJ " + fmt("%.3f", on_cad.min_sj) +
-                        " (--max-boundary-deviation 0 keeps them on it)";
-    }
+    return;
   }
-  // Folded hexes explain a low result, measured on the positions written.
+  report.kept_input = false;
+  report.output = summarize(output_stats);
+  double deviation = 0;
+  for (const OffCadNode& o : off) deviation = std::max(deviation, o.distance);
+  report.boundary_deviation = deviation * rel;
+  report.message = std::string(updates.empty() ? "unchanged" : "optimized") + ": min SJ " +
+                   fmt("%.3f -> %.3f", input_stats.min_sj, output_stats.min_sj) + ", inverted " +
+                   std::to_string(input_stats.inverted) + " -> " +
+                   std::to_string(output_stats.inverted);
+  if (off.empty()) {
+    report.message += ", every node on its CAD entity";
+  } else {
+    report.message += "; " + std::to_string(off.size()) + " nodes left the CAD by up to " +
+                      fmt("%.2g", deviation * rel) + " of the diagonal (--max-boundary-deviation " +
+                      fmt("%.3g", max_boundary_deviation) +
+                      "): with every node on the CAD, " + std::to_string(on_cad.inverted) +
+                      " inverted and min SJ " + fmt("%.3f", on_cad.min_sj) +
+                      " (--max-boundary-deviation 0 keeps them on it)";
+  }
+}
+
+// Folded hexes explain a low result, measured on the positions written.
+void note_folded(const ModelMesh& mm, const BoundaryClasses& classes, const QualityStats& output_stats,
+                 Report& report) {
   const std::vector<int> folded = folded_hexes(mm.mesh, mm.topo, classes);
   report.folded_hexes = static_cast<int>(folded.size());
   int folded_inverted = 0;
@@ -341,13 +338,57 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
                       std::to_string(folded_inverted) + " of them inverted" +
                       (folded_min ? ", and the lowest SJ is one of theirs" : "") +
                       "): with their nodes on it their SJ is about 0 at best";
+}
+
+}  // namespace
+
+Report optimize(const Options& options, const ProgressFn& progress, RunInfo* info_out,
+                const CoreOptimizer& core_in) {
+  const CoreOptimizer core = core_in ? core_in : CoreOptimizer(&hexframe::optimize);
+  const Run run{options, progress, core, std::chrono::steady_clock::now()};
+  RunInfo info;
+  require_gmsh_initialized();
+  const QuietGmsh quiet;
+  auto t0 = std::chrono::steady_clock::now();
+  ModelMesh mm = read_model_mesh();
+  const CadSurface cad(mm, options.threads);
+  info.seconds_read = seconds_since(t0);
+  describe_model(mm, cad, info);
+
+  const std::vector<Eigen::Vector3d> input = mm.mesh.points;
+  const QualityStats input_stats = quality_stats(mm.mesh, input, 10, options.threads);
+  const BoundaryClasses classes = apply_mode(mm.classes, options.boundary.mode);
+
+  t0 = std::chrono::steady_clock::now();
+  const Options core_options = first_pass_options(options);
+  Report report = core(mm.mesh, core_options, progress, &classes, &cad.inner());
+  periodic_pass(run, core_options, classes, cad, mm, report, info);
+  const double bound =
+      options.max_boundary_deviation > 0 ? options.max_boundary_deviation * mm.diagonal : 0;
+  Finished fin = finish(mm, cad, input, mm.mesh.points, bound, options.threads,
+                        &info.nodes_unparametrized);
+  off_cad_pass(run, core_options, classes, cad, input, bound, mm, fin, report, info);
+  info.seconds_core = seconds_since(t0) - fin.seconds;
+  info.cad_queries = cad.cad_queries();
+  info.seconds_cad = cad.cad_seconds();
+
+  t0 = std::chrono::steady_clock::now();
+  info.inverted_on_cad = fin.on_cad.inverted;
+  info.min_sj_on_cad = fin.on_cad.min_sj;
+  report.nhexes = mm.mesh.nhexes();
+  report.nverts = mm.mesh.nverts();
+  report.input = summarize(input_stats);
+  const double rel = mm.diagonal > 0 ? 1 / mm.diagonal : 0;
+  const bool cancelled_note = report.cancelled;
+  judge_result(input_stats, options.max_boundary_deviation, rel, fin, report);
+  note_folded(mm, classes, fin.stats, report);
   if (cancelled_note) report.message += " (stopped early: cancelled or time limit)";
-  info.nodes_off_cad = static_cast<int>(off.size());
+  info.nodes_off_cad = static_cast<int>(fin.off.size());
   info.cad_deviation = report.boundary_deviation;
-  for (const OffCadNode& o : off)
+  for (const OffCadNode& o : fin.off)
     info.off_cad.push_back({mm.node_tags[o.v], mm.entity[o.v].dim, mm.entity[o.v].tag, o.distance * rel});
-  apply_updates(mm, updates);
-  info.nodes_written = static_cast<int>(updates.size());
+  apply_updates(mm, fin.updates);
+  info.nodes_written = static_cast<int>(fin.updates.size());
   info.seconds_write = seconds_since(t0) + fin.seconds;
   if (info_out) *info_out = info;
   return report;

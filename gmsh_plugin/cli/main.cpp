@@ -76,6 +76,23 @@ std::string lower(std::string s) {
   return s;
 }
 
+// IN must be an existing file of a kind Gmsh opens; OUT (default: IN's name
+// with .hexframe.msh) a .msh file.
+void check_paths(Args& a) {
+  if (a.in.empty()) throw Error("no input file (see --help)");
+  const std::string ext = lower(std::filesystem::path(a.in).extension().string());
+  static const std::vector<std::string> known = {".geo", ".step", ".stp", ".brep", ".iges", ".igs", ".msh"};
+  if (std::find(known.begin(), known.end(), ext) == known.end())
+    throw Error(a.in + ": unsupported input (expected .geo, .step, .stp, .brep, .iges, .igs or .msh)");
+  if (!std::filesystem::is_regular_file(a.in)) throw Error(a.in + ": no such file");
+  if (a.out.empty()) {
+    std::filesystem::path p(a.in);
+    a.out = (p.parent_path() / (p.stem().string() + ".hexframe.msh")).string();
+  }
+  if (lower(std::filesystem::path(a.out).extension().string()) != ".msh")
+    throw Error(a.out + ": the output must be a .msh file");
+}
+
 Args parse(int argc, char** argv) {
   Args a;
   auto value = [&](int& i) -> std::string {
@@ -120,18 +137,7 @@ Args parse(int argc, char** argv) {
       throw Error("more than one input: " + a.in + " and " + arg);
     }
   }
-  if (a.in.empty()) throw Error("no input file (see --help)");
-  const std::string ext = lower(std::filesystem::path(a.in).extension().string());
-  static const std::vector<std::string> known = {".geo", ".step", ".stp", ".brep", ".iges", ".igs", ".msh"};
-  if (std::find(known.begin(), known.end(), ext) == known.end())
-    throw Error(a.in + ": unsupported input (expected .geo, .step, .stp, .brep, .iges, .igs or .msh)");
-  if (!std::filesystem::is_regular_file(a.in)) throw Error(a.in + ": no such file");
-  if (a.out.empty()) {
-    std::filesystem::path p(a.in);
-    a.out = (p.parent_path() / (p.stem().string() + ".hexframe.msh")).string();
-  }
-  if (lower(std::filesystem::path(a.out).extension().string()) != ".msh")
-    throw Error(a.out + ": the output must be a .msh file");
+  check_paths(a);
   return a;
 }
 
@@ -167,38 +173,80 @@ void print_row(const char* name, const hexframe::QualitySummary& q) {
               q.below_0_2, q.below_0_5, q.min_edge_ratio, q.collapsed);
 }
 
-int run(const Args& a) {
+// Opens IN with Gmsh: refused when Gmsh reads no model from it.
+void open_model(const Args& a) {
   ::gmsh::initialize(0, nullptr, false);
   // Gmsh's own log only with --verbose; its errors come back as exceptions
   // and are printed once, on one line.
   ::gmsh::option::setNumber("General.Terminal", a.verbose ? 1 : 0);
   ::gmsh::option::setNumber("General.Verbosity", a.verbose ? 5 : 0);
   hg::gmsh_call("open", [&] { ::gmsh::open(a.in); });
-  {
-    ::gmsh::vectorpair entities;
-    hg::gmsh_call("getEntities", [&] { ::gmsh::model::getEntities(entities); });
-    if (entities.empty()) {
-      const std::string last = hg::gmsh_last_error();
-      throw Error(a.in + ": Gmsh read no model" + (last.empty() ? "" : " (" + last + ")"));
-    }
+  ::gmsh::vectorpair entities;
+  hg::gmsh_call("getEntities", [&] { ::gmsh::model::getEntities(entities); });
+  if (entities.empty()) {
+    const std::string last = hg::gmsh_last_error();
+    throw Error(a.in + ": Gmsh read no model" + (last.empty() ? "" : " (" + last + ")"));
   }
+}
 
+// Meshes the model by `generate` (subdivision or transfinite; "none" leaves
+// it); returns the seconds Gmsh took.
+double generate_mesh(const Args& a, const std::string& generate) {
+  if (generate == "none") return 0;
+  if (a.size > 0) ::gmsh::option::setNumber("Mesh.MeshSizeMax", a.size);
+  hg::gmsh_call("clear mesh", [] { ::gmsh::model::mesh::clear(); });
+  if (generate == "subdivision") {
+    ::gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 2);
+  } else {
+    hg::gmsh_call("setTransfiniteAutomatic", [] { ::gmsh::model::mesh::setTransfiniteAutomatic(); });
+    ::gmsh::option::setNumber("Mesh.RecombineAll", 1);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  generate_or_explain(a.in);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The core's report JSON with the generation time and the Gmsh run's facts.
+void write_report(const std::string& path, const hexframe::Report& report, const hg::RunInfo& info,
+                  double seconds_generate) {
+  std::string json = hexframe::report_json(report);
+  json.pop_back();
+  char extra[96];
+  std::snprintf(extra, sizeof extra, ",\"seconds_generate\":%.6g", seconds_generate);
+  json += extra + std::string(",\"gmsh\":") + hg::run_info_json(info) + "}\n";
+  std::ofstream f(path, std::ios::binary);
+  f << json;
+  if (!f) throw Error(path + ": cannot write the report");
+}
+
+void print_summary(const Args& a, const std::string& generate, double seconds_generate,
+                   const hexframe::Report& report, const hg::RunInfo& info) {
+  std::printf("%s: %d hexes, %d nodes (%d corner, %d feature, %d surface, %d interior, %d fixed)%s\n",
+              a.in.c_str(), info.nhexes, info.nverts, info.corners, info.features, info.surfaces,
+              info.interior, info.fixed,
+              info.discrete ? ", no CAD: mesh reference" : "");
+  if (generate != "none") std::printf("  generated (%s) in %.2f s\n", generate.c_str(), seconds_generate);
+  std::printf("  %-8s %9s %9s %9s %9s %9s %10s %9s\n", "", "min SJ", "mean SJ", "inverted", "SJ<0.2",
+              "SJ<0.5", "edge ratio", "collapsed");
+  print_row("before", report.input);
+  print_row("after", report.output);
+  for (const auto& s : report.stages)
+    std::printf("  stage %-24s %4d it %8.2f s  min SJ %.4f%s%s\n", s.name.c_str(), s.iterations,
+                s.seconds, s.quality.min_sj, s.note.empty() ? "" : "  ", s.note.c_str());
+  std::printf("  optimized in %.2f s (read %.2f, core %.2f of which %ld CAD queries %.2f, "
+              "write-back %.2f), %d nodes written\n",
+              info.seconds_read + info.seconds_core + info.seconds_write, info.seconds_read,
+              info.seconds_core, info.cad_queries, info.seconds_cad, info.seconds_write,
+              info.nodes_written);
+  if (report.kept_input || !report.message.empty()) std::printf("  %s\n", report.message.c_str());
+  std::printf("wrote %s\n", a.out.c_str());
+}
+
+int run(const Args& a) {
+  open_model(a);
   std::string generate = a.generate;
   if (generate == "auto") generate = count_hexes() > 0 ? "none" : "subdivision";
-  double seconds_generate = 0;
-  if (generate != "none") {
-    if (a.size > 0) ::gmsh::option::setNumber("Mesh.MeshSizeMax", a.size);
-    hg::gmsh_call("clear mesh", [] { ::gmsh::model::mesh::clear(); });
-    if (generate == "subdivision") {
-      ::gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 2);
-    } else {
-      hg::gmsh_call("setTransfiniteAutomatic", [] { ::gmsh::model::mesh::setTransfiniteAutomatic(); });
-      ::gmsh::option::setNumber("Mesh.RecombineAll", 1);
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    generate_or_explain(a.in);
-    seconds_generate = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
+  const double seconds_generate = generate_mesh(a, generate);
 
   hexframe::ProgressFn progress;
   if (!a.quiet)
@@ -212,38 +260,8 @@ int run(const Args& a) {
 
   if (a.save_all) ::gmsh::option::setNumber("Mesh.SaveAll", 1);
   hg::gmsh_call("write", [&] { ::gmsh::write(a.out); });
-
-  if (!a.report.empty()) {
-    std::string json = hexframe::report_json(report);
-    json.pop_back();
-    char extra[96];
-    std::snprintf(extra, sizeof extra, ",\"seconds_generate\":%.6g", seconds_generate);
-    json += extra + std::string(",\"gmsh\":") + hg::run_info_json(info) + "}\n";
-    std::ofstream f(a.report, std::ios::binary);
-    f << json;
-    if (!f) throw Error(a.report + ": cannot write the report");
-  }
-  if (!a.quiet) {
-    std::printf("%s: %d hexes, %d nodes (%d corner, %d feature, %d surface, %d interior, %d fixed)%s\n",
-                a.in.c_str(), info.nhexes, info.nverts, info.corners, info.features, info.surfaces,
-                info.interior, info.fixed,
-                info.discrete ? ", no CAD: mesh reference" : "");
-    if (generate != "none") std::printf("  generated (%s) in %.2f s\n", generate.c_str(), seconds_generate);
-    std::printf("  %-8s %9s %9s %9s %9s %9s %10s %9s\n", "", "min SJ", "mean SJ", "inverted", "SJ<0.2",
-                "SJ<0.5", "edge ratio", "collapsed");
-    print_row("before", report.input);
-    print_row("after", report.output);
-    for (const auto& s : report.stages)
-      std::printf("  stage %-24s %4d it %8.2f s  min SJ %.4f%s%s\n", s.name.c_str(), s.iterations,
-                  s.seconds, s.quality.min_sj, s.note.empty() ? "" : "  ", s.note.c_str());
-    std::printf("  optimized in %.2f s (read %.2f, core %.2f of which %ld CAD queries %.2f, "
-                "write-back %.2f), %d nodes written\n",
-                info.seconds_read + info.seconds_core + info.seconds_write, info.seconds_read,
-                info.seconds_core, info.cad_queries, info.seconds_cad, info.seconds_write,
-                info.nodes_written);
-    if (report.kept_input || !report.message.empty()) std::printf("  %s\n", report.message.c_str());
-    std::printf("wrote %s\n", a.out.c_str());
-  }
+  if (!a.report.empty()) write_report(a.report, report, info, seconds_generate);
+  if (!a.quiet) print_summary(a, generate, seconds_generate, report, info);
   ::gmsh::finalize();
   return report.output.inverted > 0 ? 3 : 0;
 }

@@ -70,6 +70,64 @@ class CadEntities {
   bool any_ = false;
 };
 
+// The stored parametric coordinates of the vertices of `verts` that have
+// them (todo, uv: np per vertex), the others in `rest`, and the entity's
+// parametric bounds; ok false when Gmsh answers with the wrong sizes.
+struct StoredStart {
+  bool ok = false;
+  std::vector<int> todo, rest;
+  std::vector<double> uv, lo, hi;
+};
+
+StoredStart stored_start(const ModelMesh& mm, const EntityRef& e, const std::vector<int>& verts) {
+  const int np = e.dim;
+  StoredStart s;
+  std::vector<std::size_t> tags;
+  std::vector<double> coord, stored;
+  gmsh_call("getNodes", [&] {
+    ::gmsh::model::mesh::getNodes(tags, coord, stored, e.dim, e.tag, false, true);
+  });
+  gmsh_call("getParametrizationBounds",
+            [&] { ::gmsh::model::getParametrizationBounds(e.dim, e.tag, s.lo, s.hi); });
+  if (stored.size() != tags.size() * np || s.lo.size() != static_cast<std::size_t>(np) ||
+      s.hi.size() != static_cast<std::size_t>(np))
+    return s;
+  std::map<std::size_t, std::size_t> index;
+  for (std::size_t i = 0; i < tags.size(); ++i) index[tags[i]] = i;
+  for (int v : verts) {
+    auto it = index.find(mm.node_tags[v]);
+    if (it == index.end()) {
+      s.rest.push_back(v);
+      continue;
+    }
+    s.todo.push_back(v);
+    s.uv.insert(s.uv.end(), stored.begin() + np * it->second, stored.begin() + np * (it->second + 1));
+  }
+  s.ok = true;
+  return s;
+}
+
+// The Gauss-Newton step `delta` in the np parameters of vertex i for the
+// residual r = p - S(u), from the derivatives `der` (np vectors per vertex);
+// true when the step moves the point by at most `tol` (converged).
+bool newton_step(int np, const Eigen::Vector3d& r, const std::vector<double>& der, std::size_t i, double tol,
+                 Eigen::Vector2d& delta) {
+  delta = Eigen::Vector2d::Zero();
+  if (np == 1) {
+    const Eigen::Vector3d d = vec3(der, i);
+    const double dd = d.squaredNorm();
+    if (dd > 0) delta.x() = d.dot(r) / dd;
+    return std::abs(delta.x()) * std::sqrt(dd) <= tol;
+  }
+  const Eigen::Vector3d du = vec3(der, 2 * i), dv = vec3(der, 2 * i + 1);
+  Eigen::Matrix2d h;
+  h << du.dot(du), du.dot(dv), du.dot(dv), dv.dot(dv);
+  const Eigen::Vector2d g(du.dot(r), dv.dot(r));
+  const double det = h.determinant();
+  if (det > 1e-300) delta = h.inverse() * g;
+  return (du * delta.x() + dv * delta.y()).norm() <= tol;
+}
+
 // Snapping warm-started from the nodes' stored parametric coordinates (the
 // input mesh's, which Gmsh keeps until setNode): Gauss-Newton steps on
 // |S(u) - p|^2 for every vertex of `verts` at once, one getValue and one
@@ -83,29 +141,10 @@ std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
                                   std::vector<Eigen::Vector3d>& points,
                                   std::vector<NodeUpdate>& out) {
   const int np = e.dim;
-  std::vector<std::size_t> tags;
-  std::vector<double> coord, stored, lo, hi;
-  gmsh_call("getNodes", [&] {
-    ::gmsh::model::mesh::getNodes(tags, coord, stored, e.dim, e.tag, false, true);
-  });
-  gmsh_call("getParametrizationBounds",
-            [&] { ::gmsh::model::getParametrizationBounds(e.dim, e.tag, lo, hi); });
-  if (stored.size() != tags.size() * np || lo.size() != static_cast<std::size_t>(np) ||
-      hi.size() != static_cast<std::size_t>(np))
-    return verts;
-  std::map<std::size_t, std::size_t> index;
-  for (std::size_t i = 0; i < tags.size(); ++i) index[tags[i]] = i;
-  std::vector<int> todo, rest;
-  std::vector<double> uv;
-  for (int v : verts) {
-    auto it = index.find(mm.node_tags[v]);
-    if (it == index.end()) {
-      rest.push_back(v);
-      continue;
-    }
-    todo.push_back(v);
-    uv.insert(uv.end(), stored.begin() + np * it->second, stored.begin() + np * (it->second + 1));
-  }
+  StoredStart s = stored_start(mm, e, verts);
+  if (!s.ok) return verts;
+  const std::vector<int>& todo = s.todo;
+  std::vector<double>& uv = s.uv;
   const double tol = 1e-12 * std::max(mm.diagonal, 1e-300);
   std::vector<char> done(todo.size(), 0), at_bound(todo.size(), 0);
   std::vector<double> value, der;
@@ -116,30 +155,16 @@ std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
     bool all = true;
     for (std::size_t i = 0; i < todo.size(); ++i) {
       if (done[i]) continue;
-      const Eigen::Vector3d r = points[todo[i]] - vec3(value, i);
-      Eigen::Vector2d delta = Eigen::Vector2d::Zero();
-      if (np == 1) {
-        const Eigen::Vector3d d = vec3(der, i);
-        const double dd = d.squaredNorm();
-        if (dd > 0) delta.x() = d.dot(r) / dd;
-        if (std::abs(delta.x()) * std::sqrt(dd) <= tol) done[i] = 1;
-      } else {
-        const Eigen::Vector3d du = vec3(der, 2 * i), dv = vec3(der, 2 * i + 1);
-        Eigen::Matrix2d h;
-        h << du.dot(du), du.dot(dv), du.dot(dv), dv.dot(dv);
-        const Eigen::Vector2d g(du.dot(r), dv.dot(r));
-        const double det = h.determinant();
-        if (det > 1e-300) delta = h.inverse() * g;
-        if ((du * delta.x() + dv * delta.y()).norm() <= tol) done[i] = 1;
-      }
+      Eigen::Vector2d delta;
+      if (newton_step(np, points[todo[i]] - vec3(value, i), der, i, tol, delta)) done[i] = 1;
       if (done[i]) continue;
       all = false;
       at_bound[i] = 0;
       for (int k = 0; k < np; ++k) {
         double& t = uv[np * i + k];
         t += delta[k];
-        if (t < lo[k] || t > hi[k]) {
-          t = std::clamp(t, lo[k], hi[k]);
+        if (t < s.lo[k] || t > s.hi[k]) {
+          t = std::clamp(t, s.lo[k], s.hi[k]);
           at_bound[i] = 1;
         }
       }
@@ -149,6 +174,7 @@ std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
   // The converged vertices get S(uv), computed at the final uv.
   gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, uv, value); });
   if (value.size() != 3 * todo.size()) return verts;
+  std::vector<int> rest = std::move(s.rest);
   for (std::size_t i = 0; i < todo.size(); ++i) {
     const int v = todo[i];
     if (!done[i] || at_bound[i]) {

@@ -816,9 +816,29 @@ class Reader {
     add(MshSection::Raw, model_->raw, std::move(r));
   }
 
+  // The mesh: the hexes and boundary quads of every element block with their
+  // regions, the nodes of other 3D elements locked, and the source kept for
+  // lossless writing.
   HexMesh assemble() {
     ensure_lookup();
     HexMesh mesh;
+    reserve_cells(mesh);
+    std::vector<std::uint8_t> locked(points_.size(), 0);
+    bool any_locked = false;
+    FirstLine first_line(*model_);  // 2.2 repeats an element once per physical group
+    const PartitionParents parent = partition_parents();
+    std::size_t bi = 0;
+    for (const auto& sec : model_->elements)
+      for (const auto& blk : sec)
+        if (add_block(blk, block_pos_[bi++], parent, first_line, locked, mesh)) any_locked = true;
+    if (any_locked) mesh.locked = std::move(locked);
+    std::shared_ptr<SourceFile> src = make_source();
+    mesh.points = std::move(points_);
+    mesh.source = std::move(src);
+    return mesh;
+  }
+
+  void reserve_cells(HexMesh& mesh) const {
     std::size_t nhex = 0, nquad = 0;
     for (const auto& sec : model_->elements)
       for (const auto& blk : sec) {
@@ -829,71 +849,82 @@ class Reader {
     reserve_huge(mesh.hex_tags, nhex);
     reserve_huge(mesh.quads, nquad);
     reserve_huge(mesh.quad_tags, nquad);
-    std::vector<std::uint8_t> locked(points_.size(), 0);
-    bool any_locked = false;
-    FirstLine first_line(*model_);  // 2.2 repeats an element once per physical group
-    // Partitioned 4.x meshes: a hex's region is the model volume its
-    // partitioned entity came from, so partitions add no region interfaces;
-    // quads on partition interfaces (parent a volume) are not boundary quads.
-    std::map<std::pair<int, int>, std::pair<int, int>> parent;
+  }
+
+  // (dim, tag) of a partitioned entity -> (dim, tag) of its parent.
+  using PartitionParents = std::map<std::pair<int, int>, std::pair<int, int>>;
+  PartitionParents partition_parents() const {
+    PartitionParents parent;
     for (const auto& p : model_->partitioned)
       for (const auto& e : p.entities) parent[{e.dim, e.tag}] = {e.parent_dim, e.parent_tag};
-    std::size_t bi = 0;
-    for (const auto& sec : model_->elements) {
-      for (const auto& blk : sec) {
-        const auto [at, line] = block_pos_[bi++];
-        const int nn = blk.nnodes;
-        // the type decides, not the block's declared dimension
-        const bool hex = blk.type == 5, quad = blk.type == 3, other3d = msh_type_dim(blk.type) == 3 && !hex;
-        if (!hex && !quad && !other3d) continue;
-        int block_region = blk.entity_tag;
-        auto pit = parent.find({msh_type_dim(blk.type), blk.entity_tag});
-        if (pit != parent.end()) {
-          if (quad && pit->second.first == 3) continue;
-          if (pit->second.first == msh_type_dim(blk.type)) block_region = pit->second.second;
-        }
-        std::vector<std::uint64_t> rec(blk.in_source ? static_cast<std::size_t>(nn) + 1 : 0);
-        for (std::size_t e = 0; e < blk.size(); ++e) {
-          int idx[8];
-          const std::uint64_t* nodes;
-          std::uint64_t etag;
-          if (blk.in_source) {
-            msh_source_record(blk, bytes_.data(), e, rec.data());
-            etag = rec[0];
-            nodes = rec.data() + 1;
-          } else {
-            etag = blk.tags[e];
-            nodes = blk.nodes.data() + e * nn;
-          }
-          for (int k = 0; k < nn; ++k) {
-            const int v = lookup_.find(nodes[k]);
-            if (v < 0)
-              cur_.fail_at(at, line, "element " + std::to_string(etag) + " refers to node tag " +
-                                         std::to_string(nodes[k]) + " that does not exist");
-            if (other3d) {
-              locked[v] = 1;
-              any_locked = true;
-            } else {
-              idx[k] = v;
-            }
-          }
-          if (other3d) continue;
-          int region = block_region;
-          if (!v4()) {
-            if (!first_line.take(etag, hex)) continue;
-            region = blk.ntags > 0 ? blk.etags[e * blk.ntags] : 0;
-          }
-          if (hex) {
-            mesh.hexes.push_back({idx[0], idx[1], idx[2], idx[3], idx[4], idx[5], idx[6], idx[7]});
-            mesh.hex_tags.push_back(region);
-          } else {
-            mesh.quads.push_back({idx[0], idx[1], idx[2], idx[3]});
-            mesh.quad_tags.push_back(region);
-          }
+    return parent;
+  }
+
+  // One element block into `mesh` (hexes and quads) or `locked` (nodes of
+  // other 3D elements); true when it locked any node. `pos` is where the
+  // block is in the file, for messages.
+  // Partitioned 4.x meshes: a hex's region is the model volume its
+  // partitioned entity came from, so partitions add no region interfaces;
+  // quads on partition interfaces (parent a volume) are not boundary quads.
+  bool add_block(const MshElementBlock& blk, std::pair<std::size_t, long> pos, const PartitionParents& parent,
+                 FirstLine& first_line, std::vector<std::uint8_t>& locked, HexMesh& mesh) {
+    const auto [at, line] = pos;
+    const int nn = blk.nnodes;
+    // the type decides, not the block's declared dimension
+    const bool hex = blk.type == 5, quad = blk.type == 3, other3d = msh_type_dim(blk.type) == 3 && !hex;
+    if (!hex && !quad && !other3d) return false;
+    int block_region = blk.entity_tag;
+    auto pit = parent.find({msh_type_dim(blk.type), blk.entity_tag});
+    if (pit != parent.end()) {
+      if (quad && pit->second.first == 3) return false;
+      if (pit->second.first == msh_type_dim(blk.type)) block_region = pit->second.second;
+    }
+    bool any_locked = false;
+    std::vector<std::uint64_t> rec(blk.in_source ? static_cast<std::size_t>(nn) + 1 : 0);
+    for (std::size_t e = 0; e < blk.size(); ++e) {
+      int idx[8];
+      const std::uint64_t* nodes;
+      std::uint64_t etag;
+      if (blk.in_source) {
+        msh_source_record(blk, bytes_.data(), e, rec.data());
+        etag = rec[0];
+        nodes = rec.data() + 1;
+      } else {
+        etag = blk.tags[e];
+        nodes = blk.nodes.data() + e * nn;
+      }
+      for (int k = 0; k < nn; ++k) {
+        const int v = lookup_.find(nodes[k]);
+        if (v < 0)
+          cur_.fail_at(at, line, "element " + std::to_string(etag) + " refers to node tag " +
+                                     std::to_string(nodes[k]) + " that does not exist");
+        if (other3d) {
+          locked[v] = 1;
+          any_locked = true;
+        } else {
+          idx[k] = v;
         }
       }
+      if (other3d) continue;
+      int region = block_region;
+      if (!v4()) {
+        if (!first_line.take(etag, hex)) continue;
+        region = blk.ntags > 0 ? blk.etags[e * blk.ntags] : 0;
+      }
+      if (hex) {
+        mesh.hexes.push_back({idx[0], idx[1], idx[2], idx[3], idx[4], idx[5], idx[6], idx[7]});
+        mesh.hex_tags.push_back(region);
+      } else {
+        mesh.quads.push_back({idx[0], idx[1], idx[2], idx[3]});
+        mesh.quad_tags.push_back(region);
+      }
     }
-    if (any_locked) mesh.locked = std::move(locked);
+    return any_locked;
+  }
+
+  // The source for lossless writing: the bytes (taken over when owned), the
+  // model, the coordinate spans and the positions as read.
+  std::shared_ptr<SourceFile> make_source() {
     auto src = std::make_shared<SourceFile>();
     src->path = name_;
     src->format = Format::Msh;
@@ -914,9 +945,7 @@ class Reader {
     for (const auto& sec : model_->elements)
       for (const auto& blk : sec)
         if (blk.type != 5 && blk.type != 3) note_other_element(*src, msh_kind(blk.type), blk.size());
-    mesh.points = std::move(points_);
-    mesh.source = std::move(src);
-    return mesh;
+    return src;
   }
 
   const std::string& bytes_;

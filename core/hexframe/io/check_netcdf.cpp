@@ -102,6 +102,111 @@ std::vector<NetcdfAttribute> read_attributes(Header& h, const std::string& bytes
   return atts;
 }
 
+// Dimension lengths (0 = the record dimension) and where each was declared.
+struct Dimensions {
+  std::vector<std::uint64_t> length;
+  std::vector<std::size_t> at;
+};
+
+Dimensions read_dimensions(Header& h, const std::string& bytes, int count_size, NetcdfHeader& out) {
+  Dimensions dims;
+  const std::uint64_t ndims = list_count(h, kDimension, count_size, "dimension list");
+  for (std::uint64_t d = 0; d < ndims; ++d) {
+    dims.at.push_back(h.pos());
+    out.dimensions.push_back(read_name(h, bytes, count_size, "dimension"));
+    dims.length.push_back(h.word(count_size, "a dimension"));
+  }
+  return dims;
+}
+
+// Where a variable was declared and where its data lies.
+struct Var {
+  std::size_t at;
+  std::uint64_t slice, begin;  // bytes per record (or in all), file offset
+  bool record;
+};
+
+// One variable's declaration; its data's size saturates at the file's size + 1.
+Var read_variable(Header& h, const std::string& bytes, int count_size, int offset_size, bool cdf5,
+                  const std::vector<std::uint64_t>& dims, NetcdfVariable& nv) {
+  Var var{h.pos(), 1, 0, false};
+  nv.name = read_name(h, bytes, count_size, "variable");
+  const std::uint64_t rank = h.word(count_size, "a variable");
+  if (rank > h.left() / count_size)
+    h.fail(var.at, "a variable of rank " + std::to_string(rank) + ", beyond the end of the file");
+  std::uint64_t elements = 1;
+  for (std::uint64_t k = 0; k < rank; ++k) {
+    const std::size_t at = h.pos();
+    const std::uint64_t id = h.word(count_size, "a variable");
+    if (id >= dims.size())
+      h.fail(at, "a variable refers to netCDF dimension " + std::to_string(id) + ", but there are " +
+                     std::to_string(dims.size()));
+    if (dims[id] == 0) {
+      if (k != 0) h.fail(at, "a variable whose record dimension is not its first");
+      var.record = true;
+      continue;
+    }
+    elements = elements > bytes.size() / dims[id] ? bytes.size() + 1 : elements * dims[id];
+  }
+  nv.attributes = read_attributes(h, bytes, count_size, cdf5);
+  const std::size_t type_at = h.pos();
+  nv.type = static_cast<int>(h.word(4, "a variable"));
+  const int size = type_size(nv.type, cdf5);
+  if (size == 0) h.fail(type_at, "a variable of an unknown netCDF type");
+  h.word(count_size, "a variable");  // vsize: may be capped for huge variables, so recomputed here
+  var.begin = h.word(offset_size, "a variable");
+  var.slice = elements > bytes.size() / size ? bytes.size() + 1 : elements * size;
+  nv.record = var.record;
+  nv.begin = var.begin;
+  nv.bytes = var.slice;
+  nv.values = elements;
+  return var;
+}
+
+// netCDF names are unique; libnetcdf's lookup of a repeated one found
+// another variable than the first (a 64-value "eb_prop1" read into one
+// block id, found by fuzzing read_exodus)
+void check_unique_names(const Header& h, const NetcdfHeader& out, const std::vector<std::size_t>& dim_at,
+                        const std::vector<Var>& vars) {
+  std::set<std::string> seen;
+  for (std::size_t d = 0; d < out.dimensions.size(); ++d)
+    if (!seen.insert(out.dimensions[d]).second)
+      h.fail(dim_at[d], "the netCDF dimension name \"" + out.dimensions[d] + "\" is given twice");
+  seen.clear();
+  for (std::size_t v = 0; v < vars.size(); ++v)
+    if (!seen.insert(out.variables[v].name).second)
+      h.fail(vars[v].at, "the netCDF variable name \"" + out.variables[v].name + "\" is given twice");
+}
+
+// Every variable's data lies after the header and inside the file; a record
+// variable's records are `numrecs` (unknown while streaming) apart by the
+// record size.
+void check_data_extents(const Header& h, std::uint64_t file_size, std::uint64_t header_end,
+                        std::uint64_t numrecs, bool streaming, const std::vector<Var>& vars) {
+  // The record size: the record variables' slices, each padded to 4 bytes
+  // unless there is only one; the unpadded sum bounds it from below.
+  std::uint64_t recsize = 0;
+  for (const Var& v : vars)
+    if (v.record) recsize += v.slice;
+  for (const Var& v : vars) {
+    if (v.begin < header_end)
+      h.fail(v.at, "a variable's data begins at byte " + std::to_string(v.begin) + ", inside the netCDF header");
+    // begin <= size and slice <= size + 1 below, so no sum wraps around
+    std::uint64_t end = v.begin;
+    if (v.begin > file_size) {
+      end = UINT64_MAX;
+    } else if (!v.record) {
+      end = v.begin + v.slice;
+    } else if (!streaming && numrecs > 0) {
+      end = numrecs - 1 > file_size / (recsize ? recsize : 1) ? UINT64_MAX
+                                                              : v.begin + (numrecs - 1) * recsize + v.slice;
+    }
+    if (end > file_size)
+      h.fail(v.at, "a netCDF variable's data runs past the end of the file (" + std::to_string(file_size) +
+                       " bytes): the file is cut short or damaged");
+  }
+}
+
 }  // namespace
 
 NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
@@ -116,94 +221,18 @@ NetcdfHeader check_netcdf(const std::string& bytes, const std::string& name) {
   const bool streaming = numrecs == (cdf5 ? UINT64_MAX : 0xFFFFFFFFu);
 
   NetcdfHeader out;
-  std::vector<std::uint64_t> dims;  // lengths; 0 = the record dimension
-  const std::uint64_t ndims = list_count(h, kDimension, count_size, "dimension list");
-  std::vector<std::size_t> dim_at;
-  for (std::uint64_t d = 0; d < ndims; ++d) {
-    dim_at.push_back(h.pos());
-    out.dimensions.push_back(read_name(h, bytes, count_size, "dimension"));
-    dims.push_back(h.word(count_size, "a dimension"));
-  }
+  const Dimensions dims = read_dimensions(h, bytes, count_size, out);
   out.attributes = read_attributes(h, bytes, count_size, cdf5);
-
-  struct Var {
-    std::size_t at;
-    std::uint64_t slice, begin;  // bytes per record (or in all), file offset
-    bool record;
-  };
   std::vector<Var> vars;
   const std::uint64_t nvars = list_count(h, kVariable, count_size, "variable list");
   for (std::uint64_t v = 0; v < nvars; ++v) {
-    Var var{h.pos(), 1, 0, false};
     NetcdfVariable nv;
-    nv.name = read_name(h, bytes, count_size, "variable");
-    const std::uint64_t rank = h.word(count_size, "a variable");
-    if (rank > h.left() / count_size)
-      h.fail(var.at, "a variable of rank " + std::to_string(rank) + ", beyond the end of the file");
-    std::uint64_t elements = 1;
-    for (std::uint64_t k = 0; k < rank; ++k) {
-      const std::size_t at = h.pos();
-      const std::uint64_t id = h.word(count_size, "a variable");
-      if (id >= dims.size())
-        h.fail(at, "a variable refers to netCDF dimension " + std::to_string(id) + ", but there are " +
-                       std::to_string(dims.size()));
-      if (dims[id] == 0) {
-        if (k != 0) h.fail(at, "a variable whose record dimension is not its first");
-        var.record = true;
-        continue;
-      }
-      elements = elements > bytes.size() / dims[id] ? bytes.size() + 1 : elements * dims[id];
-    }
-    nv.attributes = read_attributes(h, bytes, count_size, cdf5);
-    const std::size_t type_at = h.pos();
-    nv.type = static_cast<int>(h.word(4, "a variable"));
-    const int size = type_size(nv.type, cdf5);
-    if (size == 0) h.fail(type_at, "a variable of an unknown netCDF type");
-    h.word(count_size, "a variable");  // vsize: may be capped for huge variables, so recomputed here
-    var.begin = h.word(offset_size, "a variable");
-    var.slice = elements > bytes.size() / size ? bytes.size() + 1 : elements * size;
-    nv.record = var.record;
-    nv.begin = var.begin;
-    nv.bytes = var.slice;
-    nv.values = elements;
+    vars.push_back(read_variable(h, bytes, count_size, offset_size, cdf5, dims.length, nv));
     out.variables.push_back(std::move(nv));
-    vars.push_back(var);
   }
   const std::uint64_t header_end = h.pos();
-  // netCDF names are unique; libnetcdf's lookup of a repeated one found
-  // another variable than the first (a 64-value "eb_prop1" read into one
-  // block id, found by fuzzing read_exodus)
-  std::set<std::string> seen;
-  for (std::size_t d = 0; d < out.dimensions.size(); ++d)
-    if (!seen.insert(out.dimensions[d]).second)
-      h.fail(dim_at[d], "the netCDF dimension name \"" + out.dimensions[d] + "\" is given twice");
-  seen.clear();
-  for (std::size_t v = 0; v < vars.size(); ++v)
-    if (!seen.insert(out.variables[v].name).second)
-      h.fail(vars[v].at, "the netCDF variable name \"" + out.variables[v].name + "\" is given twice");
-
-  // The record size: the record variables' slices, each padded to 4 bytes
-  // unless there is only one; the unpadded sum bounds it from below.
-  std::uint64_t recsize = 0;
-  for (const Var& v : vars)
-    if (v.record) recsize += v.slice;
-  for (const Var& v : vars) {
-    if (v.begin < header_end)
-      h.fail(v.at, "a variable's data begins at byte " + std::to_string(v.begin) + ", inside the netCDF header");
-    // begin <= size and slice <= size + 1 below, so no sum wraps around
-    std::uint64_t end = v.begin;
-    if (v.begin > bytes.size()) {
-      end = UINT64_MAX;
-    } else if (!v.record) {
-      end = v.begin + v.slice;
-    } else if (!streaming && numrecs > 0) {
-      end = numrecs - 1 > bytes.size() / (recsize ? recsize : 1) ? UINT64_MAX
-                                                                 : v.begin + (numrecs - 1) * recsize + v.slice;
-    }
-    if (end > bytes.size())
-      h.fail(v.at, "a netCDF variable's data runs past the end of the file (" + std::to_string(bytes.size()) +
-                       " bytes): the file is cut short or damaged");
-  }
+  check_unique_names(h, out, dims.at, vars);
+  check_data_extents(h, bytes.size(), header_end, numrecs, streaming, vars);
   return out;
 }
 

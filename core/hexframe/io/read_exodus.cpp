@@ -106,105 +106,164 @@ void check_global_attributes(const NetcdfHeader& header, const std::string& name
                     " values (1 expected)");
 }
 
+// The counts of ex_get_init, checked against the file's size.
+struct Counts {
+  int ndim = 0, nnodes = 0, nelem = 0, nblk = 0, nns = 0, nss = 0;
+};
+
+Counts read_counts(ExodusFile& f, const std::string& bytes, const std::string& name) {
+  char title[MAX_LINE_LENGTH + 1] = {0};
+  Counts c;
+  f.check(ex_get_init(f.id(), title, &c.ndim, &c.nnodes, &c.nelem, &c.nblk, &c.nns, &c.nss), "reading the header");
+  if (c.ndim != 3) throw Error(name + ": an Exodus II file of dimension " + std::to_string(c.ndim) + " (3 needed)");
+  if (c.nnodes < 0 || c.nblk < 0 || c.nns < 0 || c.nelem < 0)
+    throw Error(name + ": negative counts in the Exodus II header");
+  if (static_cast<std::size_t>(c.nnodes) > bytes.size())
+    throw Error(name + ": more nodes declared than the file can hold");
+  // each block and node set has an id in the file (4 bytes at least); a
+  // header saying 2e9 made the id buffers 8 GB (found by fuzzing)
+  if (static_cast<std::size_t>(c.nblk) > bytes.size() / 4 || static_cast<std::size_t>(c.nns) > bytes.size() / 4)
+    throw Error(name + ": more element blocks or node sets declared than the file can hold");
+  return c;
+}
+
+// One read: the open file, its checked header, and the mesh being filled.
+class Reader {
+ public:
+  Reader(ExodusFile& f, const NetcdfHeader& header, const std::string& bytes, const std::string& name,
+         const Counts& counts, SourceFile& src)
+      : f_(f), id_(f.id()), header_(header), bytes_(bytes), name_(name), n_(counts), src_(src),
+        locked_(counts.nnodes, 0) {}
+
+  void read_nodes(HexMesh& mesh);
+  void read_blocks(HexMesh& mesh);
+  void read_fixed_node_sets();
+  // Nodes of other 3D elements and of a node set named "fixed" (none: empty).
+  std::vector<std::uint8_t> locked() { return any_locked_ ? std::move(locked_) : std::vector<std::uint8_t>{}; }
+
+ private:
+  void read_block(int b, int block_id, HexMesh& mesh);
+  void lock(int v) {
+    locked_[v] = 1;
+    any_locked_ = true;
+  }
+
+  ExodusFile& f_;
+  const int id_;
+  const NetcdfHeader& header_;
+  const std::string& bytes_;
+  const std::string& name_;
+  const Counts n_;
+  SourceFile& src_;
+  std::vector<std::uint8_t> locked_;
+  bool any_locked_ = false;
+};
+
+void Reader::read_nodes(HexMesh& mesh) {
+  const int nnodes = n_.nnodes;
+  std::vector<double> x(nnodes), y(nnodes), z(nnodes);
+  for (const char* c : {"coordx", "coordy", "coordz"})
+    check_values(header_, c, static_cast<std::uint64_t>(nnodes), name_);
+  f_.check(ex_get_coord(id_, x.data(), y.data(), z.data()), "reading the coordinates");
+  for (int v = 0; v < nnodes; ++v) {
+    const Eigen::Vector3d p(x[v], y[v], z[v]);
+    if (!p.allFinite()) throw Error(name_ + ": node " + std::to_string(v + 1) + " has a non-finite coordinate");
+    mesh.points.push_back(p);
+    src_.coord_spans.push_back({static_cast<std::size_t>(v), 0});
+  }
+}
+
+void Reader::read_blocks(HexMesh& mesh) {
+  std::vector<int> ids(n_.nblk);
+  check_values(header_, "eb_prop1", static_cast<std::uint64_t>(n_.nblk), name_);
+  if (n_.nblk > 0) f_.check(ex_get_elem_blk_ids(id_, ids.data()), "reading the element block ids");
+  for (int b = 0; b < n_.nblk; ++b) {
+    // ex_get_elem_block finds a block by its id: a repeated id would read another block's variables
+    if (std::find(ids.begin(), ids.begin() + b, ids[b]) != ids.begin() + b)
+      throw Error(name_ + ": element block id " + std::to_string(ids[b]) + " is given twice");
+    read_block(b, ids[b], mesh);
+  }
+}
+
+// Block `b` (0-based) of id `block_id`: its hexes go to `mesh`, tagged with
+// the id; other 3D elements lock their nodes.
+void Reader::read_block(int b, int block_id, HexMesh& mesh) {
+  const std::string id_text = std::to_string(block_id);
+  check_block(header_, bytes_, b + 1, block_id, name_);
+  char type[MAX_STR_LENGTH + 2] = {0};  // the library writes at most MAX_STR_LENGTH + 1 bytes
+  int n = 0, npe = 0, nattr = 0;
+  f_.check(ex_get_elem_block(id_, block_id, type, &n, &npe, &nattr), "reading element block " + id_text);
+  if (n < 0 || npe < 0 || (npe > 0 && static_cast<std::size_t>(n) > bytes_.size() / npe))
+    throw Error(name_ + ": element block " + id_text + " declares more elements than the file can hold");
+  const std::string t = upper(type);
+  std::vector<int> conn(static_cast<std::size_t>(n) * npe);
+  check_values(header_, "connect" + std::to_string(b + 1), conn.size(), name_);
+  if (!conn.empty()) f_.check(ex_get_elem_conn(id_, block_id, conn.data()), "reading element block " + id_text);
+  for (int c : conn)
+    if (c < 1 || c > n_.nnodes)
+      throw Error(name_ + ": element block " + id_text + " refers to node " + std::to_string(c) +
+                  ", but there are " + std::to_string(n_.nnodes) + " nodes (1-based)");
+  const bool hex = is_hex8(t, npe);
+  if (!hex && n > 0) note_other_element(src_, "elements of Exodus type " + t, static_cast<std::size_t>(n));
+  for (int e = 0; e < n; ++e) {
+    if (hex) {
+      std::array<int, 8> h;
+      for (int lv = 0; lv < 8; ++lv) h[lv] = conn[static_cast<std::size_t>(e) * 8 + lv] - 1;
+      mesh.hexes.push_back(h);
+      mesh.hex_tags.push_back(block_id);
+    } else if (is_3d(t)) {
+      for (int k = 0; k < npe; ++k) lock(conn[static_cast<std::size_t>(e) * npe + k] - 1);
+    }
+  }
+}
+
+void Reader::read_fixed_node_sets() {
+  const int nns = n_.nns;
+  if (nns <= 0) return;
+  std::vector<int> ns_ids(nns);
+  check_values(header_, "ns_prop1", static_cast<std::uint64_t>(nns), name_);
+  f_.check(ex_get_node_set_ids(id_, ns_ids.data()), "reading the node set ids");
+  for (int s = 0; s < nns; ++s)
+    if (std::find(ns_ids.begin(), ns_ids.begin() + s, ns_ids[s]) != ns_ids.begin() + s)
+      throw Error(name_ + ": node set id " + std::to_string(ns_ids[s]) + " is given twice");
+  std::vector<std::vector<char>> buf(nns, std::vector<char>(MAX_STR_LENGTH + 1, 0));
+  std::vector<char*> names(nns);
+  for (int s = 0; s < nns; ++s) names[s] = buf[s].data();
+  f_.check(ex_get_names(id_, EX_NODE_SET, names.data()), "reading the node set names");
+  for (int s = 0; s < nns; ++s) {
+    if (upper(names[s]) != "FIXED") continue;
+    int n = 0, ndf = 0;
+    f_.check(ex_get_node_set_param(id_, ns_ids[s], &n, &ndf), "reading node set " + std::to_string(ns_ids[s]));
+    if (n < 0 || n > n_.nnodes * 4 + 16)
+      throw Error(name_ + ": node set \"fixed\" declares " + std::to_string(n) + " nodes");
+    std::vector<int> list(n);
+    check_values(header_, "node_ns" + std::to_string(s + 1), list.size(), name_);
+    if (n > 0) f_.check(ex_get_node_set(id_, ns_ids[s], list.data()), "reading node set \"fixed\"");
+    for (int v : list) {
+      if (v < 1 || v > n_.nnodes) throw Error(name_ + ": node set \"fixed\" refers to node " + std::to_string(v));
+      lock(v - 1);
+    }
+  }
+}
+
 }  // namespace
 
 HexMesh read_exodus(const std::string& bytes, const std::string& name) {
   const NetcdfHeader header = check_netcdf(bytes, name);  // libnetcdf trusts the header's lengths
   check_global_attributes(header, name);
   ExodusFile f(bytes, name, /*write=*/false);
-  const int id = f.id();
-  char title[MAX_LINE_LENGTH + 1] = {0};
-  int ndim = 0, nnodes = 0, nelem = 0, nblk = 0, nns = 0, nss = 0;
-  f.check(ex_get_init(id, title, &ndim, &nnodes, &nelem, &nblk, &nns, &nss), "reading the header");
-  if (ndim != 3) throw Error(name + ": an Exodus II file of dimension " + std::to_string(ndim) + " (3 needed)");
-  if (nnodes < 0 || nblk < 0 || nns < 0 || nelem < 0) throw Error(name + ": negative counts in the Exodus II header");
-  if (static_cast<std::size_t>(nnodes) > bytes.size()) throw Error(name + ": more nodes declared than the file can hold");
-  // each block and node set has an id in the file (4 bytes at least); a
-  // header saying 2e9 made the id buffers 8 GB (found by fuzzing)
-  if (static_cast<std::size_t>(nblk) > bytes.size() / 4 || static_cast<std::size_t>(nns) > bytes.size() / 4)
-    throw Error(name + ": more element blocks or node sets declared than the file can hold");
+  const Counts counts = read_counts(f, bytes, name);
   HexMesh mesh;
-  std::vector<double> x(nnodes), y(nnodes), z(nnodes);
-  for (const char* c : {"coordx", "coordy", "coordz"}) check_values(header, c, static_cast<std::uint64_t>(nnodes), name);
-  f.check(ex_get_coord(id, x.data(), y.data(), z.data()), "reading the coordinates");
   auto src = std::make_shared<SourceFile>();
   src->path = name;
   src->format = Format::Exodus;
   src->bytes = bytes;
   src->binary = true;
-  for (int v = 0; v < nnodes; ++v) {
-    const Eigen::Vector3d p(x[v], y[v], z[v]);
-    if (!p.allFinite()) throw Error(name + ": node " + std::to_string(v + 1) + " has a non-finite coordinate");
-    mesh.points.push_back(p);
-    src->coord_spans.push_back({static_cast<std::size_t>(v), 0});
-  }
-  std::vector<std::uint8_t> locked(nnodes, 0);
-  bool any_locked = false;
-  std::vector<int> ids(nblk);
-  check_values(header, "eb_prop1", static_cast<std::uint64_t>(nblk), name);
-  if (nblk > 0) f.check(ex_get_elem_blk_ids(id, ids.data()), "reading the element block ids");
-  for (int b = 0; b < nblk; ++b) {
-    // ex_get_elem_block finds a block by its id: a repeated id would read another block's variables
-    if (std::find(ids.begin(), ids.begin() + b, ids[b]) != ids.begin() + b)
-      throw Error(name + ": element block id " + std::to_string(ids[b]) + " is given twice");
-    check_block(header, bytes, b + 1, ids[b], name);
-    char type[MAX_STR_LENGTH + 2] = {0};  // the library writes at most MAX_STR_LENGTH + 1 bytes
-    int n = 0, npe = 0, nattr = 0;
-    f.check(ex_get_elem_block(id, ids[b], type, &n, &npe, &nattr), "reading element block " + std::to_string(ids[b]));
-    if (n < 0 || npe < 0 || (npe > 0 && static_cast<std::size_t>(n) > bytes.size() / npe))
-      throw Error(name + ": element block " + std::to_string(ids[b]) + " declares more elements than the file can hold");
-    const std::string t = upper(type);
-    std::vector<int> conn(static_cast<std::size_t>(n) * npe);
-    check_values(header, "connect" + std::to_string(b + 1), conn.size(), name);
-    if (!conn.empty()) f.check(ex_get_elem_conn(id, ids[b], conn.data()), "reading element block " + std::to_string(ids[b]));
-    for (int c : conn)
-      if (c < 1 || c > nnodes)
-        throw Error(name + ": element block " + std::to_string(ids[b]) + " refers to node " + std::to_string(c) +
-                    ", but there are " + std::to_string(nnodes) + " nodes (1-based)");
-    const bool hex = is_hex8(t, npe);
-    if (!hex && n > 0) note_other_element(*src, "elements of Exodus type " + t, static_cast<std::size_t>(n));
-    for (int e = 0; e < n; ++e) {
-      if (hex) {
-        std::array<int, 8> h;
-        for (int lv = 0; lv < 8; ++lv) h[lv] = conn[static_cast<std::size_t>(e) * 8 + lv] - 1;
-        mesh.hexes.push_back(h);
-        mesh.hex_tags.push_back(ids[b]);
-      } else {
-        if (is_3d(t))
-          for (int k = 0; k < npe; ++k) {
-            locked[conn[static_cast<std::size_t>(e) * npe + k] - 1] = 1;
-            any_locked = true;
-          }
-      }
-    }
-  }
-  if (nns > 0) {
-    std::vector<int> ns_ids(nns);
-    check_values(header, "ns_prop1", static_cast<std::uint64_t>(nns), name);
-    f.check(ex_get_node_set_ids(id, ns_ids.data()), "reading the node set ids");
-    for (int s = 0; s < nns; ++s)
-      if (std::find(ns_ids.begin(), ns_ids.begin() + s, ns_ids[s]) != ns_ids.begin() + s)
-        throw Error(name + ": node set id " + std::to_string(ns_ids[s]) + " is given twice");
-    std::vector<std::vector<char>> buf(nns, std::vector<char>(MAX_STR_LENGTH + 1, 0));
-    std::vector<char*> names(nns);
-    for (int s = 0; s < nns; ++s) names[s] = buf[s].data();
-    f.check(ex_get_names(id, EX_NODE_SET, names.data()), "reading the node set names");
-    for (int s = 0; s < nns; ++s) {
-      if (upper(names[s]) != "FIXED") continue;
-      int n = 0, ndf = 0;
-      f.check(ex_get_node_set_param(id, ns_ids[s], &n, &ndf), "reading node set " + std::to_string(ns_ids[s]));
-      if (n < 0 || n > nnodes * 4 + 16) throw Error(name + ": node set \"fixed\" declares " + std::to_string(n) + " nodes");
-      std::vector<int> list(n);
-      check_values(header, "node_ns" + std::to_string(s + 1), list.size(), name);
-      if (n > 0) f.check(ex_get_node_set(id, ns_ids[s], list.data()), "reading node set \"fixed\"");
-      for (int v : list) {
-        if (v < 1 || v > nnodes) throw Error(name + ": node set \"fixed\" refers to node " + std::to_string(v));
-        locked[v - 1] = 1;
-        any_locked = true;
-      }
-    }
-  }
-  if (any_locked) mesh.locked = std::move(locked);
+  Reader reader(f, header, bytes, name, counts, *src);
+  reader.read_nodes(mesh);
+  reader.read_blocks(mesh);
+  reader.read_fixed_node_sets();
+  mesh.locked = reader.locked();
   src->points = mesh.points;
   mesh.source = std::move(src);
   return mesh;

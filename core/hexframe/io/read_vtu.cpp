@@ -147,67 +147,85 @@ class VtuReader {
         pos_ = b_.size();
         return false;
       }
-      if (b_.compare(lt, 4, "<!--") == 0) {
-        const std::size_t e = b_.find("-->", lt + 4);
-        if (e == std::string::npos) truncated(lt, "a comment");
-        pos_ = e + 3;
-        continue;
-      }
-      if (b_.compare(lt, 2, "<?") == 0 || b_.compare(lt, 2, "<!") == 0) {
-        const std::size_t e = b_.find('>', lt + 2);
-        if (e == std::string::npos) truncated(lt, "a declaration");
-        pos_ = e + 1;
-        continue;
-      }
-      t = XmlTag();
-      t.begin = lt;
-      std::size_t i = lt + 1;
-      if (i < b_.size() && b_[i] == '/') {
-        t.closing = true;
-        ++i;
-      }
-      const std::size_t n0 = i;
-      while (i < b_.size() && !is_space(b_[i]) && b_[i] != '>' && b_[i] != '/') ++i;
-      t.name = std::string_view(b_).substr(n0, i - n0);
-      if (t.name.empty() && i < b_.size()) throw err(lt, "a tag without a name");
-      for (;;) {
-        while (i < b_.size() && is_space(b_[i])) ++i;
-        if (i >= b_.size()) truncated(lt, "the tag <" + std::string(t.name.substr(0, 40)) + ">");
-        if (b_[i] == '>') {
-          t.end = i + 1;
-          break;
-        }
-        if (b_[i] == '/') {
-          if (i + 1 >= b_.size()) truncated(lt, "a tag");
-          if (b_[i + 1] != '>') throw err(i, "expected \"/>\"");
-          t.self_closing = true;
-          t.end = i + 2;
-          break;
-        }
-        if (t.closing) throw err(i, "attributes in the closing tag </" + std::string(t.name.substr(0, 40)) + ">");
-        const std::size_t a0 = i;
-        while (i < b_.size() && !is_space(b_[i]) && b_[i] != '=' && b_[i] != '>' && b_[i] != '/') ++i;
-        XmlAttr a;
-        a.name = std::string_view(b_).substr(a0, i - a0);
-        while (i < b_.size() && is_space(b_[i])) ++i;
-        if (i >= b_.size()) truncated(lt, "a tag");
-        if (b_[i] != '=' || a.name.empty())
-          throw err(a0, "expected name=\"value\" in <" + std::string(t.name.substr(0, 40)) + ">");
-        ++i;
-        while (i < b_.size() && is_space(b_[i])) ++i;
-        if (i >= b_.size()) truncated(lt, "a tag");
-        const char q = b_[i];
-        if (q != '"' && q != '\'') throw err(i, "attribute " + quoted(a.name) + " has no quoted value");
-        const std::size_t e = b_.find(q, i + 1);
-        if (e == std::string::npos) truncated(i, "an attribute value");
-        a.value = std::string_view(b_).substr(i + 1, e - i - 1);
-        a.value_offset = i + 1;
-        t.attrs.push_back(a);
-        i = e + 1;
-      }
+      if (skip_markup(lt)) continue;
+      read_tag(lt, t);
       pos_ = t.end;
       return true;
     }
+  }
+
+  // Steps pos_ over a comment or a declaration (<?...>, <!...>) at `lt`;
+  // false when there is none.
+  bool skip_markup(std::size_t lt) {
+    if (b_.compare(lt, 4, "<!--") == 0) {
+      const std::size_t e = b_.find("-->", lt + 4);
+      if (e == std::string::npos) truncated(lt, "a comment");
+      pos_ = e + 3;
+      return true;
+    }
+    if (b_.compare(lt, 2, "<?") == 0 || b_.compare(lt, 2, "<!") == 0) {
+      const std::size_t e = b_.find('>', lt + 2);
+      if (e == std::string::npos) truncated(lt, "a declaration");
+      pos_ = e + 1;
+      return true;
+    }
+    return false;
+  }
+
+  // The element tag that opens at `lt`: its name, attributes and end.
+  void read_tag(std::size_t lt, XmlTag& t) {
+    t = XmlTag();
+    t.begin = lt;
+    std::size_t i = lt + 1;
+    if (i < b_.size() && b_[i] == '/') {
+      t.closing = true;
+      ++i;
+    }
+    const std::size_t n0 = i;
+    while (i < b_.size() && !is_space(b_[i]) && b_[i] != '>' && b_[i] != '/') ++i;
+    t.name = std::string_view(b_).substr(n0, i - n0);
+    if (t.name.empty() && i < b_.size()) throw err(lt, "a tag without a name");
+    for (;;) {
+      while (i < b_.size() && is_space(b_[i])) ++i;
+      if (i >= b_.size()) truncated(lt, "the tag <" + std::string(t.name.substr(0, 40)) + ">");
+      if (b_[i] == '>') {
+        t.end = i + 1;
+        return;
+      }
+      if (b_[i] == '/') {
+        if (i + 1 >= b_.size()) truncated(lt, "a tag");
+        if (b_[i + 1] != '>') throw err(i, "expected \"/>\"");
+        t.self_closing = true;
+        t.end = i + 2;
+        return;
+      }
+      if (t.closing) throw err(i, "attributes in the closing tag </" + std::string(t.name.substr(0, 40)) + ">");
+      i = read_attr(lt, i, t);
+    }
+  }
+
+  // The attribute name="value" (or 'value') at `i` in the tag at `lt`,
+  // appended to t.attrs; returns the offset after its closing quote.
+  std::size_t read_attr(std::size_t lt, std::size_t i, XmlTag& t) {
+    const std::size_t a0 = i;
+    while (i < b_.size() && !is_space(b_[i]) && b_[i] != '=' && b_[i] != '>' && b_[i] != '/') ++i;
+    XmlAttr a;
+    a.name = std::string_view(b_).substr(a0, i - a0);
+    while (i < b_.size() && is_space(b_[i])) ++i;
+    if (i >= b_.size()) truncated(lt, "a tag");
+    if (b_[i] != '=' || a.name.empty())
+      throw err(a0, "expected name=\"value\" in <" + std::string(t.name.substr(0, 40)) + ">");
+    ++i;
+    while (i < b_.size() && is_space(b_[i])) ++i;
+    if (i >= b_.size()) truncated(lt, "a tag");
+    const char q = b_[i];
+    if (q != '"' && q != '\'') throw err(i, "attribute " + quoted(a.name) + " has no quoted value");
+    const std::size_t e = b_.find(q, i + 1);
+    if (e == std::string::npos) truncated(i, "an attribute value");
+    a.value = std::string_view(b_).substr(i + 1, e - i - 1);
+    a.value_offset = i + 1;
+    t.attrs.push_back(a);
+    return e + 1;
   }
 
   long long int_attr(const XmlTag& t, std::string_view n, long long dflt, bool required = false) {
@@ -224,97 +242,120 @@ class VtuReader {
     return v;
   }
 
-  void parse_xml() {
-    std::vector<std::string_view> stack;
-    XmlTag t;
+  // Where parse_xml is in the element tree.
+  struct XmlState {
+    std::vector<std::string_view> stack;  // names of the open elements
     bool seen_root = false, closed_root = false;
     int array_depth = -1;  // stack depth of the open DataArray
     int npieces = 0;
+  };
+
+  // Reads the tags up to <AppendedData> (read_appended) or the end: the root's
+  // format attributes, the piece's counts, and where each DataArray's text is.
+  void parse_xml() {
+    XmlState s;
+    XmlTag t;
     while (next_tag(t)) {
-      if (closed_root) throw err(t.begin, "content after </VTKFile>");
+      if (s.closed_root) throw err(t.begin, "content after </VTKFile>");
       if (t.closing) {
-        if (stack.empty() || stack.back() != t.name)
-          throw err(t.begin, "</" + std::string(t.name.substr(0, 40)) + "> does not close " +
-                                 (stack.empty() ? std::string("any element") : "<" + std::string(stack.back()) + ">"));
-        stack.pop_back();
-        if (array_depth >= 0) {
-          Array& a = arrays_.back();
-          if (static_cast<int>(stack.size()) == array_depth) {
-            if (!a.content_fixed) a.content_end = t.begin;
-            array_depth = -1;
-          } else if (!a.content_fixed) {
-            a.content_begin = t.end;  // the data may follow the InformationKey children
-          }
-        }
-        if (stack.empty()) closed_root = true;
+        close_element(t, s);
         continue;
       }
-      if (!seen_root) {
+      if (!s.seen_root) {
         if (t.name != "VTKFile") throw err(t.begin, "not a VTK XML file (the root element is not <VTKFile>)");
         read_root(t);
-        seen_root = true;
-      } else if (stack.empty()) {
+        s.seen_root = true;
+      } else if (s.stack.empty()) {
         throw err(t.begin, "a second root element");
       }
-      if (array_depth >= 0) {
-        // The data are the array's own text: before its children (VTK 9)
-        // or after them.
-        Array& a = arrays_.back();
-        if (!a.content_fixed) {
-          if (std::string_view(b_).substr(a.content_begin, t.begin - a.content_begin).find_first_not_of(" \t\r\n") !=
-              std::string_view::npos) {
-            a.content_end = t.begin;
-            a.content_fixed = true;
-          } else if (t.self_closing) {
-            a.content_begin = t.end;
-          }
-        }
-        if (!t.self_closing) stack.push_back(t.name);
+      if (s.array_depth >= 0) {
+        child_of_array(t, s);
         continue;
       }
       if (t.name == "Piece") {
-        if (++npieces > 1) throw err(t.begin, "a VTU with more than one <Piece> is not supported");
+        if (++s.npieces > 1) throw err(t.begin, "a VTU with more than one <Piece> is not supported");
         npoints_ = int_attr(t, "NumberOfPoints", 0, true);
         ncells_ = int_attr(t, "NumberOfCells", 0, true);
         if (npoints_ > INT_MAX || ncells_ > INT_MAX) throw err(t.begin, "too many points or cells");
       } else if (t.name == "DataArray") {
-        Array a;
-        a.section = stack.empty() ? std::string_view() : stack.back();
-        a.tag = t.begin;
-        if (const XmlAttr* x = t.attr("Name")) a.name = x->value;
-        const XmlAttr* type = t.attr("type");
-        if (!type) throw err(t.begin, "a DataArray without a type");
-        a.type = type->value;
-        const XmlAttr* format = t.attr("format");
-        a.format = format ? format->value : std::string_view("ascii");
-        a.ncomp = int_attr(t, "NumberOfComponents", 1);
-        if (a.ncomp > (1 << 20)) throw err(t.begin, "NumberOfComponents " + std::to_string(a.ncomp) + " is too large");
-        if (a.format == "appended") {
-          a.has_offset = true;
-          a.offset = static_cast<unsigned long long>(int_attr(t, "offset", 0, true));
-          const XmlAttr* o = t.attr("offset");
-          a.offset_value_begin = o->value_offset;
-          a.offset_value_end = o->value_offset + o->value.size();
-        } else if (a.format != "ascii" && a.format != "binary") {
-          throw err(t.begin, "DataArray format " + quoted(a.format) + " is not ascii, binary or appended");
-        }
-        a.content_begin = a.content_end = t.end;
-        arrays_.push_back(a);
-        if (!t.self_closing) array_depth = static_cast<int>(stack.size());
+        open_data_array(t, s);
       } else if (t.name == "AppendedData") {
         read_appended(t);
-        if (npieces == 0) throw err(t.begin, "no <Piece> before <AppendedData>");
+        if (s.npieces == 0) throw err(t.begin, "no <Piece> before <AppendedData>");
         return;
-      } else if (t.name == "UnstructuredGrid" && stack.size() != 1) {
+      } else if (t.name == "UnstructuredGrid" && s.stack.size() != 1) {
         throw err(t.begin, "<UnstructuredGrid> not directly inside <VTKFile>");
       }
-      if (!t.self_closing) stack.push_back(t.name);
-      else if (t.name == "VTKFile") closed_root = true;
+      if (!t.self_closing) s.stack.push_back(t.name);
+      else if (t.name == "VTKFile") s.closed_root = true;
     }
-    if (!seen_root) throw err(0, "not a VTK XML file (no <VTKFile> element)");
-    if (!closed_root)
-      throw err(b_.size(), "the file ends before </" + std::string(stack.back()) + "> (is it truncated?)");
-    if (npieces == 0) throw err(b_.size(), "no <Piece> in the file");
+    if (!s.seen_root) throw err(0, "not a VTK XML file (no <VTKFile> element)");
+    if (!s.closed_root)
+      throw err(b_.size(), "the file ends before </" + std::string(s.stack.back()) + "> (is it truncated?)");
+    if (s.npieces == 0) throw err(b_.size(), "no <Piece> in the file");
+  }
+
+  // A closing tag: it must close the innermost open element; closing the
+  // open DataArray (or one of its children) bounds the array's text.
+  void close_element(const XmlTag& t, XmlState& s) {
+    if (s.stack.empty() || s.stack.back() != t.name)
+      throw err(t.begin, "</" + std::string(t.name.substr(0, 40)) + "> does not close " +
+                             (s.stack.empty() ? std::string("any element") : "<" + std::string(s.stack.back()) + ">"));
+    s.stack.pop_back();
+    if (s.array_depth >= 0) {
+      Array& a = arrays_.back();
+      if (static_cast<int>(s.stack.size()) == s.array_depth) {
+        if (!a.content_fixed) a.content_end = t.begin;
+        s.array_depth = -1;
+      } else if (!a.content_fixed) {
+        a.content_begin = t.end;  // the data may follow the InformationKey children
+      }
+    }
+    if (s.stack.empty()) s.closed_root = true;
+  }
+
+  // A tag inside the open DataArray. The data are the array's own text:
+  // before its children (VTK 9) or after them.
+  void child_of_array(const XmlTag& t, XmlState& s) {
+    Array& a = arrays_.back();
+    if (!a.content_fixed) {
+      if (std::string_view(b_).substr(a.content_begin, t.begin - a.content_begin).find_first_not_of(" \t\r\n") !=
+          std::string_view::npos) {
+        a.content_end = t.begin;
+        a.content_fixed = true;
+      } else if (t.self_closing) {
+        a.content_begin = t.end;
+      }
+    }
+    if (!t.self_closing) s.stack.push_back(t.name);
+  }
+
+  // A <DataArray> start tag: its attributes, checked, as a new Array whose
+  // text starts after the tag.
+  void open_data_array(const XmlTag& t, XmlState& s) {
+    Array a;
+    a.section = s.stack.empty() ? std::string_view() : s.stack.back();
+    a.tag = t.begin;
+    if (const XmlAttr* x = t.attr("Name")) a.name = x->value;
+    const XmlAttr* type = t.attr("type");
+    if (!type) throw err(t.begin, "a DataArray without a type");
+    a.type = type->value;
+    const XmlAttr* format = t.attr("format");
+    a.format = format ? format->value : std::string_view("ascii");
+    a.ncomp = int_attr(t, "NumberOfComponents", 1);
+    if (a.ncomp > (1 << 20)) throw err(t.begin, "NumberOfComponents " + std::to_string(a.ncomp) + " is too large");
+    if (a.format == "appended") {
+      a.has_offset = true;
+      a.offset = static_cast<unsigned long long>(int_attr(t, "offset", 0, true));
+      const XmlAttr* o = t.attr("offset");
+      a.offset_value_begin = o->value_offset;
+      a.offset_value_end = o->value_offset + o->value.size();
+    } else if (a.format != "ascii" && a.format != "binary") {
+      throw err(t.begin, "DataArray format " + quoted(a.format) + " is not ascii, binary or appended");
+    }
+    a.content_begin = a.content_end = t.end;
+    arrays_.push_back(a);
+    if (!t.self_closing) s.array_depth = static_cast<int>(s.stack.size());
   }
 
   void read_root(const XmlTag& t) {

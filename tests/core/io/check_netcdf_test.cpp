@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 
 namespace hexframe {
 namespace {
@@ -44,12 +45,7 @@ std::string tiny_cdf1() {
 }
 
 std::string refusal(const std::string& bytes) {
-  try {
-    check_netcdf(bytes, "t.exo");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { check_netcdf(bytes, "t.exo"); });
 }
 
 TEST(CheckNetcdf, ValidFilePassesAndEveryCutIsRefused) {

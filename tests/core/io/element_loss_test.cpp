@@ -18,6 +18,7 @@
 #include "hexframe/io/write_vtk.h"
 #include "hexframe/io/write_vtu.h"
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 #include "support/mesh_builders.h"
 
 namespace hexframe {
@@ -34,12 +35,7 @@ HexMesh grid_with_quads() {
 }
 
 std::string error_of(const HexMesh& mesh, const std::string& name) {
-  try {
-    write_mesh_bytes(mesh, name);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { write_mesh_bytes(mesh, name); });
 }
 
 TEST(ElementLoss, NewVtkAndVtuFilesCarryTheBoundaryQuads) {

@@ -14,6 +14,7 @@
 #include "hexframe/io/write_inp.h"
 #include "hexframe/io/write_vtu.h"
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 #include "support/damaged_text.h"
 #include "support/mesh_builders.h"
 #include "support/python_check.h"
@@ -64,19 +65,10 @@ FIXED, ENCASTRE
 // Node 10 and 120 by the FIXED set, 10 20 40 70 by the tet.
 const std::vector<std::uint8_t> kLocked = {1, 1, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1};
 
-std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  const std::size_t at = s.find(from);
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
-}
+using test::replace_first;
 
 std::string error_of(const std::string& text) {
-  try {
-    read_inp(text, "bad.inp");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { read_inp(text, "bad.inp"); });
 }
 
 // Points in file order: ids 30 10 20 40 ...: index of make_grid vertex v.
@@ -105,7 +97,7 @@ TEST(ReadInp, RoundTripIsByteIdenticalAndAMovedNodeChangesOnlyItsCoordinates) {
   EXPECT_EQ(write_inp(m), kDeck);
   m.points[4] = Eigen::Vector3d(1.1, 0.9, 0.25);
   const std::string out = write_inp(m);
-  EXPECT_EQ(out, replaced(kDeck, "50, 1.0, 1.0, 0.0", "50, 1.1000000000000001, 0.90000000000000002, 0.25"));
+  EXPECT_EQ(out, replace_first(kDeck, "50, 1.0, 1.0, 0.0", "50, 1.1000000000000001, 0.90000000000000002, 0.25"));
   EXPECT_EQ(read_inp(out, "out.inp").points[4], m.points[4]);
 }
 
@@ -165,16 +157,16 @@ TEST(ReadInp, MalformedDecksNameTheLine) {
     EXPECT_NE(e.find(place), std::string::npos) << "wanted " << place << ", got: " << e;
     EXPECT_NE(e.find(cause), std::string::npos) << "wanted " << cause << ", got: " << e;
   };
-  expect(replaced(kDeck, "60, 2, 1, 0", "60, 2, x, 0"), "bad.inp:line 10:", "expected a coordinate");
-  expect(replaced(kDeck, "60, 2, 1, 0", "60, 2, 1"), "bad.inp:line 10:", "three coordinates");
-  expect(replaced(kDeck, "60, 2, 1, 0", "50, 2, 1, 0"), "bad.inp:line 10:", "node 50 is defined twice");
-  expect(replaced(kDeck, "2, 20, 30, 60", "2, 20, 33, 60"), "bad.inp:line 20:", "refers to node 33");
-  expect(replaced(kDeck, "80, 90, 120, 110\n", "80, 90, 120\n"), "bad.inp:line 20:", "has 7 nodes, not 8");
-  expect(replaced(kDeck, "80, 90, 120, 110\n", "80, 90, 120, 110, 5\n"), "bad.inp:line 20:", "has 9 nodes");
-  expect(replaced(kDeck, "10, CORNER", "10, NOSUCH"), "bad.inp:line 26:", "unknown set \"NOSUCH\"");
-  expect(replaced(kDeck, "10, CORNER", "10, 13"), "bad.inp:line 26:", "node 13 of a set is not defined");
-  expect(replaced(kDeck, "*ELEMENT, TYPE=C3D4", "*ELEMENT"), "bad.inp:line 21:", "without TYPE=");
-  expect(replaced(kDeck, "1, 2, 1\n", "2, 1, 1\n"), "bad.inp:line 28:", "not an increasing range");
+  expect(replace_first(kDeck, "60, 2, 1, 0", "60, 2, x, 0"), "bad.inp:line 10:", "expected a coordinate");
+  expect(replace_first(kDeck, "60, 2, 1, 0", "60, 2, 1"), "bad.inp:line 10:", "three coordinates");
+  expect(replace_first(kDeck, "60, 2, 1, 0", "50, 2, 1, 0"), "bad.inp:line 10:", "node 50 is defined twice");
+  expect(replace_first(kDeck, "2, 20, 30, 60", "2, 20, 33, 60"), "bad.inp:line 20:", "refers to node 33");
+  expect(replace_first(kDeck, "80, 90, 120, 110\n", "80, 90, 120\n"), "bad.inp:line 20:", "has 7 nodes, not 8");
+  expect(replace_first(kDeck, "80, 90, 120, 110\n", "80, 90, 120, 110, 5\n"), "bad.inp:line 20:", "has 9 nodes");
+  expect(replace_first(kDeck, "10, CORNER", "10, NOSUCH"), "bad.inp:line 26:", "unknown set \"NOSUCH\"");
+  expect(replace_first(kDeck, "10, CORNER", "10, 13"), "bad.inp:line 26:", "node 13 of a set is not defined");
+  expect(replace_first(kDeck, "*ELEMENT, TYPE=C3D4", "*ELEMENT"), "bad.inp:line 21:", "without TYPE=");
+  expect(replace_first(kDeck, "1, 2, 1\n", "2, 1, 1\n"), "bad.inp:line 28:", "not an increasing range");
   expect("1, 0, 0, 0\n", "bad.inp:line 1:", "data before the first keyword");
   expect("*HEADING\n", "bad.inp:line", "no *NODE");
 }
@@ -183,7 +175,7 @@ TEST(ReadInp, MeshioReadsOursAndWeReadMeshios) {
   if (!test::have_python_module("meshio")) GTEST_SKIP() << "python3 with meshio not available";
   test::TempDir dir;
   // meshio 5.0 takes no set names inside a set.
-  HexMesh m = read_inp(replaced(kDeck, "10, CORNER", "10, 120"), "grid.inp");
+  HexMesh m = read_inp(replace_first(kDeck, "10, CORNER", "10, 120"), "grid.inp");
   m.points[4] = Eigen::Vector3d(1.25, 0.75, 0.125);
   test::write_text(dir.file("moved.inp"), write_inp(m));
   HexMesh c = test::make_grid(2, 1, 1);

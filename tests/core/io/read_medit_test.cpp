@@ -11,6 +11,7 @@
 #include "hexframe/io/file_io.h"
 #include "hexframe/util/error.h"
 #include "hexframe/io/write_medit.h"
+#include "support/bad_input.h"
 #include "support/damaged_text.h"
 #include "support/mesh_builders.h"
 
@@ -45,20 +46,11 @@ Quadrilaterals
 End
 )";
 
-std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-  for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-    s.replace(at, from.size(), to);
-  return s;
-}
+using test::replace_all;
 
 // The message of the hexframe::Error reading `text` throws, "" if none.
 std::string error_of(const std::string& text, const std::string& name = "bad.mesh") {
-  try {
-    read_medit(text, name);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { read_medit(text, name); });
 }
 
 void expect_grid(const HexMesh& m) {

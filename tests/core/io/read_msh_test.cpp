@@ -17,6 +17,7 @@
 #include "hexframe/io/msh_model.h"
 #include "hexframe/io/write_msh.h"
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 #include "support/msh_samples.h"
 #include "support/temp_dir.h"
 
@@ -416,10 +417,7 @@ TEST(ReadMsh, SnippetsRead) {
 }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
+  return test::replace_first(std::move(s), from, to);
 }
 
 // Gmsh 2.2 writes an element once per physical group it belongs to: the hex

@@ -12,6 +12,7 @@
 #include "hexframe/io/read_vtk.h"
 #include "hexframe/io/write_vtk.h"
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 #include "support/mesh_builders.h"
 #include "support/python_check.h"
 
@@ -71,11 +72,7 @@ std::string binary_grid(bool v51, bool float_points) {
   return s;
 }
 
-std::string replace_first(std::string s, const std::string& from, const std::string& to) {
-  const std::size_t at = s.find(from);
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
-}
+using test::replace_first;
 
 std::string printable(const std::string& s) {
   std::string out;
@@ -84,12 +81,7 @@ std::string printable(const std::string& s) {
 }
 
 std::string error_of(const std::string& text) {
-  try {
-    read_vtk(text, "bad.vtk");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { read_vtk(text, "bad.vtk"); });
 }
 
 // The tet's points locked on top of the "fixed" ones.

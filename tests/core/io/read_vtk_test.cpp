@@ -12,6 +12,7 @@
 #include "hexframe/io/file_io.h"
 #include "hexframe/io/write_vtk.h"
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 #include "support/damaged_text.h"
 #include "support/mesh_builders.h"
 
@@ -46,19 +47,10 @@ LOOKUP_TABLE default
 2
 )";
 
-std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-  for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-    s.replace(at, from.size(), to);
-  return s;
-}
+using test::replace_all;
 
 std::string error_of(const std::string& text, const std::string& name = "bad.vtk") {
-  try {
-    read_vtk(text, name);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { read_vtk(text, name); });
 }
 
 void expect_grid_geometry(const HexMesh& m) {

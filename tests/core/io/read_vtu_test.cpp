@@ -12,6 +12,7 @@
 #include "hexframe/io/vtu_data.h"
 #include "hexframe/io/write_vtu.h"
 #include "hexframe/util/error.h"
+#include "support/bad_input.h"
 #include "support/damaged_text.h"
 #include "support/mesh_builders.h"
 #include "support/python_check.h"
@@ -59,19 +60,10 @@ const std::string kGrid = R"(<?xml version="1.0"?>
 
 const std::vector<std::uint8_t> kLocked = {1, 1, 0, 1, 0, 0, 1, 0, 0, 0, 0, 1};
 
-std::string replaced(std::string s, const std::string& from, const std::string& to) {
-  const std::size_t at = s.find(from);
-  if (at != std::string::npos) s.replace(at, from.size(), to);
-  return s;
-}
+using test::replace_first;
 
 std::string error_of(const std::string& text) {
-  try {
-    read_vtu(text, "bad.vtu");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message([&] { read_vtu(text, "bad.vtu"); });
 }
 
 void expect_grid(const HexMesh& m) {
@@ -94,7 +86,7 @@ TEST(ReadVtu, AsciiRoundTripAndMovedPoint) {
   EXPECT_EQ(write_vtu(m), kGrid);
   m.points[4] = Eigen::Vector3d(1.1, 0.9, 0.25);
   const std::string out = write_vtu(m);
-  EXPECT_EQ(out, replaced(kGrid, "0 1 0 1 1 0 2 1 0", "0 1 0 1.1000000000000001 0.90000000000000002 0.25 2 1 0"));
+  EXPECT_EQ(out, replace_first(kGrid, "0 1 0 1 1 0 2 1 0", "0 1 0 1.1000000000000001 0.90000000000000002 0.25 2 1 0"));
   EXPECT_EQ(read_vtu(out, "out.vtu").points[4], m.points[4]);
 }
 
@@ -147,22 +139,22 @@ TEST(ReadVtu, MalformedInputsNameTheLine) {
     EXPECT_NE(e.find(place), std::string::npos) << "wanted " << place << ", got: " << e;
     EXPECT_NE(e.find(cause), std::string::npos) << "wanted " << cause << ", got: " << e;
   };
-  expect(replaced(kGrid, "UnstructuredGrid\" version", "PolyData\" version"), "bad.vtu:line 3:", "only UnstructuredGrid");
-  expect(replaced(kGrid, "10 0 1 3 6", "10 0 1 3 66"), "bad.vtu:line 26:", "refers to point 66");
-  expect(replaced(kGrid, "12 12 10", "12 12 99"), "bad.vtu:line 30:", "unknown VTK cell type 99");
-  expect(replaced(kGrid, "8 16 20", "8 17 20"), "bad.vtu:line 30:", "type 12, which needs 8 points");
-  expect(replaced(kGrid, "2 1 1\n", "2 1 x\n"), "bad.vtu:line 19:", "expected a number");
-  expect(replaced(kGrid, "2 1 1\n", "2 1 nan\n"), "bad.vtu:line 19:", "not finite");
-  expect(replaced(kGrid, "2 1 1\n", "2 1\n"), "bad.vtu:line", "holds 35 values, 36 expected");
-  expect(replaced(kGrid, "</Cells>", "</Cell>"), "bad.vtu:line 31:", "does not close <Cells>");
-  expect(replaced(kGrid, "NumberOfCells=\"3\"", "NumberOfCells=\"x\""), "bad.vtu:line 5:", "not a count");
-  expect(replaced(kGrid, "<Piece", "<Piece NumberOfPoints=\"1\" NumberOfCells=\"0\"/>\n<Piece"), "bad.vtu:line 6:",
+  expect(replace_first(kGrid, "UnstructuredGrid\" version", "PolyData\" version"), "bad.vtu:line 3:", "only UnstructuredGrid");
+  expect(replace_first(kGrid, "10 0 1 3 6", "10 0 1 3 66"), "bad.vtu:line 26:", "refers to point 66");
+  expect(replace_first(kGrid, "12 12 10", "12 12 99"), "bad.vtu:line 30:", "unknown VTK cell type 99");
+  expect(replace_first(kGrid, "8 16 20", "8 17 20"), "bad.vtu:line 30:", "type 12, which needs 8 points");
+  expect(replace_first(kGrid, "2 1 1\n", "2 1 x\n"), "bad.vtu:line 19:", "expected a number");
+  expect(replace_first(kGrid, "2 1 1\n", "2 1 nan\n"), "bad.vtu:line 19:", "not finite");
+  expect(replace_first(kGrid, "2 1 1\n", "2 1\n"), "bad.vtu:line", "holds 35 values, 36 expected");
+  expect(replace_first(kGrid, "</Cells>", "</Cell>"), "bad.vtu:line 31:", "does not close <Cells>");
+  expect(replace_first(kGrid, "NumberOfCells=\"3\"", "NumberOfCells=\"x\""), "bad.vtu:line 5:", "not a count");
+  expect(replace_first(kGrid, "<Piece", "<Piece NumberOfPoints=\"1\" NumberOfCells=\"0\"/>\n<Piece"), "bad.vtu:line 6:",
          "more than one <Piece>");
-  expect(replaced(kGrid, "header_type=\"UInt64\"", "compressor=\"vtkLZ4DataCompressor\""), "bad.vtu:line 3:",
+  expect(replace_first(kGrid, "header_type=\"UInt64\"", "compressor=\"vtkLZ4DataCompressor\""), "bad.vtu:line 3:",
          "only vtkZLibDataCompressor");
-  expect(replaced(kGrid, "format=\"ascii\">\n          0 0 0", "format=\"binary\">\n          0 0 0"), "bad.vtu:line 15:",
+  expect(replace_first(kGrid, "format=\"ascii\">\n          0 0 0", "format=\"binary\">\n          0 0 0"), "bad.vtu:line 15:",
          "DataArray \"Points\"");
-  expect(replaced(kGrid, "format=\"ascii\">\n          0 0 0", "format=\"appended\" offset=\"0\">\n          0 0 0"),
+  expect(replace_first(kGrid, "format=\"ascii\">\n          0 0 0", "format=\"appended\" offset=\"0\">\n          0 0 0"),
          "bad.vtu:line 15:", "no <AppendedData>");
 }
 

@@ -13,19 +13,10 @@
 namespace hexframe::test {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using CliRun = ProgramRun;
 
 CliRun run(const TempDir& dir, const std::string& program, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const int status = std::system((program + " " + args + " >" + out + " 2>" + err).c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(out);
-  r.err = read_text(err);
-  return r;
+  return run_program(dir, program + " " + args);
 }
 
 std::string gmsh_cli() {

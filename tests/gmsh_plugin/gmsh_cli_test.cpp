@@ -22,20 +22,9 @@ std::string cli() {
   return (std::filesystem::path(HEXFRAME_CLI).parent_path() / "hexframe-gmsh").string();
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using CliRun = ProgramRun;
 
-CliRun run(const TempDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const int status = std::system((cli() + " " + args + " >" + out + " 2>" + err).c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(out);
-  r.err = read_text(err);
-  return r;
-}
+CliRun run(const TempDir& dir, const std::string& args) { return run_program(dir, cli() + " " + args); }
 
 const char* kBoxMinusCylinder =
     "SetFactory(\"OpenCASCADE\");\n"

@@ -1,5 +1,6 @@
 // A fresh temporary directory per test, removed at the end, and small file
-// helpers for tests that run the CLI.
+// helpers for tests that run the CLI (run: output merged; run_program:
+// stdout, stderr and exit code apart).
 #pragma once
 
 #include <cstdlib>
@@ -49,6 +50,24 @@ inline int run(const std::string& command, std::string* output = nullptr) {
   int status = pclose(p);
   if (output) *output = out;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// What a program run by run_program printed and its exit code (-1: killed).
+struct ProgramRun {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs `command_line` by the shell with stdout and stderr captured apart (in
+// files of `dir`, overwritten by the next run).
+inline ProgramRun run_program(const TempDir& dir, const std::string& command_line) {
+  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
+  const int status = std::system((command_line + " >" + out + " 2>" + err).c_str());
+  ProgramRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
 }
 
 }  // namespace hexframe::test

@@ -3,7 +3,7 @@
 // msh_emit(model, points, version, binary)
 //   model   : parsed by read_msh (any version; element blocks left in the
 //             source loaded first with msh_load_elements) or built by
-//             msh_model_from_mesh.
+//             msh_model_from_mesh (msh_model_from_mesh.h).
 //   points  : current node positions, indexed like the model's node blocks.
 //   version : 22, 40 or 41. binary: binary mode (native byte order) or text.
 //   4.0 binary is refused (Error): Gmsh 4.8 neither writes nor reads it, so
@@ -19,12 +19,12 @@
 //     and ghost cells ($GhostElements) as negative partition tags;
 //     parametric coordinates go to $ParametricNodes (only u of curves and
 //     u v of surfaces: 2.2 has no volume parametrization); bounding entities lost.
-//   - from 2.2: entities are rebuilt from the elementary tags (physical tags
-//     from the physical tags of their elements, bounding box from their nodes,
-//     no boundary lists), each node goes to the lowest-dimensional entity
-//     using it (unreferenced nodes to the first entity of highest dimension),
-//     repeated element lines (one per physical group) are merged, partition
-//     tags are dropped.
+//   - from 2.2 (msh_v4_from_22.h): entities are rebuilt from the elementary
+//     tags (physical tags from the physical tags of their elements, bounding
+//     box from their nodes, no boundary lists), each node goes to the
+//     lowest-dimensional entity using it (unreferenced nodes to the first
+//     entity of highest dimension), repeated element lines (one per physical
+//     group) are merged, partition tags are dropped.
 //   - unknown sections ($InterpolationScheme, comments...) are copied
 //     verbatim; on a mode change those holding binary bytes are dropped, and
 //     $Parametrizations (4.1, mode-dependent, not parsed) is kept only for
@@ -36,11 +36,7 @@
 //   Throws hexframe::Error when a node or element tag above 2^31 - 1 (fine
 //   in 4.1's size_t tags) must go to 2.2 or 4.0, whose tags are int.
 // Cost O(model size).
-//
-// msh_model_from_mesh(mesh): a 4.1 model for a mesh with no MSH source: one
-// volume entity per hex tag, one surface entity per quad tag (positive tags
-// also become physical groups of the same number), all nodes in one block on
-// the first entity, elements numbered 1.. (hexes, then quads). O(n log n).
+
 #pragma once
 
 #include <Eigen/Core>
@@ -48,12 +44,9 @@
 #include <vector>
 
 #include "hexframe/io/msh_model.h"
-#include "hexframe/mesh/hex_mesh.h"
 
 namespace hexframe {
 
 std::string msh_emit(const MshModel& model, const std::vector<Eigen::Vector3d>& points, int version, bool binary);
-
-MshModel msh_model_from_mesh(const HexMesh& mesh);
 
 }  // namespace hexframe

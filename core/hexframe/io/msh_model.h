@@ -71,6 +71,9 @@ struct MshNodeBlock {
   std::vector<int> index;  // when not empty: the nodes' dense indices (overrides first)
   std::vector<std::uint64_t> tags;
   std::vector<double> params;  // nparam per node
+
+  // The dense index (into the points) of the block's i-th node.
+  int node(std::size_t i) const { return index.empty() ? static_cast<int>(first + i) : index[i]; }
 };
 
 // A run of elements of one type. 4.x: one block per (entity, type).

@@ -15,6 +15,7 @@
 
 #include "hexframe/io/msh_emit.h"
 #include "hexframe/io/msh_model.h"
+#include "hexframe/io/msh_model_from_mesh.h"
 #include "hexframe/io/patch_coordinates.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/error.h"

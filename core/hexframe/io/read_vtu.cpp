@@ -11,43 +11,17 @@
 
 #include "hexframe/io/element_loss.h"
 #include "hexframe/io/vtk_cell_types.h"
+#include "hexframe/io/xml_scan.h"
 #include "hexframe/util/error.h"
 
-// The XML is read by a small tag scanner, enough for what VTK and meshio
-// write: the declaration, comments, elements with quoted attributes, text.
-// Entities are not expanded (VTU attribute values and numbers need none).
-// Raw appended data is binary and may hold any byte, so scanning stops at
-// <AppendedData>: its data run from the '_' after the tag to the last
-// "</AppendedData>", which must be followed by "</VTKFile>" alone.
+// The XML is read by xml_scan's tag scanner. Raw appended data is binary
+// and may hold any byte, so scanning stops at <AppendedData>: its data run
+// from the '_' after the tag to the last "</AppendedData>", which must be
+// followed by "</VTKFile>" alone.
 
 namespace hexframe {
 
 namespace {
-
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
-
-std::string quoted(std::string_view t) {
-  std::string s(t.substr(0, 40));
-  if (t.size() > 40) s += "...";
-  return "\"" + s + "\"";
-}
-
-struct XmlAttr {
-  std::string_view name, value;
-  std::size_t value_offset = 0;
-};
-
-struct XmlTag {
-  std::string_view name;
-  std::vector<XmlAttr> attrs;
-  bool closing = false, self_closing = false;
-  std::size_t begin = 0, end = 0;  // '<' .. one past '>'
-  const XmlAttr* attr(std::string_view n) const {
-    for (const XmlAttr& a : attrs)
-      if (a.name == n) return &a;
-    return nullptr;
-  }
-};
 
 // VTK's DataArray types: bytes per value, float, signed.
 struct VtuType {
@@ -119,114 +93,16 @@ class VtuReader {
  private:
   // --- places ---------------------------------------------------------------
 
-  long line_at(std::size_t off) {
-    if (off < line_off_) {
-      line_off_ = 0;
-      line_no_ = 1;
-    }
-    for (; line_off_ < off && line_off_ < b_.size(); ++line_off_)
-      if (b_[line_off_] == '\n') ++line_no_;
-    return line_no_;
-  }
-  Error err(std::size_t off, const std::string& cause) { return error_at_line(name_, line_at(off), cause); }
+  long line_at(std::size_t off) { return xml_.line_at(off); }
+  Error err(std::size_t off, const std::string& cause) { return xml_.err(off, cause); }
   std::string where(const Array& a) {
-    return name_ + ":line " + std::to_string(line_at(a.tag)) + ": DataArray " + quoted(a.name);
+    return name_ + ":line " + std::to_string(line_at(a.tag)) + ": DataArray " + xml_quoted(a.name);
   }
 
   // --- XML ------------------------------------------------------------------
 
-  [[noreturn]] void truncated(std::size_t off, const std::string& what) {
-    throw err(off, "the file ends inside " + what + " (is it truncated?)");
-  }
-
-  // The next tag at or after pos_; false at the end of the bytes.
-  bool next_tag(XmlTag& t) {
-    for (;;) {
-      const std::size_t lt = b_.find('<', pos_);
-      if (lt == std::string::npos) {
-        pos_ = b_.size();
-        return false;
-      }
-      if (skip_markup(lt)) continue;
-      read_tag(lt, t);
-      pos_ = t.end;
-      return true;
-    }
-  }
-
-  // Steps pos_ over a comment or a declaration (<?...>, <!...>) at `lt`;
-  // false when there is none.
-  bool skip_markup(std::size_t lt) {
-    if (b_.compare(lt, 4, "<!--") == 0) {
-      const std::size_t e = b_.find("-->", lt + 4);
-      if (e == std::string::npos) truncated(lt, "a comment");
-      pos_ = e + 3;
-      return true;
-    }
-    if (b_.compare(lt, 2, "<?") == 0 || b_.compare(lt, 2, "<!") == 0) {
-      const std::size_t e = b_.find('>', lt + 2);
-      if (e == std::string::npos) truncated(lt, "a declaration");
-      pos_ = e + 1;
-      return true;
-    }
-    return false;
-  }
-
-  // The element tag that opens at `lt`: its name, attributes and end.
-  void read_tag(std::size_t lt, XmlTag& t) {
-    t = XmlTag();
-    t.begin = lt;
-    std::size_t i = lt + 1;
-    if (i < b_.size() && b_[i] == '/') {
-      t.closing = true;
-      ++i;
-    }
-    const std::size_t n0 = i;
-    while (i < b_.size() && !is_space(b_[i]) && b_[i] != '>' && b_[i] != '/') ++i;
-    t.name = std::string_view(b_).substr(n0, i - n0);
-    if (t.name.empty() && i < b_.size()) throw err(lt, "a tag without a name");
-    for (;;) {
-      while (i < b_.size() && is_space(b_[i])) ++i;
-      if (i >= b_.size()) truncated(lt, "the tag <" + std::string(t.name.substr(0, 40)) + ">");
-      if (b_[i] == '>') {
-        t.end = i + 1;
-        return;
-      }
-      if (b_[i] == '/') {
-        if (i + 1 >= b_.size()) truncated(lt, "a tag");
-        if (b_[i + 1] != '>') throw err(i, "expected \"/>\"");
-        t.self_closing = true;
-        t.end = i + 2;
-        return;
-      }
-      if (t.closing) throw err(i, "attributes in the closing tag </" + std::string(t.name.substr(0, 40)) + ">");
-      i = read_attr(lt, i, t);
-    }
-  }
-
-  // The attribute name="value" (or 'value') at `i` in the tag at `lt`,
-  // appended to t.attrs; returns the offset after its closing quote.
-  std::size_t read_attr(std::size_t lt, std::size_t i, XmlTag& t) {
-    const std::size_t a0 = i;
-    while (i < b_.size() && !is_space(b_[i]) && b_[i] != '=' && b_[i] != '>' && b_[i] != '/') ++i;
-    XmlAttr a;
-    a.name = std::string_view(b_).substr(a0, i - a0);
-    while (i < b_.size() && is_space(b_[i])) ++i;
-    if (i >= b_.size()) truncated(lt, "a tag");
-    if (b_[i] != '=' || a.name.empty())
-      throw err(a0, "expected name=\"value\" in <" + std::string(t.name.substr(0, 40)) + ">");
-    ++i;
-    while (i < b_.size() && is_space(b_[i])) ++i;
-    if (i >= b_.size()) truncated(lt, "a tag");
-    const char q = b_[i];
-    if (q != '"' && q != '\'') throw err(i, "attribute " + quoted(a.name) + " has no quoted value");
-    const std::size_t e = b_.find(q, i + 1);
-    if (e == std::string::npos) truncated(i, "an attribute value");
-    a.value = std::string_view(b_).substr(i + 1, e - i - 1);
-    a.value_offset = i + 1;
-    t.attrs.push_back(a);
-    return e + 1;
-  }
+  [[noreturn]] void truncated(std::size_t off, const std::string& what) { xml_.truncated(off, what); }
+  bool next_tag(XmlTag& t) { return xml_.next_tag(t); }
 
   long long int_attr(const XmlTag& t, std::string_view n, long long dflt, bool required = false) {
     const XmlAttr* a = t.attr(n);
@@ -238,7 +114,7 @@ class VtuReader {
     long long v = 0;
     const auto r = std::from_chars(a->value.data(), a->value.data() + a->value.size(), v);
     if (r.ec != std::errc() || r.ptr != a->value.data() + a->value.size() || v < 0)
-      throw err(a->value_offset, std::string(n) + "=" + quoted(a->value) + " is not a count");
+      throw err(a->value_offset, std::string(n) + "=" + xml_quoted(a->value) + " is not a count");
     return v;
   }
 
@@ -351,7 +227,7 @@ class VtuReader {
       a.offset_value_begin = o->value_offset;
       a.offset_value_end = o->value_offset + o->value.size();
     } else if (a.format != "ascii" && a.format != "binary") {
-      throw err(t.begin, "DataArray format " + quoted(a.format) + " is not ascii, binary or appended");
+      throw err(t.begin, "DataArray format " + xml_quoted(a.format) + " is not ascii, binary or appended");
     }
     a.content_begin = a.content_end = t.end;
     arrays_.push_back(a);
@@ -361,21 +237,21 @@ class VtuReader {
   void read_root(const XmlTag& t) {
     const XmlAttr* type = t.attr("type");
     if (!type || type->value != "UnstructuredGrid")
-      throw err(t.begin, "VTK XML type " + quoted(type ? type->value : "") +
+      throw err(t.begin, "VTK XML type " + xml_quoted(type ? type->value : "") +
                              " is not supported (only UnstructuredGrid, .vtu)");
     const XmlAttr* order = t.attr("byte_order");
     if (order && order->value != "LittleEndian" && order->value != "BigEndian")
-      throw err(t.begin, "byte_order " + quoted(order->value) + " is not LittleEndian or BigEndian");
+      throw err(t.begin, "byte_order " + xml_quoted(order->value) + " is not LittleEndian or BigEndian");
     fmt_.little_endian = !order || order->value == "LittleEndian";
     const XmlAttr* header = t.attr("header_type");
     if (header && header->value != "UInt32" && header->value != "UInt64")
-      throw err(t.begin, "header_type " + quoted(header->value) + " is not UInt32 or UInt64");
+      throw err(t.begin, "header_type " + xml_quoted(header->value) + " is not UInt32 or UInt64");
     fmt_.header_bytes = header && header->value == "UInt64" ? 8 : 4;
     if (const XmlAttr* c = t.attr("compressor")) {
       if (c->value == "vtkZLibDataCompressor")
         fmt_.compressed = true;
       else if (!c->value.empty())
-        throw err(t.begin, "compressor " + quoted(c->value) + " is not supported (only vtkZLibDataCompressor)");
+        throw err(t.begin, "compressor " + xml_quoted(c->value) + " is not supported (only vtkZLibDataCompressor)");
     }
   }
 
@@ -384,9 +260,9 @@ class VtuReader {
     const XmlAttr* enc = t.attr("encoding");
     appended_base64_ = enc && enc->value == "base64";
     if (enc && !appended_base64_ && enc->value != "raw")
-      throw err(t.begin, "AppendedData encoding " + quoted(enc->value) + " is not raw or base64");
+      throw err(t.begin, "AppendedData encoding " + xml_quoted(enc->value) + " is not raw or base64");
     std::size_t i = t.end;
-    while (i < b_.size() && is_space(b_[i])) ++i;
+    while (i < b_.size() && xml_space(b_[i])) ++i;
     if (i >= b_.size()) truncated(t.begin, "<AppendedData>");
     if (b_[i] != '_') throw err(i, "the appended data do not start with '_'");
     appended_begin_ = i + 1;
@@ -394,11 +270,11 @@ class VtuReader {
     if (close == std::string::npos || close < appended_begin_) truncated(t.begin, "<AppendedData>");
     appended_end_ = close;
     std::size_t j = close + 15;
-    while (j < b_.size() && is_space(b_[j])) ++j;
+    while (j < b_.size() && xml_space(b_[j])) ++j;
     if (b_.compare(j, 10, "</VTKFile>") != 0)
       throw err(j, "the file ends before </VTKFile> (is it truncated?)");
     j += 10;
-    while (j < b_.size() && is_space(b_[j])) ++j;
+    while (j < b_.size() && xml_space(b_[j])) ++j;
     if (j != b_.size()) throw err(j, "content after </VTKFile>");
     have_appended_ = true;
   }
@@ -407,7 +283,7 @@ class VtuReader {
 
   VtuType type_of(const Array& a) {
     VtuType t;
-    if (!vtu_type(a.type, &t)) throw err(a.tag, "DataArray " + quoted(a.name) + " has type " + quoted(a.type) + ", not a number type");
+    if (!vtu_type(a.type, &t)) throw err(a.tag, "DataArray " + xml_quoted(a.name) + " has type " + xml_quoted(a.type) + ", not a number type");
     return t;
   }
 
@@ -433,9 +309,9 @@ class VtuReader {
       b0 = a.content_begin;
       b1 = a.content_end;
     } else {
-      if (!have_appended_) throw err(a.tag, "DataArray " + quoted(a.name) + " is appended, but there is no <AppendedData>");
+      if (!have_appended_) throw err(a.tag, "DataArray " + xml_quoted(a.name) + " is appended, but there is no <AppendedData>");
       if (a.offset > appended_end_ - appended_begin_)
-        throw err(a.tag, "DataArray " + quoted(a.name) + " offset " + std::to_string(a.offset) +
+        throw err(a.tag, "DataArray " + xml_quoted(a.name) + " offset " + std::to_string(a.offset) +
                              " is beyond the appended data (" + std::to_string(appended_end_ - appended_begin_) + " bytes)");
       b0 = appended_begin_ + static_cast<std::size_t>(a.offset);
       if (appended_base64_) {
@@ -446,8 +322,8 @@ class VtuReader {
       }
     }
     if (text) {
-      while (b0 < b1 && is_space(b_[b0])) ++b0;
-      while (b1 > b0 && is_space(b_[b1 - 1])) --b1;
+      while (b0 < b1 && xml_space(b_[b0])) ++b0;
+      while (b1 > b0 && xml_space(b_[b1 - 1])) --b1;
       const std::string_view enc = std::string_view(b_).substr(b0, b1 - b0);
       if (!base64_decode(enc, &decoded)) throw Error(w + ": the data are not valid base64");
       block = decoded;
@@ -478,9 +354,9 @@ class VtuReader {
         if (*f == '+') ++f;
         const auto r = std::from_chars(f, tok.data() + tok.size(), d);
         if (r.ptr != tok.data() + tok.size() || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
-          throw err(off, "expected a number in DataArray " + quoted(a.name) + ", found " + quoted(tok));
+          throw err(off, "expected a number in DataArray " + xml_quoted(a.name) + ", found " + xml_quoted(tok));
         if (r.ec == std::errc::result_out_of_range) d = std::strtod(std::string(tok).c_str(), nullptr);
-        if (!std::isfinite(d)) throw err(off, "value " + quoted(tok) + " in DataArray " + quoted(a.name) + " is not finite");
+        if (!std::isfinite(d)) throw err(off, "value " + xml_quoted(tok) + " in DataArray " + xml_quoted(a.name) + " is not finite");
         v.push_back(d);
         if (spans) spans->push_back({off, tok.size()});
       });
@@ -495,7 +371,7 @@ class VtuReader {
 
   std::vector<long long> ints(const Array& a, long long count) {
     const VtuType t = type_of(a);
-    if (t.is_float) throw err(a.tag, "DataArray " + quoted(a.name) + " of type " + quoted(a.type) + " must hold integers");
+    if (t.is_float) throw err(a.tag, "DataArray " + xml_quoted(a.name) + " of type " + xml_quoted(a.type) + " must hold integers");
     std::vector<long long> v;
     if (a.format == "ascii") {
       ascii_values(a, count, [&](std::string_view tok, std::size_t off) {
@@ -504,7 +380,7 @@ class VtuReader {
         if (*f == '+') ++f;
         const auto r = std::from_chars(f, tok.data() + tok.size(), x);
         if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-          throw err(off, "expected an integer in DataArray " + quoted(a.name) + ", found " + quoted(tok));
+          throw err(off, "expected an integer in DataArray " + xml_quoted(a.name) + ", found " + xml_quoted(tok));
         v.push_back(x);
       });
       return v;
@@ -558,16 +434,16 @@ class VtuReader {
     std::size_t i = a.content_begin;
     long long n = 0;
     while (true) {
-      while (i < a.content_end && is_space(b_[i])) ++i;
+      while (i < a.content_end && xml_space(b_[i])) ++i;
       if (i >= a.content_end) break;
       const std::size_t s = i;
-      while (i < a.content_end && !is_space(b_[i])) ++i;
-      if (n == count) throw err(s, "DataArray " + quoted(a.name) + " holds more than its " + std::to_string(count) + " values");
+      while (i < a.content_end && !xml_space(b_[i])) ++i;
+      if (n == count) throw err(s, "DataArray " + xml_quoted(a.name) + " holds more than its " + std::to_string(count) + " values");
       fn(std::string_view(b_).substr(s, i - s), s);
       ++n;
     }
     if (n != count)
-      throw err(a.content_end, "DataArray " + quoted(a.name) + " holds " + std::to_string(n) + " values, " +
+      throw err(a.content_end, "DataArray " + xml_quoted(a.name) + " holds " + std::to_string(n) + " values, " +
                                    std::to_string(count) + " expected");
   }
 
@@ -584,7 +460,7 @@ class VtuReader {
     if (!a) throw err(b_.size(), "no <Points> DataArray");
     if (a->ncomp != 3) throw err(a->tag, "the Points DataArray has " + std::to_string(a->ncomp) + " components, not 3");
     const VtuType t = type_of(*a);
-    if (!t.is_float) throw err(a->tag, "Points of type " + quoted(a->type) + " are not supported (Float32 or Float64)");
+    if (!t.is_float) throw err(a->tag, "Points of type " + xml_quoted(a->type) + " are not supported (Float32 or Float64)");
     VtuModel& m = *model_;
     m.block = fmt_;
     m.coord_bytes = t.size;
@@ -702,9 +578,9 @@ class VtuReader {
   void finish_offsets() {
     for (const Array& a : arrays_) {
       if (!a.has_offset) continue;
-      if (!have_appended_) throw err(a.tag, "DataArray " + quoted(a.name) + " is appended, but there is no <AppendedData>");
+      if (!have_appended_) throw err(a.tag, "DataArray " + xml_quoted(a.name) + " is appended, but there is no <AppendedData>");
       if (a.offset > appended_end_ - appended_begin_)
-        throw err(a.tag, "DataArray " + quoted(a.name) + " offset " + std::to_string(a.offset) + " is beyond the appended data");
+        throw err(a.tag, "DataArray " + xml_quoted(a.name) + " offset " + std::to_string(a.offset) + " is beyond the appended data");
       if (!appended_base64_) check_raw_block(a);
       if (points_array_ && points_array_->has_offset && a.offset > points_array_->offset)
         model_->later_offsets.push_back({a.offset_value_begin, a.offset_value_end, a.offset});
@@ -717,18 +593,18 @@ class VtuReader {
     const std::size_t hs = static_cast<std::size_t>(fmt_.header_bytes);
     auto word = [&](std::size_t i) { return vtu_word(b_.data() + at + i * hs, fmt_.header_bytes, fmt_.little_endian); };
     const std::size_t nwords = fmt_.compressed ? 3 : 1;
-    if (left < nwords * hs) throw error_at_byte(name_, at, "the appended data end inside the header of " + quoted(a.name));
+    if (left < nwords * hs) throw error_at_byte(name_, at, "the appended data end inside the header of " + xml_quoted(a.name));
     unsigned long long need = 0;
     if (!fmt_.compressed) {
       need = hs + word(0);
     } else {
       const unsigned long long nb = word(0);
-      if (nb > left / hs) throw error_at_byte(name_, at, "the appended block of " + quoted(a.name) + " declares too many blocks");
+      if (nb > left / hs) throw error_at_byte(name_, at, "the appended block of " + xml_quoted(a.name) + " declares too many blocks");
       need = (3 + nb) * hs;
       for (unsigned long long i = 0; i < nb && need <= left; ++i) need += word(3 + i);
     }
     if (need > left || need < hs)
-      throw error_at_byte(name_, at, "the appended block of " + quoted(a.name) + " runs past the end of the data (is the file truncated?)");
+      throw error_at_byte(name_, at, "the appended block of " + xml_quoted(a.name) + " runs past the end of the data (is the file truncated?)");
   }
 
   const std::string& b_;
@@ -736,9 +612,7 @@ class VtuReader {
   SourceFile* src_ = nullptr;
   std::shared_ptr<VtuModel> model_;
   HexMesh mesh_;
-  std::size_t pos_ = 0;
-  std::size_t line_off_ = 0;
-  long line_no_ = 1;
+  XmlScanner xml_{b_, name_};
   VtuBlockFormat fmt_;
   std::vector<Array> arrays_;
   const Array* points_array_ = nullptr;

@@ -112,30 +112,19 @@ void data_array(std::string& out, const char* type, const char* name, int ncomp,
   out += "        </DataArray>\n";
 }
 
-std::string write_clean(const HexMesh& mesh, bool binary) {
-  std::string out =
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
-      "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"";
-  append_int(out, mesh.nverts());
-  out += "\" NumberOfCells=\"";
-  append_int(out, mesh.nhexes() + static_cast<long long>(mesh.quads.size()));
-  out += "\">\n";
-  bool any_locked = false;
-  for (auto l : mesh.locked) any_locked = any_locked || l != 0;
+// The "fixed" point array: 1 for locked vertices.
+void fixed_array(std::string& out, const HexMesh& mesh, bool binary) {
   std::string raw, text;
-  if (any_locked) {
-    out += "      <PointData>\n";
-    for (int v = 0; v < mesh.nverts(); ++v) {
-      const bool l = mesh.vert_is_locked(v);
-      if (binary) raw += static_cast<char>(l ? 1 : 0);
-      else text += l ? "          1\n" : "          0\n";
-    }
-    data_array(out, "UInt8", "fixed", 1, binary, raw, text);
-    out += "      </PointData>\n";
+  for (int v = 0; v < mesh.nverts(); ++v) {
+    const bool l = mesh.vert_is_locked(v);
+    if (binary) raw += static_cast<char>(l ? 1 : 0);
+    else text += l ? "          1\n" : "          0\n";
   }
-  out += "      <Points>\n";
-  raw.clear();
-  text.clear();
+  data_array(out, "UInt8", "fixed", 1, binary, raw, text);
+}
+
+void points_array(std::string& out, const HexMesh& mesh, bool binary) {
+  std::string raw, text;
   for (const Eigen::Vector3d& p : mesh.points) {
     if (binary) {
       for (int k = 0; k < 3; ++k) put_double(raw, p[k], 8, true);
@@ -146,9 +135,11 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
     }
   }
   data_array(out, "Float64", "Points", 3, binary, raw, text);
-  out += "      </Points>\n      <Cells>\n";
-  raw.clear();
-  text.clear();
+}
+
+// The hexes' then the quads' vertex lists.
+void connectivity_array(std::string& out, const HexMesh& mesh, bool binary) {
+  std::string raw, text;
   // One cell's vertex list (8 for a hex, 4 for a quad), in either variant.
   auto put_cell = [&](const auto& cell) {
     if (!binary) text += "         ";
@@ -165,8 +156,11 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
   for (const auto& hex : mesh.hexes) put_cell(hex);
   for (const auto& quad : mesh.quads) put_cell(quad);
   data_array(out, "Int64", "connectivity", 1, binary, raw, text);
-  raw.clear();
-  text.clear();
+}
+
+// Where each cell's vertex list ends, and each cell's VTK type (12 hex, 9 quad).
+void offsets_and_types_arrays(std::string& out, const HexMesh& mesh, bool binary) {
+  std::string raw, text;
   const long long nhexes = mesh.nhexes(), ncells = nhexes + static_cast<long long>(mesh.quads.size());
   for (long long c = 1; c <= ncells; ++c) {
     const long long offset = c <= nhexes ? 8 * c : 8 * nhexes + 4 * (c - nhexes);
@@ -185,6 +179,28 @@ std::string write_clean(const HexMesh& mesh, bool binary) {
   for (int h = 0; h < mesh.nhexes(); ++h) text += "          12\n";
   for (std::size_t q = 0; q < mesh.quads.size(); ++q) text += "          9\n";
   data_array(out, "UInt8", "types", 1, binary, raw, text);
+}
+
+std::string write_clean(const HexMesh& mesh, bool binary) {
+  std::string out =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"";
+  append_int(out, mesh.nverts());
+  out += "\" NumberOfCells=\"";
+  append_int(out, mesh.nhexes() + static_cast<long long>(mesh.quads.size()));
+  out += "\">\n";
+  bool any_locked = false;
+  for (auto l : mesh.locked) any_locked = any_locked || l != 0;
+  if (any_locked) {
+    out += "      <PointData>\n";
+    fixed_array(out, mesh, binary);
+    out += "      </PointData>\n";
+  }
+  out += "      <Points>\n";
+  points_array(out, mesh, binary);
+  out += "      </Points>\n      <Cells>\n";
+  connectivity_array(out, mesh, binary);
+  offsets_and_types_arrays(out, mesh, binary);
   out += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
   return out;
 }

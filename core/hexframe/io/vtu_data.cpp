@@ -111,64 +111,92 @@ bool vtu_have_zlib() {
 #endif
 }
 
+namespace {
+
+// The header of a compressed block: nblocks blocks of bs bytes inflated (the
+// last one `last`, 0: bs), csize[i] bytes each compressed; the compressed
+// data start at `at`. Checked against the size of `block`.
+struct CompressedHeader {
+  std::uint64_t nblocks = 0, bs = 0, last = 0, total = 0, out_size = 0;
+  std::vector<std::uint64_t> csize;
+  std::size_t at = 0;
+};
+
+CompressedHeader compressed_header(std::string_view block, const VtuBlockFormat& f, const std::string& where) {
+  const std::size_t hs = static_cast<std::size_t>(f.header_bytes);
+  auto word = [&](std::size_t i) { return vtu_word(block.data() + i * hs, f.header_bytes, f.little_endian); };
+  if (block.size() < 3 * hs) throw Error(where + ": the data ends inside the compressed block header");
+  CompressedHeader h;
+  h.nblocks = word(0);
+  h.bs = word(1);
+  h.last = word(2);
+  if (h.nblocks > (block.size() - 3 * hs) / hs)
+    throw Error(where + ": the compressed header declares " + std::to_string(h.nblocks) +
+                " blocks, more than the data can hold");
+  h.at = (3 + static_cast<std::size_t>(h.nblocks)) * hs;
+  h.csize.resize(static_cast<std::size_t>(h.nblocks));
+  for (std::size_t i = 0; i < h.nblocks; ++i) {
+    h.csize[i] = word(3 + i);
+    if (h.csize[i] > block.size() - h.at || h.total > block.size() - h.at - h.csize[i])
+      throw Error(where + ": compressed block " + std::to_string(i) + " runs past the end of the data");
+    h.total += h.csize[i];
+  }
+  if (h.nblocks > 0 && (h.bs == 0 || h.last > h.bs || h.bs > (std::uint64_t{1} << 40) ||
+                        h.nblocks - 1 > (std::uint64_t{1} << 62) / h.bs))
+    throw Error(where + ": bad compressed block sizes");
+  // Decompressed size bound: zlib cannot expand by more than ~1032x.
+  h.out_size = h.nblocks == 0 ? 0 : (h.nblocks - 1) * h.bs + (h.last ? h.last : h.bs);
+  if (h.nblocks > 0 && h.out_size / 1100 > h.total + 1)
+    throw Error(where + ": compressed blocks declare " + std::to_string(h.out_size) +
+                " bytes, more than their " + std::to_string(h.total) + " bytes can inflate to");
+  return h;
+}
+
+#ifdef HEXFRAME_HAVE_ZLIB
+// The blocks of `h` inflated, one after the other; *used = the bytes read.
+std::string inflate_blocks(std::string_view block, const CompressedHeader& h, const std::string& where,
+                           std::size_t* used) {
+  std::string out(static_cast<std::size_t>(h.out_size), '\0');
+  std::size_t o = 0, at = h.at;
+  for (std::size_t i = 0; i < h.nblocks; ++i) {
+    const std::uint64_t expect = (i + 1 == h.nblocks && h.last) ? h.last : h.bs;
+    if (expect > out.size() - o) throw Error(where + ": bad compressed block sizes");
+    uLongf got = static_cast<uLongf>(expect);
+    const int rc = uncompress(reinterpret_cast<Bytef*>(&out[o]), &got,
+                              reinterpret_cast<const Bytef*>(block.data() + at), static_cast<uLong>(h.csize[i]));
+    if (rc != Z_OK || got != expect)
+      throw Error(where + ": compressed block " + std::to_string(i) + " does not inflate to " +
+                  std::to_string(expect) + " bytes (zlib: " +
+                  (rc == Z_OK ? "size differs" : rc == Z_BUF_ERROR ? "data too long or cut" : "corrupt data") + ")");
+    o += static_cast<std::size_t>(expect);
+    at += static_cast<std::size_t>(h.csize[i]);
+  }
+  *used = at;
+  return out;
+}
+#endif
+
+}  // namespace
+
 std::string vtu_block_decode(std::string_view block, const VtuBlockFormat& f, const std::string& where,
                              std::size_t* used) {
   const std::size_t hs = static_cast<std::size_t>(f.header_bytes);
-  auto word = [&](std::size_t i) { return vtu_word(block.data() + i * hs, f.header_bytes, f.little_endian); };
   if (!f.compressed) {
     if (block.size() < hs) throw Error(where + ": the data ends inside the block header");
-    const std::uint64_t n = word(0);
+    const std::uint64_t n = vtu_word(block.data(), f.header_bytes, f.little_endian);
     if (n > block.size() - hs)
       throw Error(where + ": the block declares " + std::to_string(n) + " bytes, but only " +
                   std::to_string(block.size() - hs) + " follow");
     *used = hs + static_cast<std::size_t>(n);
     return std::string(block.substr(hs, static_cast<std::size_t>(n)));
   }
-  if (block.size() < 3 * hs) throw Error(where + ": the data ends inside the compressed block header");
-  const std::uint64_t nblocks = word(0), bs = word(1), last = word(2);
-  if (nblocks > (block.size() - 3 * hs) / hs)
-    throw Error(where + ": the compressed header declares " + std::to_string(nblocks) +
-                " blocks, more than the data can hold");
-  std::size_t at = (3 + static_cast<std::size_t>(nblocks)) * hs;
-  std::vector<std::uint64_t> csize(static_cast<std::size_t>(nblocks));
-  std::uint64_t total = 0;
-  for (std::size_t i = 0; i < nblocks; ++i) {
-    csize[i] = word(3 + i);
-    if (csize[i] > block.size() - at || total > block.size() - at - csize[i])
-      throw Error(where + ": compressed block " + std::to_string(i) + " runs past the end of the data");
-    total += csize[i];
-  }
-  if (nblocks > 0 && (bs == 0 || last > bs || bs > (std::uint64_t{1} << 40) ||
-                      nblocks - 1 > (std::uint64_t{1} << 62) / bs))
-    throw Error(where + ": bad compressed block sizes");
-  // Decompressed size bound: zlib cannot expand by more than ~1032x.
-  const std::uint64_t out_size = nblocks == 0 ? 0 : (nblocks - 1) * bs + (last ? last : bs);
-  if (nblocks > 0 && out_size / 1100 > total + 1)
-    throw Error(where + ": compressed blocks declare " + std::to_string(out_size) +
-                " bytes, more than their " + std::to_string(total) + " bytes can inflate to");
-  std::string out;
-  if (nblocks == 0) {
-    *used = at;
-    return out;
+  const CompressedHeader h = compressed_header(block, f, where);
+  if (h.nblocks == 0) {
+    *used = h.at;
+    return std::string();
   }
 #ifdef HEXFRAME_HAVE_ZLIB
-  out.resize(static_cast<std::size_t>(out_size));
-  std::size_t o = 0;
-  for (std::size_t i = 0; i < nblocks; ++i) {
-    const std::uint64_t expect = (i + 1 == nblocks && last) ? last : bs;
-    if (expect > out.size() - o) throw Error(where + ": bad compressed block sizes");
-    uLongf got = static_cast<uLongf>(expect);
-    const int rc = uncompress(reinterpret_cast<Bytef*>(&out[o]), &got,
-                              reinterpret_cast<const Bytef*>(block.data() + at), static_cast<uLong>(csize[i]));
-    if (rc != Z_OK || got != expect)
-      throw Error(where + ": compressed block " + std::to_string(i) + " does not inflate to " +
-                  std::to_string(expect) + " bytes (zlib: " +
-                  (rc == Z_OK ? "size differs" : rc == Z_BUF_ERROR ? "data too long or cut" : "corrupt data") + ")");
-    o += static_cast<std::size_t>(expect);
-    at += static_cast<std::size_t>(csize[i]);
-  }
-  *used = at;
-  return out;
+  return inflate_blocks(block, h, where, used);
 #else
   no_zlib(where);
 #endif

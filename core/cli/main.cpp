@@ -49,6 +49,46 @@ std::string cut_long_words(const std::string& text) {
   return out;
 }
 
+struct Command {
+  const char* name;
+  int (*run)(const std::vector<std::string>&);
+  const char* help;
+};
+
+const Command kCommands[] = {{"quality", hexframe::cli::cmd_quality, hexframe::cli::kQualityHelp},
+                             {"convert", hexframe::cli::cmd_convert, hexframe::cli::kConvertHelp},
+                             {"optimize", hexframe::cli::cmd_optimize, hexframe::cli::kOptimizeHelp},
+                             {"perturb", hexframe::cli::cmd_perturb, hexframe::cli::kPerturbHelp}};
+
+// Runs command `c` on its arguments (--help anywhere prints its help); the
+// one place its errors are caught, printed on one line and mapped to the
+// exit code.
+int run_command(const Command& c, const std::vector<std::string>& rest) {
+  using namespace hexframe::cli;
+  for (const auto& a : rest)
+    if (a == "--help" || a == "-h") {
+      std::fputs(c.help, stdout);
+      return 0;
+    }
+  try {
+    return c.run(rest);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "hexframe %s: %s (see 'hexframe %s --help')\n", c.name,
+                 cut_long_words(e.what()).c_str(), c.name);
+    return 2;
+  } catch (const hexframe::Error& e) {
+    std::fprintf(stderr, "hexframe: %s\n", cut_long_words(e.what()).c_str());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // the AtomicFile destructors have removed any temporary by now
+    std::fprintf(stderr, "hexframe: out of memory while %s\n", phase().c_str());
+    return kExitOutOfMemory;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hexframe: %s\n", e.what());
+    return 2;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,41 +112,8 @@ int main(int argc, char** argv) {
     std::printf("hexframe %s\n", hexframe::version());
     return 0;
   }
-  struct Command {
-    const char* name;
-    int (*run)(const std::vector<std::string>&);
-    const char* help;
-  };
-  const Command commands[] = {{"quality", cmd_quality, kQualityHelp},
-                              {"convert", cmd_convert, kConvertHelp},
-                              {"optimize", cmd_optimize, kOptimizeHelp},
-                              {"perturb", cmd_perturb, kPerturbHelp}};
-  for (const Command& c : commands) {
-    if (args[0] != c.name) continue;
-    std::vector<std::string> rest(args.begin() + 1, args.end());
-    for (const auto& a : rest)
-      if (a == "--help" || a == "-h") {
-        std::fputs(c.help, stdout);
-        return 0;
-      }
-    try {
-      return c.run(rest);
-    } catch (const UsageError& e) {
-      std::fprintf(stderr, "hexframe %s: %s (see 'hexframe %s --help')\n", c.name,
-                   cut_long_words(e.what()).c_str(), c.name);
-      return 2;
-    } catch (const hexframe::Error& e) {
-      std::fprintf(stderr, "hexframe: %s\n", cut_long_words(e.what()).c_str());
-      return 2;
-    } catch (const std::bad_alloc&) {
-      // the AtomicFile destructors have removed any temporary by now
-      std::fprintf(stderr, "hexframe: out of memory while %s\n", phase().c_str());
-      return kExitOutOfMemory;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "hexframe: %s\n", e.what());
-      return 2;
-    }
-  }
+  for (const Command& c : kCommands)
+    if (args[0] == c.name) return run_command(c, std::vector<std::string>(args.begin() + 1, args.end()));
   std::fprintf(stderr, "hexframe: unknown command '%s' (see 'hexframe --help')\n",
                cut_long_words(args[0]).c_str());
   return 2;

@@ -9,6 +9,9 @@
 //   test the valid text).
 // replace_all(text, from, to): every `from` replaced (left to right, not
 //   re-scanning what was put in); none found fails the test likewise.
+// expect_message(message, place, cause): the refusal names `place` (e.g.
+//   "bad.vtu:line 3:") and contains `cause`; an empty message (no refusal)
+//   fails both.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -41,6 +44,11 @@ inline std::string replace_all(std::string text, const std::string& from, const 
   for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
     text.replace(at, from.size(), to);
   return text;
+}
+
+inline void expect_message(const std::string& message, const std::string& place, const std::string& cause) {
+  EXPECT_NE(message.find(place), std::string::npos) << "wanted " << place << ", got: " << message;
+  EXPECT_NE(message.find(cause), std::string::npos) << "wanted " << cause << ", got: " << message;
 }
 
 }  // namespace hexframe::test

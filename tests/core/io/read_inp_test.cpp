@@ -153,9 +153,7 @@ TEST(ReadInp, EveryCutInsideALineIsRefused) {
 
 TEST(ReadInp, MalformedDecksNameTheLine) {
   auto expect = [](const std::string& text, const std::string& place, const std::string& cause) {
-    const std::string e = error_of(text);
-    EXPECT_NE(e.find(place), std::string::npos) << "wanted " << place << ", got: " << e;
-    EXPECT_NE(e.find(cause), std::string::npos) << "wanted " << cause << ", got: " << e;
+    test::expect_message(error_of(text), place, cause);
   };
   expect(replace_first(kDeck, "60, 2, 1, 0", "60, 2, x, 0"), "bad.inp:line 10:", "expected a coordinate");
   expect(replace_first(kDeck, "60, 2, 1, 0", "60, 2, 1"), "bad.inp:line 10:", "three coordinates");

@@ -135,9 +135,7 @@ TEST(ReadVtu, EveryTruncationIsRefused) {
 
 TEST(ReadVtu, MalformedInputsNameTheLine) {
   auto expect = [](const std::string& text, const std::string& place, const std::string& cause) {
-    const std::string e = error_of(text);
-    EXPECT_NE(e.find(place), std::string::npos) << "wanted " << place << ", got: " << e;
-    EXPECT_NE(e.find(cause), std::string::npos) << "wanted " << cause << ", got: " << e;
+    test::expect_message(error_of(text), place, cause);
   };
   expect(replace_first(kGrid, "UnstructuredGrid\" version", "PolyData\" version"), "bad.vtu:line 3:", "only UnstructuredGrid");
   expect(replace_first(kGrid, "10 0 1 3 6", "10 0 1 3 66"), "bad.vtu:line 26:", "refers to point 66");

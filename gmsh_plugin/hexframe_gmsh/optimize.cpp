@@ -4,10 +4,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <sstream>
 
 #include "hexframe/analysis/folded_hexes.h"
+#include "hexframe/analysis/vertex_rings.h"
 #include "hexframe/optimize/quality_order.h"
 #include "hexframe_gmsh/cad_surface.h"
 #include "hexframe_gmsh/gmsh_call.h"
@@ -120,20 +122,12 @@ constexpr int kReleaseRings = 3;
 int releasable_near_inverted(const ModelMesh& mm, const QualityStats& stats,
                              const BoundaryClasses& classes) {
   const HexMesh& mesh = mm.mesh;
-  std::vector<char> region(mesh.nverts(), 0), periodic(mesh.nverts(), 0);
+  std::vector<char> periodic(mesh.nverts(), 0);
   for (const PeriodicLink& link : mm.periodic) periodic[link.slave] = periodic[link.master] = 1;
+  std::vector<int> inverted;
   for (int h = 0; h < mesh.nhexes(); ++h)
-    if (stats.sj[h] <= 0)
-      for (int v : mesh.hexes[h]) region[v] = 1;
-  for (int ring = 0; ring < kReleaseRings; ++ring) {
-    std::vector<char> next = region;
-    for (int v = 0; v < mesh.nverts(); ++v) {
-      if (!region[v]) continue;
-      for (int i = mm.topo.vert_hex_start[v]; i < mm.topo.vert_hex_start[v + 1]; ++i)
-        for (int w : mesh.hexes[mm.topo.vert_hexes[i]]) next[w] = 1;
-    }
-    region.swap(next);
-  }
+    if (stats.sj[h] <= 0) inverted.push_back(h);
+  const std::vector<std::uint8_t> region = vertex_rings(mesh, mm.topo, inverted, kReleaseRings);
   int n = 0;
   for (int v = 0; v < mesh.nverts(); ++v) {
     const VertClass c = classes.vert_class[v];

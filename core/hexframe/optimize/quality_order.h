@@ -13,6 +13,11 @@
 //     higher minimum); else
 //   - a lower min SJ; else
 //   - a lower mean SJ.
+// fewer_inverted_then_higher_min(a, a_min, b, b_min): the same rule's first
+// two keys for the untangler's iterates, which it compares every outer
+// iteration and keeps neither collapse counts nor the mean for (polish,
+// with the edge-ratio bound, runs after it, and the stage rollback judges
+// its result by worse_than).
 // quality_text(q): "min SJ 0.123, 4 inverted[, 2 collapsed]", the words
 // the guards' messages use for a state.
 // Cost: constant.
@@ -30,6 +35,11 @@ inline bool worse_than(const QualityStats& a, const QualityStats& b) {
   if (a.inverted != b.inverted) return a.inverted > b.inverted;
   if (a.min_sj != b.min_sj) return a.min_sj < b.min_sj;
   return a.mean_sj < b.mean_sj;
+}
+
+inline bool fewer_inverted_then_higher_min(int a_inverted, double a_min_sj, int b_inverted,
+                                           double b_min_sj) {
+  return a_inverted < b_inverted || (a_inverted == b_inverted && a_min_sj > b_min_sj);
 }
 
 inline std::string quality_text(const QualityStats& q) {

@@ -16,6 +16,7 @@
 #include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/hex_jacobian.h"
+#include "hexframe/optimize/quality_order.h"
 #include "hexframe/optimize/untangle_barrier.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
@@ -506,7 +507,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
     u.eps = dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
     out.inverted = count_inverted(in.mesh, points, out.min_sj);
     out.iterations = iter;
-    if (out.inverted < best_count || (out.inverted == best_count && out.min_sj > best_sj)) {
+    if (fewer_inverted_then_higher_min(out.inverted, out.min_sj, best_count, best_sj)) {
       best_points = points;
       best_count = out.inverted;
       best_sj = out.min_sj;
@@ -547,7 +548,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
     energy = u.total_energy(dmin);
     u.mark_region(rings);
   }
-  if (out.inverted > best_count || (out.inverted == best_count && out.min_sj < best_sj)) {
+  if (fewer_inverted_then_higher_min(best_count, best_sj, out.inverted, out.min_sj)) {
     points = best_points;
     out.inverted = best_count;
     out.min_sj = best_sj;
@@ -658,8 +659,8 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
                                   level >= 2 ? budget : kPatience, level >= 2 ? 0 : kHopeless);
     res.iterations += b.iterations;
     res.solves += b.solves;
-    const bool better = b.inverted < res.pass.inverted ||
-                        (b.inverted == res.pass.inverted && b.min_sj > res.pass.min_sj);
+    const bool better =
+        fewer_inverted_then_higher_min(b.inverted, b.min_sj, res.pass.inverted, res.pass.min_sj);
     res.note += std::string(res.note.empty() ? "" : "; ") + level_name[level] + " (" +
                 std::to_string(count) + " vertices): " + std::to_string(b.inverted) + " inverted" +
                 (better ? "" : ", not kept");
@@ -707,7 +708,7 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   result.cancelled = b.cancelled;
   result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
   const long long solves = a.solves + b.solves;
-  if (b.inverted < a.inverted || (b.inverted == a.inverted && b.min_sj > a.min_sj)) {
+  if (fewer_inverted_then_higher_min(b.inverted, b.min_sj, a.inverted, a.min_sj)) {
     points = retry;
     a = b;
   }

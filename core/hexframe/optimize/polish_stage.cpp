@@ -41,6 +41,21 @@ constexpr int kHalvingsWhenStuck = 3;
 // Halvings of the mean phase's trial steps (a move that needs a tinier step
 // gains little mean).
 constexpr int kMeanHalvings = 4;
+// Mean phase, after its first sweep: a vertex is visited again only when a
+// visit in the sweep before, of itself or of a vertex sharing a hex, raised
+// its hexes' summed soft minimum by more than this. A neighbourhood that
+// gained less has little left to give, and on large well-shaped meshes the
+// sweeps shrink to where the mesh still changes.
+constexpr double kMeanWake = 5e-4;
+// Rounds of polish_max_iter the min phase leaves to the mean phase at least
+// (one sweep: the min phase's bound stays what it was with one sweep).
+constexpr int kMeanReserve = 1;
+// A mean-phase move must raise the summed soft minimum by at least this.
+// The phase runs until moves gain next to nothing, so many of its trials
+// end near this threshold, where another scale's round-off (1e-15) could
+// decide them: well above kMinGain, such ties are a thousand times rarer,
+// and moves that gain less do not show in the mean.
+constexpr double kMeanMinGain = 1e-6;
 // A round is stale when it raises the minimum by less than polish_tol and
 // lowers the bad hexes' deficit by less than this fraction.
 constexpr double kDeficitRel = 0.05;
@@ -288,10 +303,13 @@ struct Polisher {
   std::vector<int> next;
   // Per vertex: its last visit found no move (cleared when it moves).
   std::vector<std::uint8_t> stuck;
-  // Mean phase (after the min phase): moves raise the sum of the incident
-  // SJ and take no hex below min(its SJ, mean_floor).
+  // Mean phase (after the min phase): moves raise the sum over the incident
+  // hexes of a soft minimum of their nine frames (mean_soft) and take no
+  // hex's SJ below min(its SJ, mean_floor).
   bool mean_mode = false;
   double mean_floor = 0;
+  double mean_min = 0;  // the global minimum SJ when the mean phase started
+  long long mean_visits = 0;
   // Colouring scratch: per hex, the colours of this round's vertices in it.
   std::vector<std::uint64_t> hex_colours;
 
@@ -306,6 +324,9 @@ struct Polisher {
     std::vector<HexFrames> frames;                   // their frames
     std::vector<EdgeBound> edges;                    // their edge-ratio bounds
     std::vector<double> nsj, old_sj, qs;
+    // Mean phase: per incident hex its trial soft minimum, its reference
+    // (SJ at the visit's start) and its four constant frames' weights.
+    std::vector<double> soft, ref, zconst;
     std::vector<int> order;  // incident hexes by their SJ, lowest first
     std::vector<int> requeue;        // hexes whose vertices go into the next round
     std::vector<int> requeue_verts;  // single vertices for the next round
@@ -393,30 +414,43 @@ struct Polisher {
   // Mean phase: the gradient of the sum over v's hexes of a soft minimum
   // (sharpness beta) of each hex's nine frames, from the terms
   // soft_min_grad left in s.terms (five per hex, in incidence order) and the
-  // four constant frames in s.frames.
-  Eigen::Vector3d mean_grad(int v, const Scratch& s) const {
+  // four constant frames' weights in s.zconst (mean_soft); `sum` gets the
+  // sum itself.
+  Eigen::Vector3d mean_grad(int v, const Scratch& s, double& sum) const {
     const int b = in.topo.vert_hex_start[v];
     const int ninc = in.topo.vert_hex_start[v + 1] - b;
     Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+    sum = 0;
     for (int i = 0; i < ninc; ++i) {
-      const unsigned uses = kVarFrames.uses[in.topo.vert_hex_corner[b + i]];
       const Term* t = s.terms.data() + 5 * i;
-      double qmin = 1e300;
-      for (int j = 0; j < 5; ++j) qmin = std::min(qmin, t[j].q);
-      for (int f = 0; f < 9; ++f)
-        if (!(uses >> f & 1u)) qmin = std::min(qmin, s.frames[i].q[f]);
-      double z = 0;
+      double z = s.zconst[i];
       Eigen::Vector3d gh = Eigen::Vector3d::Zero();
       for (int j = 0; j < 5; ++j) {
-        const double w = portable_exp(-beta * (t[j].q - qmin));
+        const double w = portable_exp(-beta * (t[j].q - s.ref[i]));
         z += w;
         gh += w * t[j].g;
       }
-      for (int f = 0; f < 9; ++f)
-        if (!(uses >> f & 1u)) z += portable_exp(-beta * (s.frames[i].q[f] - qmin));
       grad += gh / z;
+      sum += s.ref[i] - portable_log(z) / beta;
     }
     return grad;
+  }
+
+  // Mean phase: the soft minimum (sharpness beta) of the nine frames of v's
+  // i-th hex, the five that use v in q5 (kVarFrames order), the four others
+  // weighed once per visit in s.zconst. Smooth where the SJ (their hard
+  // minimum) has a kink at every tie between two frames: ascent on the sum
+  // of hard minima zigzags across those kinks and gained a third as much
+  // per sweep (bench/results/experiments.md). The weights are taken
+  // relative to s.ref[i], the hex's SJ at the start of the visit, so that
+  // the four constant frames' exponentials are computed once; a frame more
+  // than 700 / beta below it would overflow and the trial is refused (in
+  // this phase no hex drops by more than 1).
+  double mean_soft(int i, const double* q5, const Scratch& s) const {
+    double z = s.zconst[i];
+    for (int j = 0; j < 5; ++j) z += portable_exp(-beta * (q5[j] - s.ref[i]));
+    if (!(z <= std::numeric_limits<double>::max())) return -std::numeric_limits<double>::infinity();
+    return s.ref[i] - portable_log(z) / beta;
   }
 
   // The soft minimum of the values qs.
@@ -454,6 +488,9 @@ struct Polisher {
     s.frames.resize(ninc);
     s.edges.resize(ninc);
     s.nsj.resize(ninc);
+    s.soft.resize(ninc);
+    s.ref.resize(ninc);
+    s.zconst.resize(ninc);
     s.old_sj.resize(ninc);
     s.order.resize(ninc);
     s.qs.resize((ratio_floor > 0 ? 6 : 5) * static_cast<size_t>(ninc));
@@ -471,9 +508,17 @@ struct Polisher {
         fr.q[f] = hex_frame_sj(s.pts[i], f, d);
         if (d) fr.deg |= 1u << f;
       }
+      if (mean_mode) {
+        s.ref[i] = sj[h];
+        s.zconst[i] = 0;
+        for (int f = 0; f < 9; ++f)
+          if (!(uses >> f & 1u))
+            s.zconst[i] += portable_exp(-beta * ((fr.deg >> f & 1u ? -1.0 : fr.q[f]) - s.ref[i]));
+      }
     }
     const bool clamped = !free_limit.empty() && free_limit[v] > 0;
     bool moved_any = false;
+    double visit_gain = 0;  // mean phase: rise of the summed soft minimum
     const double max_length = step * vert_size[v];
     double length = std::min(max_length, vstep[v]);
     for (int st = 0; st < kStepsPerVisit; ++st) {
@@ -487,10 +532,7 @@ struct Polisher {
       // The mean phase takes only the terms (mean_grad weighs them per hex).
       const double s0 = soft_min_grad(v, g, s, !mean_mode);
       double sum0 = 0;
-      if (mean_mode) {
-        g = mean_grad(v, s);
-        for (int i = 0; i < ninc; ++i) sum0 += sj[in.topo.vert_hexes[b + i]];
-      }
+      if (mean_mode) g = mean_grad(v, s, sum0);
       const auto basis = motion.basis.leftCols(motion.dims);
       Eigen::Vector3d d = basis * (basis.transpose() * g);
       const double dn = d.norm();
@@ -531,21 +573,25 @@ struct Polisher {
             *qs++ = fr.q[f];
           }
           s.nsj[i] = fr.sj();
+          if (mean_mode) s.soft[i] = mean_soft(i, s.qs.data() + 5 * i, s);
           m1 = std::min(m1, s.nsj[i]);
           if (sj[h] > 0 && s.nsj[i] <= 0) ok = false;
           const double ratio = edge_ratio_at(p, lv, vert_size[v], s.edges[i]);
           if (!edge_ratio_ok(ratio, s.edges[i])) ok = false;
           if (ratio_floor > 0) s.qs[5 * ninc + i] = ratio_weight() * ratio_term(ratio);
           if (mean_mode) {
-            if (s.nsj[i] < std::min(sj[h], mean_floor)) ok = false;
+            // kTieTol as in the min phase (a frame a slide leaves unchanged
+            // in exact arithmetic), never below the phase's starting minimum.
+            if (s.nsj[i] < std::min(sj[h], mean_floor) - kTieTol || s.nsj[i] < mean_min) ok = false;
           } else if (s.nsj[i] < m0 - kTieTol || s.nsj[i] < floor_sj) {
             ok = false;
           }
         }
         if (mean_mode) {
           double sum1 = 0;
-          for (int i = 0; i < ninc; ++i) sum1 += s.nsj[i];
-          ok = ok && sum1 > sum0 + kMinGain;
+          for (int i = 0; i < ninc; ++i) sum1 += s.soft[i];
+          ok = ok && sum1 > sum0 + kMeanMinGain;
+          if (ok) visit_gain += sum1 - sum0;
         } else if (ok && !(m1 > m0 + kMinGain)) {
           // The soft minimum (exp of every frame) only when the hard one
           // did not rise enough by itself.
@@ -567,6 +613,9 @@ struct Polisher {
     }
     if (mean_mode) {
       if (moved_any) ++s.nmoved;
+      // The active set of the next sweep (kMeanWake).
+      if (visit_gain > kMeanWake)
+        for (int i = 0; i < ninc; ++i) s.requeue.push_back(in.topo.vert_hexes[b + i]);
     } else if (moved_any) {
       // Revisit the vertices of v's hexes that are still bad, and the stuck
       // vertices of the others (v's move may have made room for them).
@@ -875,6 +924,56 @@ class PolishStage : public Stage {
  public:
   std::string name() const override { return "polish"; }
 
+  // Mean phase, on a valid mesh after the min phase: sweeps over the
+  // movable vertices raising the summed soft minimum of each vertex's hexes,
+  // the floor keeping every hex below the final bad level where it is (so
+  // the minimum found by the min phase stays). The first sweep visits every
+  // movable vertex, the later ones the active set (kMeanWake). Ends after
+  // `sweeps` sweeps, when the active set is empty, or when a sweep raises
+  // the global mean SJ by less than polish_tol.
+  static void mean_phase(const StageInput& in, Polisher& p, int sweeps, int max_iter, StageResult& result) {
+    p.mean_mode = true;
+    p.mean_floor = p.bad_level;
+    p.mean_min = p.min_sj();
+    const double mean_before = p.mean_sj();
+    double prev_mean = mean_before;
+    p.next.clear();
+    std::fill(p.queued.begin(), p.queued.end(), 0);
+    p.seed_all();
+    int done = 0;
+    std::string why = "sweep limit";
+    while (done < sweeps) {
+      if (p.next.empty()) {
+        why = "no vertex left to gain";
+        break;
+      }
+      p.mean_visits += static_cast<long long>(p.next.size());
+      p.round();  // fills p.next with the next sweep's active set
+      ++done;
+      ++result.iterations;
+      Progress pr;
+      pr.stage = "polish";
+      pr.iteration = result.iterations;
+      pr.max_iter = max_iter;
+      pr.min_sj = p.min_sj();
+      pr.inverted = 0;
+      if (in.progress && !in.progress(pr)) {
+        result.cancelled = true;
+        result.note = "cancelled";
+        return;
+      }
+      const double m = p.mean_sj();
+      if (m - prev_mean < in.options.polish_tol) {
+        why = "gain below tolerance";
+        break;
+      }
+      prev_mean = m;
+    }
+    result.note += "; mean phase " + std::to_string(done) + " sweeps (" + why + ", " +
+                   std::to_string(p.mean_visits) + " vertex visits), mean SJ " +
+                   std::to_string(mean_before).substr(0, 6) + " -> " + std::to_string(p.mean_sj()).substr(0, 6);
+  }
+
   StageResult run(const StageInput& in, std::vector<Eigen::Vector3d>& points) override {
     StageResult result;
     if (in.mesh.nhexes() == 0) {
@@ -921,10 +1020,12 @@ class PolishStage : public Stage {
     int levels = 0, prev_levels = 0;
     long long visits = 0;
     if (max_iter > 0) p.seed();
-    // The mean sweeps keep their share of polish_max_iter: a min phase that
-    // runs into the limit (long release sequences) still gets its mean phase.
-    const int mean_budget = std::max(0, in.options.polish_mean_sweeps);
-    const int min_rounds = max_iter > mean_budget ? max_iter - mean_budget : max_iter;
+    // The minimum comes first: the min phase may use all of polish_max_iter
+    // but kMeanReserve rounds, so that one that runs into the limit (long
+    // release sequences) still gets a mean sweep; the mean phase gets what
+    // is left, up to polish_mean_sweeps.
+    const int reserve = std::min(std::max(0, in.options.polish_mean_sweeps), kMeanReserve);
+    const int min_rounds = max_iter > reserve ? max_iter - reserve : max_iter;
     for (int iter = 1; iter <= min_rounds; ++iter) {
       visits += static_cast<long long>(p.next.size());
       const int nmoved = p.round();
@@ -974,45 +1075,11 @@ class PolishStage : public Stage {
     }
     result.note += "; bad level " + std::to_string(p.bad_level).substr(0, 5) + " (" + std::to_string(levels) +
                    " raises), " + std::to_string(visits) + " vertex visits";
-    // Mean phase: a bounded number of sweeps over every movable vertex, on
-    // a valid mesh only; the floor keeps every hex below the final bad
-    // level where it is, so the minimum found above stays.
     // polish_max_iter bounds the rounds and the sweeps together.
     const int mean_sweeps = std::min(std::max(0, in.options.polish_mean_sweeps), max_iter - result.iterations);
     if (mean_sweeps > 0 && !result.cancelled && p.min_sj() > 0) {
-      p.mean_mode = true;
-      p.mean_floor = p.bad_level;
-      const double mean_before = p.mean_sj();
-      double prev_mean = mean_before;
-      int sweeps = 0;
-      for (; sweeps < mean_sweeps; ++sweeps) {
-        p.next.clear();
-        p.seed_all();
-        visits += static_cast<long long>(p.next.size());
-        p.round();
-        p.next.clear();
-        for (int v = 0; v < in.mesh.nverts(); ++v) p.queued[v] = 0;
-        ++result.iterations;
-        Progress pr;
-        pr.stage = "polish";
-        pr.iteration = result.iterations;
-        pr.max_iter = max_iter;
-        pr.min_sj = p.min_sj();
-        pr.inverted = 0;
-        if (in.progress && !in.progress(pr)) {
-          result.cancelled = true;
-          result.note = "cancelled";
-          break;
-        }
-        const double m = p.mean_sj();
-        if (m - prev_mean < in.options.polish_tol) {
-          ++sweeps;
-          break;
-        }
-        prev_mean = m;
-      }
-      result.note += "; mean phase " + std::to_string(sweeps) + " sweeps, mean SJ " +
-                     std::to_string(mean_before).substr(0, 6) + " -> " + std::to_string(p.mean_sj()).substr(0, 6);
+      p.beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
+      mean_phase(in, p, mean_sweeps, max_iter, result);
     }
     if (released > 0)
       result.note += "; released " + std::to_string(released) +

@@ -61,6 +61,20 @@
 // inverted count) returns false. A perfect grid does not move.
 // Cost per round O(queued vertices x their hexes) plus an O(hexes) scan
 // (minimum, deficit, level).
+// Mean phase (polish_mean_sweeps > 0, a valid mesh, after the min phase):
+// sweeps of the same rounds whose per-vertex objective is the sum over its
+// hexes of a soft minimum (beta = polish_softmin_beta) of each hex's nine
+// frames; a step is accepted when that sum rises by more than 1e-6 and no
+// incident hex's SJ falls below min(its SJ, L) (L the min phase's final bad
+// level), nor below the global minimum the phase started from, so the
+// minimum the min phase secured stays. The same edge-ratio bound holds;
+// Surface and Feature vertices slide on their patch and curve as above.
+// The first sweep visits every movable vertex, each later one the vertices
+// of the hexes of the visits that gained more than 5e-4 in the sweep
+// before. Ends after polish_mean_sweeps sweeps, when that set is empty, or
+// when a sweep raises the mean SJ by less than polish_tol; the sweeps
+// count in polish_max_iter and get what the min phase leaves of it (the
+// min phase stops one round short of the limit to leave at least one).
 #pragma once
 
 #include <memory>

@@ -256,7 +256,9 @@ TEST(PolishStage, ResultDoesNotDependOnTheThreadCount) {
   // (17^3 interior), so its colour 0 runs while the colouring goes on.
   GridCase g(18, false);
   perturb(g.mesh, 0.4, 3);
-  g.options.polish_mean_sweeps = 2;  // the mean phase visits every vertex
+  // The mean phase's first sweep visits every vertex, the later ones its
+  // active set.
+  g.options.polish_mean_sweeps = 4;
   const double before = quality_stats(g.mesh, g.mesh.points).min_sj;
   std::vector<std::vector<Eigen::Vector3d>> results;
   for (int threads : {1, 2, 3}) {
@@ -296,6 +298,74 @@ TEST(PolishStage, MeanPhaseRaisesTheMeanAndKeepsTheMinimum) {
         EXPECT_EQ(with_mean[v], g.mesh.points[v]);
       }
   }
+}
+
+TEST(PolishStage, MeanPhaseKeepsEachHexAtItsSecuredLevel) {
+  // As above, with the default sweeps: the mean phase may lower a hex only
+  // down to the final bad level L of the min phase, and one below L not at
+  // all. L >= max(polish_sj_threshold, min after the min phase + 0.02), so
+  // every hex must end at or above min(its SJ after the min phase, that).
+  for (unsigned seed : {4u, 5u}) {
+    GridCase g(8, false);
+    slide_boundary(g, 0.3);
+    g.classes = test::box_classes(g.mesh, g.topo, 8, 8, 8, /*corners_only=*/true);
+    g.options.polish_release = false;
+    perturb(g.mesh, 0.4, seed);
+    auto base = g.mesh.points;
+    const int sweeps = g.options.polish_mean_sweeps;
+    ASSERT_GT(sweeps, 1);
+    g.options.polish_mean_sweeps = 0;
+    g.run(*make_polish_stage(), base);
+    const QualityStats q0 = quality_stats(g.mesh, base);
+    ASSERT_GT(q0.min_sj, 0);
+    g.options.polish_mean_sweeps = sweeps;
+    auto with_mean = g.mesh.points;
+    const StageResult r = g.run(*make_polish_stage(), with_mean);
+    const QualityStats q1 = quality_stats(g.mesh, with_mean);
+    EXPECT_GE(q1.min_sj, q0.min_sj) << "seed " << seed << ": " << r.note;
+    const double level = std::max(g.options.polish_sj_threshold, q0.min_sj + 0.02);
+    int lowered = 0;
+    for (int h = 0; h < g.mesh.nhexes(); ++h) {
+      EXPECT_GE(q1.sj[h], std::min(q0.sj[h], level) - 1e-12) << "seed " << seed << " hex " << h;
+      lowered += q1.sj[h] < q0.sj[h];
+    }
+    EXPECT_GT(lowered, 0) << "the mean phase should trade some hexes above the level for others";
+    EXPECT_GT(q1.mean_sj, q0.mean_sj + 0.01) << "seed " << seed << ": " << r.note;
+  }
+}
+
+TEST(PolishStage, MeanPhaseConvergesAndStopsByItself) {
+  // A perturbed grid whose boundary slid and was then pinned: its hexes
+  // hold the minimum, and the min phase leaves the rest of the mean to the
+  // mean phase. Run to convergence, the mean phase must gain well beyond
+  // its first sweep and end by its own test (the mean gain or an empty
+  // active set), not by the sweep limit.
+  GridCase g(8, false);
+  slide_boundary(g, 0.3);
+  g.classes = test::box_classes(g.mesh, g.topo, 8, 8, 8, /*corners_only=*/true);
+  g.options.polish_release = false;
+  perturb(g.mesh, 0.45, 9);
+  g.options.polish_mean_sweeps = 0;
+  auto none = g.mesh.points;
+  g.run(*make_polish_stage(), none);
+  const QualityStats q0 = quality_stats(g.mesh, none);
+  g.options.polish_mean_sweeps = 1;
+  auto one = g.mesh.points;
+  g.run(*make_polish_stage(), one);
+  const QualityStats q1 = quality_stats(g.mesh, one);
+  g.options.polish_mean_sweeps = 400;
+  g.options.polish_max_iter = 1000;
+  auto many = g.mesh.points;
+  const StageResult r = g.run(*make_polish_stage(), many);
+  const QualityStats qn = quality_stats(g.mesh, many);
+  EXPECT_GE(qn.min_sj, q0.min_sj) << r.note;
+  // Measured: 0.712 without the mean phase, 0.791 after one sweep, 0.818
+  // after nine.
+  EXPECT_GT(q1.mean_sj, q0.mean_sj + 0.05) << r.note;
+  EXPECT_GT(qn.mean_sj, q1.mean_sj + 0.015) << r.note;
+  EXPECT_LT(r.iterations, 400) << r.note;
+  EXPECT_EQ(r.note.find("sweep limit"), std::string::npos) << r.note;
+  EXPECT_NE(r.note.find("mean phase"), std::string::npos) << r.note;
 }
 
 TEST(PolishStage, MovesOnlyNearTheBadHexes) {

@@ -41,6 +41,13 @@ constexpr int kHalvingsWhenStuck = 3;
 // Halvings of the mean phase's trial steps (a move that needs a tinier step
 // gains little mean).
 constexpr int kMeanHalvings = 4;
+// Accepted steps per mean-phase visit after the first sweep (which takes
+// kStepsPerVisit): one. The sweeps run to convergence, and a visit's later
+// steps move the vertex on towards an optimum its neighbours are about to
+// shift: one step per visit reached higher means in fewer trials; the
+// first sweep keeps three, for a phase that gets only one sweep
+// (bench/results/experiments.md).
+constexpr int kMeanStepsPerVisit = 1;
 // Mean phase, after its first sweep: a vertex is visited again only when a
 // visit in the sweep before, of itself or of a vertex sharing a hex, raised
 // its hexes' summed soft minimum by more than this. A neighbourhood that
@@ -309,6 +316,7 @@ struct Polisher {
   bool mean_mode = false;
   double mean_floor = 0;
   double mean_min = 0;  // the global minimum SJ when the mean phase started
+  int mean_steps = kStepsPerVisit;  // accepted steps per visit in this sweep
   long long mean_visits = 0;
   // Colouring scratch: per hex, the colours of this round's vertices in it.
   std::vector<std::uint64_t> hex_colours;
@@ -521,7 +529,7 @@ struct Polisher {
     double visit_gain = 0;  // mean phase: rise of the summed soft minimum
     const double max_length = step * vert_size[v];
     double length = std::min(max_length, vstep[v]);
-    for (int st = 0; st < kStepsPerVisit; ++st) {
+    for (int st = 0; st < (mean_mode ? mean_steps : kStepsPerVisit); ++st) {
       const Eigen::Vector3d x0 = x[v];
       const VertexMotion motion = vertex_motion(cls, entity, in.surface, x0);
       if (motion.dims == 0) break;
@@ -948,6 +956,7 @@ class PolishStage : public Stage {
         break;
       }
       p.mean_visits += static_cast<long long>(p.next.size());
+      p.mean_steps = done == 0 ? kStepsPerVisit : kMeanStepsPerVisit;
       p.round();  // fills p.next with the next sweep's active set
       ++done;
       ++result.iterations;

@@ -69,6 +69,7 @@
 // level), nor below the global minimum the phase started from, so the
 // minimum the min phase secured stays. The same edge-ratio bound holds;
 // Surface and Feature vertices slide on their patch and curve as above.
+// Up to 3 accepted steps per visit in the first sweep, 1 in the later ones.
 // The first sweep visits every movable vertex, each later one the vertices
 // of the hexes of the visits that gained more than 5e-4 in the sweep
 // before. Ends after polish_mean_sweeps sweeps, when that set is empty, or

@@ -169,7 +169,9 @@ void add_polish(std::vector<OptionSpec>& r) {
                       "when polish stalls, corners and features of the worst hexes may slide "
                       "(boundary features only)"));
   r.push_back(integer("polish-mean-sweeps", p, 0, HF_INTEGER(polish_mean_sweeps),
-                      "sweeps raising the mean SJ after the minimum is secured (0: off)"));
+                      "at most this many sweeps raising the mean SJ once the minimum is "
+                      "secured; they stop when a sweep gains less than polish-tol (0: off, "
+                      "1: fastest)"));
 }
 
 void add_guards(std::vector<OptionSpec>& r) {

@@ -126,6 +126,14 @@ def perturbed_markdown(rows):
     return "\n".join(lines), held, total
 
 
+# The best minimum published for each edge-cone input by any method
+# ../shared/paper/PEERS.md lists (edge-cone itself, or a later method), and
+# HexOpt's mid2Fem minimum (Tong & Zhang 2024): issue 17's bar.
+BEST_PUBLISHED_MIN = {"block_in.mesh": 0.253, "block_stresstest_in.mesh": 0.250, "bunny_in.mesh": 0.651,
+                      "cap_in.mesh": 0.114, "dragon_in.mesh": 0.102, "hanger_stresstest_in.mesh": 0.723,
+                      "mid2Fem.mesh": 0.48}
+
+
 def targets(rows, held, total):
     inv = [r["mesh"] for r in rows if r["hexframe"]["output"]["inverted"] > 0]
     lines = [f"- Zero inverted hexes on every mesh of the set: **{'met' if not inv else 'not met'}**"
@@ -135,10 +143,19 @@ def targets(rows, held, total):
         h = r["hexframe"]
         o = h["output"]
         ratio_ok = o["min_edge_ratio"] >= min(r["input"]["min_edge_ratio"], 0.05) and o["collapsed"] == 0
-        met = o["min_sj"] >= r["edge_cone"]["min_sj"] and h["boundary_deviation"] <= 0.005 and ratio_ok
-        lines.append(f"- {r['mesh']}: min SJ {o['min_sj']:.3f} vs edge-cone {r['edge_cone']['min_sj']:.3f}, "
+        best = max(r["edge_cone"]["min_sj"], BEST_PUBLISHED_MIN.get(r["mesh"], 0.0))
+        met = (o["min_sj"] >= best and o["avg_sj"] >= r["edge_cone"]["avg_sj"]
+               and h["boundary_deviation"] <= 0.005 and ratio_ok)
+        lines.append(f"- {r['mesh']}: min SJ {o['min_sj']:.3f} vs best published {best:.3f}, "
+                     f"mean {o['avg_sj']:.3f} vs edge-cone {r['edge_cone']['avg_sj']:.3f}, "
                      f"edge ratio {o['min_edge_ratio']:.3f} (bound {min(r['input']['min_edge_ratio'], 0.05):.3f}), "
                      f"deviation {h['boundary_deviation']:.2e}: **{'met' if met else 'not met'}**.")
+    for r in rows:
+        if r["mesh"] == "mid2Fem.mesh":
+            o = r["hexframe"]["output"]
+            bar = BEST_PUBLISHED_MIN["mid2Fem.mesh"]
+            lines.append(f"- mid2Fem.mesh: min SJ {o['min_sj']:.3f} vs HexOpt's {bar:.2f}: "
+                         f"**{'met' if o['min_sj'] >= bar else 'not met'}**.")
     coll = [r["mesh"] for r in rows if r["hexframe"]["output"]["collapsed"] > r["input"]["collapsed"]]
     lines.append(f"- No collapsed hex (edge ratio < 1e-3) that the input did not have: **{'met' if not coll else 'not met'}**"
                  + ("" if not coll else f" ({', '.join(coll)})") + ".")

@@ -15,7 +15,9 @@ mesh and exits 1 when
   - its min SJ is not above the published output's, unless the mesh is in
     KNOWN_SHORTFALLS (then the row says "not met (known)" and only validity
     is required; a known shortfall that is met again is reported, so the
-    entry can be removed).
+    entry can be removed), or
+  - its mean SJ is below the published output's (issue 17: the minimum is
+    secured first, then the mean is raised).
 
 So a change that loses one of the targets BENCHMARKS.md reports as met, or
 makes any of the six invalid again, fails CI instead of waiting for the
@@ -60,8 +62,8 @@ def main(argv):
         print("edge_cone_check: %s: not an executable (build it first)" % args.cli, file=sys.stderr)
         return 2
     failures = []
-    print("| mesh | input min SJ / inv. / edge ratio | hexframe min SJ / inv. / edge ratio |"
-          " edge-cone min SJ / edge ratio | target |")
+    print("| mesh | input min SJ / inv. / edge ratio | hexframe min / mean SJ / inv. / edge ratio |"
+          " edge-cone min / mean SJ / edge ratio | target |")
     print("|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for name in NAMES:
@@ -80,6 +82,7 @@ def main(argv):
             got, inp = report["output"], report["input"]
             valid = got["inverted"] == 0
             beats = got["min_sj"] > published["min_sj"]
+            mean_ok = got["avg_sj"] >= published["avg_sj"]
             known = KNOWN_SHORTFALLS.get(name)
             bound = min(inp["min_edge_ratio"], RATIO_BOUND)
             if got["min_edge_ratio"] < bound or got["collapsed"] > inp["collapsed"]:
@@ -90,6 +93,9 @@ def main(argv):
                 verdict = "FAILED: %d inverted remain%s" % (got["inverted"],
                                                             " (kept the input)" if report["kept_input"] else "")
                 failures.append(name)
+            elif beats and not mean_ok:
+                verdict = "FAILED: mean SJ %.3f below edge-cone's %.3f" % (got["avg_sj"], published["avg_sj"])
+                failures.append(name)
             elif beats:
                 verdict = "met" + (" (listed as a known shortfall: remove it)" if known else "")
             elif known:
@@ -97,10 +103,10 @@ def main(argv):
             else:
                 verdict = "FAILED: not above edge-cone"
                 failures.append(name)
-            print("| %s | %.3f / %d / %.3f | %.3f / %d / %.3f | %.3f / %.3f | %s |" % (
+            print("| %s | %.3f / %d / %.3f | %.3f / %.3f / %d / %.3f | %.3f / %.3f / %.3f | %s |" % (
                 name, inp["min_sj"], inp["inverted"], inp["min_edge_ratio"], got["min_sj"],
-                got["inverted"], got["min_edge_ratio"], published["min_sj"],
-                published["min_edge_ratio"], verdict), flush=True)
+                got["avg_sj"], got["inverted"], got["min_edge_ratio"], published["min_sj"],
+                published["avg_sj"], published["min_edge_ratio"], verdict), flush=True)
     if failures:
         print("edge_cone_check: failed on %s" % ", ".join(failures), file=sys.stderr)
         return 1

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "hexframe/analysis/boundary_deviation.h"
 #include "hexframe/analysis/folded_hexes.h"
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/topology.h"
@@ -40,61 +41,6 @@ std::unique_ptr<Stage> make_stage(const std::string& name) {
   if (name == "untangle") return make_untangle_stage();
   return make_polish_stage();
 }
-
-// Largest distance a boundary vertex has gained from the reference surface:
-// its distance to the closest point over the patches of its boundary quads,
-// less its input position's (its distance from its input position when no
-// patch is known). Absolute length. When the reference is made from the
-// input, the input lies on it and this is the plain distance; a caller's
-// reference (the Gmsh path's mesh reference, with an input snapped onto the
-// CAD) may be off the input, and only the optimizer's share is bounded here.
-class DeviationMeter {
- public:
-  DeviationMeter(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
-                 const ReferenceSurface& surface, const std::vector<Vector3d>& input)
-      : topo_(topo), surface_(surface), input_(input), vert_patches_(mesh.nverts()) {
-    const bool have_patches = static_cast<int>(classes.quad_patch.size()) == topo.nboundary();
-    for (int q = 0; q < topo.nboundary(); ++q) {
-      const int patch = have_patches ? classes.quad_patch[q] : -1;
-      if (patch < 0) continue;
-      for (int v : topo.boundary[q].verts) {
-        auto& list = vert_patches_[v];
-        if (std::find(list.begin(), list.end(), patch) == list.end()) list.push_back(patch);
-      }
-    }
-  }
-  // Vertex ranges on `pool` (closest-point queries are thread-safe), a
-  // maximum per worker: exact in any order.
-  double measure(const std::vector<Vector3d>& p, WorkerPool& pool) const {
-    std::vector<double> worst(pool.size(), 0.0);
-    pool.run(static_cast<int>(p.size()), kChunk, [&](int w, int b, int e) {
-      for (int v = b; v < e; ++v) worst[w] = std::max(worst[w], vertex(v, p));
-    });
-    return *std::max_element(worst.begin(), worst.end());
-  }
-  // The deviation of vertex v at p[v]; 0 for an interior or unmoved vertex.
-  double vertex(int v, const std::vector<Vector3d>& p) const {
-    if (!topo_.vert_is_boundary[v] || p[v] == input_[v]) return 0.0;
-    if (vert_patches_[v].empty()) return (p[v] - input_[v]).norm();
-    return std::max(0.0, distance(v, p[v]) - distance(v, input_[v]));
-  }
-
- private:
-  double distance(int v, const Vector3d& x) const {
-    double d = -1.0;
-    for (int patch : vert_patches_[v]) {
-      const double dp = (x - surface_.closest_on_patch(patch, x).point).norm();
-      d = d < 0 ? dp : std::min(d, dp);
-    }
-    return d;
-  }
-
-  static constexpr int kChunk = 8192;
-  const HexTopology& topo_;
-  const ReferenceSurface& surface_;
-  const std::vector<Vector3d>& input_;
-  std::vector<std::vector<int>> vert_patches_;
-};
 
 double bbox_diagonal(const HexTopology& topo, const std::vector<Vector3d>& p) {
   Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
@@ -132,7 +78,7 @@ std::string fmt(const char* format, double a, double b = 0) {
 // message clause saying whether more boundary room could help.
 void explain_remaining(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
                        const std::vector<Vector3d>& points, const QualityStats& q,
-                       const Options& stage_options, const DeviationMeter& meter, double bound,
+                       const Options& stage_options, const BoundaryDeviation& meter, double bound,
                        Report& report) {
   const bool corners_move = stage_options.boundary.mode == BoundaryMode::Features &&
                             (stage_options.polish_release || stage_options.untangle_rescue);
@@ -196,7 +142,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   const double bound = options.max_boundary_deviation < 0
                            ? -1.0
                            : options.max_boundary_deviation * diagonal * (1 + 1e-12);
-  const DeviationMeter meter(mesh, topo, classes, surface, input);
+  const BoundaryDeviation meter(mesh, topo, classes, surface, input);
   WorkerPool pool(worker_threads(options.threads));
 
   Report report;
@@ -229,7 +175,7 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   // the paper's rule.
   if (std::find(order.begin(), order.end(), "untangle") == order.end())
     stage_options.frame_handoff_fraction = 0;
-  StageInput in{mesh, topo, classes, surface, input, stage_options, diagonal, wrapped};
+  StageInput in{mesh, topo, classes, surface, input, stage_options, diagonal, wrapped, &meter, bound};
 
   QualityStats current = input_stats;
   double current_dev = 0;

@@ -561,6 +561,12 @@ struct Polisher {
           if (off > free_limit[v]) cand = foot + (cand - foot) * (free_limit[v] / off);
         }
         if (!cand.allFinite() || cand == x0) continue;
+        // Never past the bound the pipeline holds the stage to: the reference
+        // a vertex is projected onto may sit off the patches it is measured
+        // on (the Gmsh path's curves and patches come from different fits).
+        if (in.deviation && in.deviation_bound >= 0 && in.topo.vert_is_boundary[v] &&
+            in.deviation->at(v, cand) > in.deviation_bound)
+          continue;
         double m1 = 1e300;
         bool ok = true;
         // Worst hexes first: a rejected trial usually fails on one of them,

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "hexframe/analysis/boundary.h"
+#include "hexframe/analysis/boundary_deviation.h"
 #include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
 #include "hexframe/mesh/hex_mesh.h"
@@ -32,6 +33,12 @@ struct StageInput {
   double diagonal;                              // input bounding-box diagonal
   // Returns false when the run must stop (cancel or time limit).
   std::function<bool(const Progress&)> progress;
+  // What the pipeline bounds after every stage (analysis/boundary_deviation.h)
+  // and the bound (absolute; < 0: none): a stage that moves the boundary
+  // may refuse a trial that would break it. Null when the caller (a test
+  // driving one stage) has no meter.
+  const BoundaryDeviation* deviation = nullptr;
+  double deviation_bound = -1;
 };
 
 struct StageResult {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "hexframe/analysis/boundary.h"
+#include "hexframe/analysis/boundary_deviation.h"
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
@@ -210,6 +211,57 @@ TEST(PolishStage, BoundaryStaysOnTheBoxAndPinnedVerticesDoNotMove) {
   EXPECT_TRUE(surface_moved);
   EXPECT_TRUE(feature_moved);
   EXPECT_FALSE(pinned.empty());
+}
+
+// The box's faces tilted by 0.1 rad about their centres: a reference the
+// exact box (where polish projects) sits off away from the face centres, as
+// the Gmsh path's fitted curves sit off its fitted patches.
+class TiltedFaces : public ReferenceSurface {
+ public:
+  explicit TiltedFaces(double size) : box_(Eigen::Vector3d::Constant(size)), size_(size) {}
+  SurfacePoint closest_on_patch(int patch, const Eigen::Vector3d& p) const override {
+    const int axis = patch / 2;
+    Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Constant(0.5 * size_);
+    n[axis] = std::cos(0.1);
+    n[(axis + 2) % 3] = std::sin(0.1);
+    c[axis] = patch % 2 ? size_ : 0.0;
+    SurfacePoint s;
+    s.point = p - (p - c).dot(n) * n;
+    s.direction = n;
+    return s;
+  }
+  SurfacePoint closest_on_curve(int curve, const Eigen::Vector3d& p) const override {
+    return box_.closest_on_curve(curve, p);
+  }
+
+ private:
+  BoxSurface box_;
+  double size_;
+};
+
+TEST(PolishStage, BoundaryMovesKeepTheBoundTheyAreMeasuredBy) {
+  GridCase g(5);
+  slide_boundary(g, 0.35);
+  perturb(g.mesh, 0.3, 8);
+  const TiltedFaces tilted(g.surface_size());
+  const BoundaryDeviation meter(g.mesh, g.topo, g.classes, tilted, g.mesh.points);
+  const double bound = 0.01;
+  auto worst = [&](const std::vector<Eigen::Vector3d>& p) {
+    double w = 0;
+    for (int v = 0; v < g.mesh.nverts(); ++v) w = std::max(w, meter.vertex(v, p));
+    return w;
+  };
+  // Without the meter, polish slides the boundary past the bound.
+  auto unbounded = g.mesh.points;
+  g.run(*make_polish_stage(), unbounded);
+  ASSERT_GT(worst(unbounded), bound);
+  const std::vector<Eigen::Vector3d> input = g.mesh.points;
+  StageInput in{g.mesh, g.topo, g.classes, g.surface, input, g.options,
+                std::sqrt(3.0) * g.surface_size(), {}, &meter, bound};
+  auto points = g.mesh.points;
+  make_polish_stage()->run(in, points);
+  EXPECT_LE(worst(points), bound);
+  EXPECT_GT(quality_stats(g.mesh, points).min_sj, quality_stats(g.mesh, input).min_sj);
 }
 
 TEST(PolishStage, IsDeterministic) {

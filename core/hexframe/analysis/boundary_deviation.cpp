@@ -10,7 +10,7 @@ constexpr int kChunk = 8192;
 
 BoundaryDeviation::BoundaryDeviation(const HexMesh& mesh, const HexTopology& topo,
                                      const BoundaryClasses& classes, const ReferenceSurface& surface,
-                                     const std::vector<Eigen::Vector3d>& input)
+                                     const std::vector<Eigen::Vector3d>& input, WorkerPool& pool)
     : topo_(topo), surface_(surface), input_(input), vert_patches_(mesh.nverts()) {
   const bool have_patches = static_cast<int>(classes.quad_patch.size()) == topo.nboundary();
   for (int q = 0; q < topo.nboundary(); ++q) {
@@ -21,9 +21,13 @@ BoundaryDeviation::BoundaryDeviation(const HexMesh& mesh, const HexTopology& top
       if (std::find(list.begin(), list.end(), patch) == list.end()) list.push_back(patch);
     }
   }
+  // One query per patch of every boundary vertex: on the pool, each entry
+  // its own, so the values do not depend on the thread count.
   input_distance_.assign(mesh.nverts(), 0.0);
-  for (int v = 0; v < mesh.nverts(); ++v)
-    if (!vert_patches_[v].empty()) input_distance_[v] = distance(v, input_[v]);
+  pool.run(mesh.nverts(), kChunk, [&](int, int b, int e) {
+    for (int v = b; v < e; ++v)
+      if (!vert_patches_[v].empty()) input_distance_[v] = distance(v, input_[v]);
+  });
 }
 
 // Vertex ranges on `pool` (closest-point queries are thread-safe), a

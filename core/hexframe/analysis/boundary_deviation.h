@@ -14,7 +14,8 @@
 // (the reference it projects onto may differ from the patches here: the
 // Gmsh path answers curves and patches separately).
 // Input : mesh, topology, classes, the reference surface and the input
-//         positions, all of which must outlive the object.
+//         positions, all of which must outlive the object; a pool for the
+//         construction's queries.
 // Cost  : construction one closest-point query per patch of each boundary
 //         vertex; at() one per patch of the vertex; measure() runs on a
 //         pool and its result does not depend on the thread count.
@@ -34,7 +35,8 @@ namespace hexframe {
 class BoundaryDeviation {
  public:
   BoundaryDeviation(const HexMesh& mesh, const HexTopology& topo, const BoundaryClasses& classes,
-                    const ReferenceSurface& surface, const std::vector<Eigen::Vector3d>& input);
+                    const ReferenceSurface& surface, const std::vector<Eigen::Vector3d>& input,
+                    WorkerPool& pool);
   // The largest deviation over the vertices at p.
   double measure(const std::vector<Eigen::Vector3d>& p, WorkerPool& pool) const;
   // The deviation of vertex v at p[v].

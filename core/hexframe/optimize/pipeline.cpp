@@ -142,8 +142,8 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   const double bound = options.max_boundary_deviation < 0
                            ? -1.0
                            : options.max_boundary_deviation * diagonal * (1 + 1e-12);
-  const BoundaryDeviation meter(mesh, topo, classes, surface, input);
   WorkerPool pool(worker_threads(options.threads));
+  const BoundaryDeviation meter(mesh, topo, classes, surface, input, pool);
 
   Report report;
   report.nhexes = mesh.nhexes();

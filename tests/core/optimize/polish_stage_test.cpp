@@ -16,6 +16,7 @@
 #include "hexframe/analysis/reference_surface.h"
 #include "hexframe/analysis/topology.h"
 #include "hexframe/api.h"
+#include "hexframe/util/worker_pool.h"
 #include "hexframe/optimize/untangle_stage.h"
 #include "support/box_stage_case.h"
 #include "support/mesh_builders.h"
@@ -244,7 +245,8 @@ TEST(PolishStage, BoundaryMovesKeepTheBoundTheyAreMeasuredBy) {
   slide_boundary(g, 0.35);
   perturb(g.mesh, 0.3, 8);
   const TiltedFaces tilted(g.surface_size());
-  const BoundaryDeviation meter(g.mesh, g.topo, g.classes, tilted, g.mesh.points);
+  WorkerPool pool(1);
+  const BoundaryDeviation meter(g.mesh, g.topo, g.classes, tilted, g.mesh.points, pool);
   const double bound = 0.01;
   auto worst = [&](const std::vector<Eigen::Vector3d>& p) {
     double w = 0;

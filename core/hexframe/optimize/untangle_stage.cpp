@@ -424,6 +424,29 @@ int count_inverted(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& x, d
   return inverted;
 }
 
+// Whether a pass is stuck: every inverted hex (smallest frame determinant
+// <= 0) has an inverted frame of vertices the pass cannot move, or is
+// folded on a patch (analysis/folded_hexes.h) while the boundary stays on
+// the surface (the pass releases nothing off it): then only a later pass
+// that releases more can help.
+struct StuckTest {
+  const HexMesh& mesh;
+  std::vector<std::uint8_t> still;
+  std::vector<int> folded;
+  StuckTest(const StageInput& in, const std::vector<int>& movable, bool off_surface)
+      : mesh(in.mesh), still(in.mesh.nverts(), 1) {
+    for (int v : movable) still[v] = 0;
+    if (!off_surface) folded = folded_hexes(in.mesh, in.topo, in.classes);
+  }
+  bool operator()(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& hex_dmin) const {
+    for (int h = 0; h < mesh.nhexes(); ++h)
+      if (hex_dmin[h] <= 0 && !has_still_inverted_frame(mesh, points, h, still) &&
+          !std::binary_search(folded.begin(), folded.end(), h))
+        return false;
+    return true;
+  }
+};
+
 // One untangling pass from `points` with the given classes: outer
 // iterations of (sweeps at fixed eps, eps update) until untangled, stuck or
 // out of iterations. Progress iterations are numbered from iter_offset + 1.
@@ -463,21 +486,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   u.eps = dmin < kChiStart ? 2.0 * std::sqrt(kChiStart * (kChiStart - dmin)) : kEpsFloor;
   double energy = u.total_energy(dmin);
   int rings = std::max(0, in.options.untangle_rings);
-  // The pass is stuck when every inverted hex has an inverted frame of
-  // vertices it cannot move, or is folded on a patch (analysis/
-  // folded_hexes.h) while the boundary stays on the surface (no
-  // free_bound): then only a later pass that releases more can help.
-  std::vector<std::uint8_t> still(in.mesh.nverts(), 1);
-  for (int v : u.movable) still[v] = 0;
-  const std::vector<int> folded =
-      free_bound ? std::vector<int>{} : folded_hexes(in.mesh, in.topo, in.classes);
-  const auto all_stuck = [&] {
-    for (int h = 0; h < in.mesh.nhexes(); ++h)
-      if (u.hex_dmin[h] <= 0 && !has_still_inverted_frame(in.mesh, points, h, still) &&
-          !std::binary_search(folded.begin(), folded.end(), h))
-        return false;
-    return true;
-  };
+  const StuckTest stuck(in, u.movable, free_bound != nullptr);
   u.mark_region(rings);
 
   const int max_iter =
@@ -528,7 +537,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       out.note = "untangled";
       break;
     }
-    if (out.inverted <= best_count && all_stuck()) {
+    if (out.inverted <= best_count && stuck(points, u.hex_dmin)) {
       out.note = "stuck (each inverted hex is folded on its patch or has an inverted frame of vertices held still)";
       break;
     }

@@ -482,16 +482,10 @@ struct Polisher {
     }
   }
 
-  // Tries to move vertex v; returns whether it moved. Touches x[v] and the
-  // sj of v's hexes only (so vertices sharing no hex may run concurrently);
-  // appends to s.requeue the hexes whose vertices must be revisited.
-  bool improve_vertex(int v, Scratch& s) {
-    const VertClass cls = vclass[v];
-    const int entity = ventity[v];
-    const int b = in.topo.vert_hex_start[v];
-    const int ninc = in.topo.vert_hex_start[v + 1] - b;
-    // Corners and frames of the incident hexes: the four frames that do not
-    // use v stay as they are during the visit.
+  // The visit's copies of v's incident hexes: corners, edge bounds, SJ, and
+  // the frames that do not use v (they stay as they are during the visit;
+  // in the mean phase also their soft-minimum weights).
+  void load_visit(int v, int b, int ninc, Scratch& s) const {
     s.pts.resize(ninc);
     s.frames.resize(ninc);
     s.edges.resize(ninc);
@@ -524,6 +518,72 @@ struct Polisher {
             s.zconst[i] += portable_exp(-beta * ((fr.deg >> f & 1u ? -1.0 : fr.q[f]) - s.ref[i]));
       }
     }
+  }
+
+  // The trial position of v for the raw point `raw`: snapped, back on its
+  // patch or curve, within its release limit. False when there is nothing
+  // to try (not finite, no move) or the trial would break the deviation
+  // bound the pipeline holds the stage to: the reference a vertex is
+  // projected onto may sit off the patches it is measured on (the Gmsh
+  // path's curves and patches come from different fits).
+  bool place_trial(int v, const Eigen::Vector3d& x0, const Eigen::Vector3d& raw, bool clamped,
+                   Eigen::Vector3d& cand) const {
+    const VertClass cls = vclass[v];
+    cand = snap(raw);
+    if (cls != VertClass::Interior) cand = vertex_project(cls, ventity[v], in.surface, cand);
+    if (clamped) {
+      const Eigen::Vector3d foot = in.surface.closest_on_patch(free_patch[v], cand).point;
+      const double off = (cand - foot).norm();
+      if (off > free_limit[v]) cand = foot + (cand - foot) * (free_limit[v] / off);
+    }
+    if (!cand.allFinite() || cand == x0) return false;
+    return !(in.deviation && in.deviation_bound >= 0 && in.topo.vert_is_boundary[v] &&
+             in.deviation->at(v, cand) > in.deviation_bound);
+  }
+
+  // After v's visit: the moved count and the vertices to visit next (the
+  // mean phase's active set; in the min phase the still-bad hexes and the
+  // stuck neighbours of a move, or one visit for the neighbours of a vertex
+  // that could not move).
+  void after_visit(int v, int b, int ninc, bool moved_any, double visit_gain, Scratch& s) {
+    if (mean_mode) {
+      if (moved_any) ++s.nmoved;
+      // The active set of the next sweep (kMeanWake).
+      if (visit_gain > kMeanWake)
+        for (int i = 0; i < ninc; ++i) s.requeue.push_back(in.topo.vert_hexes[b + i]);
+    } else if (moved_any) {
+      // Revisit the vertices of v's hexes that are still bad, and the stuck
+      // vertices of the others (v's move may have made room for them).
+      ++s.nmoved;
+      stuck[v] = 0;
+      for (int i = 0; i < ninc; ++i) {
+        const int h = in.topo.vert_hexes[b + i];
+        if (is_bad(sj[h])) {
+          s.requeue.push_back(h);
+        } else {
+          for (int w : in.mesh.hexes[h])
+            if (stuck[w]) s.requeue_verts.push_back(w);
+        }
+      }
+    } else if (!stuck[v]) {
+      // Stuck in a bad hex: its neighbours get one visit to make room.
+      stuck[v] = 1;
+      bool bad = false;
+      for (int i = 0; i < ninc; ++i) bad = bad || is_bad(sj[in.topo.vert_hexes[b + i]]);
+      if (bad)
+        for (int i = 0; i < ninc; ++i) s.requeue.push_back(in.topo.vert_hexes[b + i]);
+    }
+  }
+
+  // Tries to move vertex v; returns whether it moved. Touches x[v] and the
+  // sj of v's hexes only (so vertices sharing no hex may run concurrently);
+  // appends to s.requeue the hexes whose vertices must be revisited.
+  bool improve_vertex(int v, Scratch& s) {
+    const VertClass cls = vclass[v];
+    const int entity = ventity[v];
+    const int b = in.topo.vert_hex_start[v];
+    const int ninc = in.topo.vert_hex_start[v + 1] - b;
+    load_visit(v, b, ninc, s);
     const bool clamped = !free_limit.empty() && free_limit[v] > 0;
     bool moved_any = false;
     double visit_gain = 0;  // mean phase: rise of the summed soft minimum
@@ -553,20 +613,8 @@ struct Polisher {
                            : stuck[v] ? kHalvingsWhenStuck
                                       : kHalvings;
       for (int t = 0; t <= halvings; ++t, len *= 0.5) {
-        Eigen::Vector3d cand = snap(x0 + len * d);
-        if (cls != VertClass::Interior) cand = vertex_project(cls, entity, in.surface, cand);
-        if (clamped) {
-          const Eigen::Vector3d foot = in.surface.closest_on_patch(free_patch[v], cand).point;
-          const double off = (cand - foot).norm();
-          if (off > free_limit[v]) cand = foot + (cand - foot) * (free_limit[v] / off);
-        }
-        if (!cand.allFinite() || cand == x0) continue;
-        // Never past the bound the pipeline holds the stage to: the reference
-        // a vertex is projected onto may sit off the patches it is measured
-        // on (the Gmsh path's curves and patches come from different fits).
-        if (in.deviation && in.deviation_bound >= 0 && in.topo.vert_is_boundary[v] &&
-            in.deviation->at(v, cand) > in.deviation_bound)
-          continue;
+        Eigen::Vector3d cand;
+        if (!place_trial(v, x0, x0 + len * d, clamped, cand)) continue;
         double m1 = 1e300;
         bool ok = true;
         // Worst hexes first: a rejected trial usually fails on one of them,
@@ -625,33 +673,7 @@ struct Polisher {
       if (!moved) break;
       moved_any = true;
     }
-    if (mean_mode) {
-      if (moved_any) ++s.nmoved;
-      // The active set of the next sweep (kMeanWake).
-      if (visit_gain > kMeanWake)
-        for (int i = 0; i < ninc; ++i) s.requeue.push_back(in.topo.vert_hexes[b + i]);
-    } else if (moved_any) {
-      // Revisit the vertices of v's hexes that are still bad, and the stuck
-      // vertices of the others (v's move may have made room for them).
-      ++s.nmoved;
-      stuck[v] = 0;
-      for (int i = 0; i < ninc; ++i) {
-        const int h = in.topo.vert_hexes[b + i];
-        if (is_bad(sj[h])) {
-          s.requeue.push_back(h);
-        } else {
-          for (int w : in.mesh.hexes[h])
-            if (stuck[w]) s.requeue_verts.push_back(w);
-        }
-      }
-    } else if (!stuck[v]) {
-      // Stuck in a bad hex: its neighbours get one visit to make room.
-      stuck[v] = 1;
-      bool bad = false;
-      for (int i = 0; i < ninc; ++i) bad = bad || is_bad(sj[in.topo.vert_hexes[b + i]]);
-      if (bad)
-        for (int i = 0; i < ninc; ++i) s.requeue.push_back(in.topo.vert_hexes[b + i]);
-    }
+    after_visit(v, b, ninc, moved_any, visit_gain, s);
     return moved_any;
   }
 

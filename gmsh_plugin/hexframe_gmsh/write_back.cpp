@@ -107,67 +107,81 @@ StoredStart stored_start(const ModelMesh& mm, const EntityRef& e, const std::vec
   return s;
 }
 
-// The Gauss-Newton step `delta` in the np parameters of vertex i for the
-// residual r = p - S(u), from the derivatives `der` (np vectors per vertex);
-// true when the step moves the point by at most `tol` (converged).
-bool newton_step(int np, const Eigen::Vector3d& r, const std::vector<double>& der, std::size_t i, double tol,
-                 Eigen::Vector2d& delta) {
-  delta = Eigen::Vector2d::Zero();
+// One Gauss-Newton step in the np parameters of vertex i for the residual
+// r = p - S(u), from the derivatives `der` (np vectors per vertex), taken
+// inside the parametric box [lo, hi]: a parameter at its bound whose step
+// points out of the box is held there and the step is solved in the other
+// (a projected Gauss-Newton), so that a point whose closest point on the
+// face lies on its boundary converges to it instead of pushing against it.
+// Updates `uv` (np values); returns the move of S, to first order.
+double box_gauss_newton_step(int np, const Eigen::Vector3d& r, const std::vector<double>& der,
+                             std::size_t i, const std::vector<double>& lo,
+                             const std::vector<double>& hi, double* uv) {
+  Eigen::Vector3d d[2] = {vec3(der, np * i), np == 2 ? vec3(der, 2 * i + 1) : Eigen::Vector3d::Zero()};
+  Eigen::Vector2d delta = Eigen::Vector2d::Zero();
+  auto solve_one = [&](int k) {
+    const double dd = d[k].squaredNorm();
+    if (dd > 0) delta[k] = d[k].dot(r) / dd;
+  };
   if (np == 1) {
-    const Eigen::Vector3d d = vec3(der, i);
-    const double dd = d.squaredNorm();
-    if (dd > 0) delta.x() = d.dot(r) / dd;
-    return std::abs(delta.x()) * std::sqrt(dd) <= tol;
+    solve_one(0);
+  } else {
+    Eigen::Matrix2d h;
+    h << d[0].dot(d[0]), d[0].dot(d[1]), d[0].dot(d[1]), d[1].dot(d[1]);
+    const double det = h.determinant();
+    if (det > 1e-300) delta = h.inverse() * Eigen::Vector2d(d[0].dot(r), d[1].dot(r));
   }
-  const Eigen::Vector3d du = vec3(der, 2 * i), dv = vec3(der, 2 * i + 1);
-  Eigen::Matrix2d h;
-  h << du.dot(du), du.dot(dv), du.dot(dv), dv.dot(dv);
-  const Eigen::Vector2d g(du.dot(r), dv.dot(r));
-  const double det = h.determinant();
-  if (det > 1e-300) delta = h.inverse() * g;
-  return (du * delta.x() + dv * delta.y()).norm() <= tol;
+  bool held[2] = {false, false};
+  for (int k = 0; k < np; ++k)
+    held[k] = (uv[k] <= lo[k] && delta[k] < 0) || (uv[k] >= hi[k] && delta[k] > 0);
+  if (np == 2 && held[0] != held[1]) {
+    const int k = held[0] ? 1 : 0;
+    delta = Eigen::Vector2d::Zero();
+    solve_one(k);
+  } else if (held[0] || held[1]) {
+    delta = Eigen::Vector2d::Zero();
+  }
+  Eigen::Vector3d move = Eigen::Vector3d::Zero();
+  for (int k = 0; k < np; ++k) {
+    const double t = std::clamp(uv[k] + delta[k], lo[k], hi[k]);
+    move += d[k] * (t - uv[k]);
+    uv[k] = t;
+  }
+  return move.norm();
 }
 
 // Snapping warm-started from the nodes' stored parametric coordinates (the
-// input mesh's, which Gmsh keeps until setNode): Gauss-Newton steps on
-// |S(u) - p|^2 for every vertex of `verts` at once, one getValue and one
-// getDerivative call per step, instead of a Gmsh projection per node
+// input mesh's, which Gmsh keeps until setNode): box-projected Gauss-Newton
+// steps on |S(u) - p|^2 for every vertex of `verts` at once, one getValue
+// and one getDerivative call per step, instead of a Gmsh projection per node
 // (getClosestPoint and getParametrization cost 0.1-0.3 ms each on B-spline
-// faces). A vertex is done when its step falls below 1e-12 of the diagonal
-// away from the parametric bounds; the others are left to the caller's
-// projection. Appends the done vertices to `out` and returns the rest.
+// faces). A vertex is done when its move falls below 1e-12 of the diagonal.
+// Done away from the parametric bounds: appended to `out`. Done on a bound
+// (the closest point of the parametric box is on its edge, or across a
+// periodic seam): appended to `on_bound` and also returned, for the caller
+// to compare with Gmsh's projection. The others are returned.
 std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
                                   const std::vector<int>& verts,
                                   std::vector<Eigen::Vector3d>& points,
-                                  std::vector<NodeUpdate>& out) {
+                                  std::vector<NodeUpdate>& out, std::vector<NodeUpdate>& on_bound) {
   const int np = e.dim;
   StoredStart s = stored_start(mm, e, verts);
   if (!s.ok) return verts;
   const std::vector<int>& todo = s.todo;
   std::vector<double>& uv = s.uv;
   const double tol = 1e-12 * std::max(mm.diagonal, 1e-300);
-  std::vector<char> done(todo.size(), 0), at_bound(todo.size(), 0);
+  std::vector<char> done(todo.size(), 0);
   std::vector<double> value, der;
-  for (int step = 0; step < 8; ++step) {
+  for (int step = 0; step < 12; ++step) {
     gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, uv, value); });
     gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(e.dim, e.tag, uv, der); });
     if (value.size() != 3 * todo.size() || der.size() != 3 * np * todo.size()) return verts;
     bool all = true;
     for (std::size_t i = 0; i < todo.size(); ++i) {
       if (done[i]) continue;
-      Eigen::Vector2d delta;
-      if (newton_step(np, points[todo[i]] - vec3(value, i), der, i, tol, delta)) done[i] = 1;
-      if (done[i]) continue;
-      all = false;
-      at_bound[i] = 0;
-      for (int k = 0; k < np; ++k) {
-        double& t = uv[np * i + k];
-        t += delta[k];
-        if (t < s.lo[k] || t > s.hi[k]) {
-          t = std::clamp(t, s.lo[k], s.hi[k]);
-          at_bound[i] = 1;
-        }
-      }
+      const Eigen::Vector3d r = points[todo[i]] - vec3(value, i);
+      if (box_gauss_newton_step(np, r, der, i, s.lo, s.hi, &uv[np * i]) <= tol) done[i] = 1;
+      all = all && done[i];
     }
     if (all) break;
   }
@@ -177,12 +191,20 @@ std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
   std::vector<int> rest = std::move(s.rest);
   for (std::size_t i = 0; i < todo.size(); ++i) {
     const int v = todo[i];
-    if (!done[i] || at_bound[i]) {
+    if (!done[i]) {
       rest.push_back(v);
       continue;
     }
-    points[v] = vec3(value, i);
-    out.push_back({v, points[v], std::vector<double>(uv.begin() + np * i, uv.begin() + np * (i + 1))});
+    bool bound = false;
+    for (int k = 0; k < np; ++k) bound = bound || uv[np * i + k] <= s.lo[k] || uv[np * i + k] >= s.hi[k];
+    NodeUpdate u{v, vec3(value, i), std::vector<double>(uv.begin() + np * i, uv.begin() + np * (i + 1))};
+    if (bound) {
+      on_bound.push_back(std::move(u));
+      rest.push_back(v);
+      continue;
+    }
+    points[v] = u.xyz;
+    out.push_back(std::move(u));
   }
   return rest;
 }
@@ -265,18 +287,25 @@ void parametrize_each(const EntityRef& e, int id, const std::vector<int>& verts,
   }
 }
 
+// Of two snaps of the vertex at p, the one closer to p.
+void keep_closer(const Eigen::Vector3d& p, const NodeUpdate& candidate, NodeUpdate& u) {
+  if ((candidate.xyz - p).squaredNorm() < (u.xyz - p).squaredNorm()) u = candidate;
+}
+
 void parametrize(const ModelMesh& mm, const EntityRef& e, const CadEntities& ids,
                  const std::vector<int>& verts_in, std::vector<Eigen::Vector3d>& points, bool snap,
                  const CadSurface& cad, std::vector<NodeUpdate>& out, int& unparametrized) {
   std::vector<int> verts = verts_in;
   // Surfaces only: on curves (few nodes) Gmsh's projection is kept, which
   // also clamps to the curve's ends.
+  std::vector<NodeUpdate> on_bound;
   if (snap && e.dim == 2) {
     try {
       std::lock_guard<std::mutex> lock(gmsh_mutex());
-      verts = snap_from_stored(mm, e, verts_in, points, out);
+      verts = snap_from_stored(mm, e, verts_in, points, out, on_bound);
     } catch (const Error&) {
       verts = verts_in;
+      on_bound.clear();
     }
     if (verts.empty()) return;
   }
@@ -286,8 +315,21 @@ void parametrize(const ModelMesh& mm, const EntityRef& e, const CadEntities& ids
     parametrize_batch(e, verts, points, snap, batch);
   } catch (const Error&) {
     for (int v : verts) points[v] = before[v];
-    parametrize_each(e, ids.id(e), verts, points, snap, cad, out, unparametrized);
-    return;
+    batch.clear();
+    parametrize_each(e, ids.id(e), verts, points, snap, cad, batch, unparametrized);
+  }
+  // A node whose box-constrained snap ended on a parametric bound gets the
+  // closer of it and Gmsh's projection: Gmsh's answer is the right one
+  // across a periodic seam, but on some faces it lands on a far part of
+  // the surface (4.8.4, OCC: 56 model units off for a node 6 from a
+  // half-cylinder), where the constrained snap is right.
+  std::map<int, const NodeUpdate*> bound_of;
+  for (const NodeUpdate& u : on_bound) bound_of[u.v] = &u;
+  for (NodeUpdate& u : batch) {
+    auto it = bound_of.find(u.v);
+    if (it == bound_of.end()) continue;
+    keep_closer(before[u.v], *it->second, u);
+    points[u.v] = u.xyz;
   }
   out.insert(out.end(), batch.begin(), batch.end());
 }

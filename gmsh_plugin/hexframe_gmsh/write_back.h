@@ -4,10 +4,12 @@
 //   `points` differs from `input`, the node update to write: on an entity
 //   with CAD, the position is snapped onto it and given its parametric
 //   coordinates (surface: Gauss-Newton steps from the uv Gmsh stores for the
-//   node, batched per surface, xyz = getValue(uv); a node that does not
-//   converge away from the parametric bounds: getClosestPoint, then
+//   node, kept inside the parametric box, batched per surface,
+//   xyz = getValue(uv); a node that does not converge: getClosestPoint, then
 //   getParametrization for uv (4.8.4's getClosestPoint returns uv = 0), then
-//   xyz = getValue(uv); curve:
+//   xyz = getValue(uv); a node that converges on the box's edge: the closer
+//   of that point and getClosestPoint's, since 4.8.4 wraps u by a trimmed
+//   face's range and can answer from the far side of the face; curve:
 //   getClosestPoint's t, xyz = getValue(t); model point: its own position),
 //   so that getValue(param) == xyz and a later relocateNodes keeps the node.
 //   Volume nodes and mesh-only (discrete) entities keep the position with no

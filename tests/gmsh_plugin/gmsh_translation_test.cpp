@@ -322,6 +322,51 @@ TEST_F(GmshTranslation, NodePushedPastAFaceEdgeComesBackOntoTheFace) {
   EXPECT_EQ(with_param, checked);
 }
 
+// A node whose closest point on its trimmed face lies on the face's edge:
+// the unit half-cylinder's curved face (u in [0, pi]) and a node moved
+// below the u = 0 edge, inside the radius. Gmsh 4.8.4's getClosestPoint
+// answers with u wrapped by the trimmed range (pi - theta, the far side of
+// the face); the snap must land on the edge instead.
+TEST_F(GmshTranslation, NodeBeyondATrimmedFaceSnapsToItsEdgeNotItsFarSide) {
+  ::gmsh::model::add("half_cylinder");
+  ::gmsh::model::occ::addCylinder(0, 0, 0, 0, 0, 1, 1, -1, M_PI);
+  ::gmsh::model::occ::synchronize();
+  mesh_subdivision(0.25);
+  const auto original = node_positions();
+  perturb_volume_nodes(0.2, 0.25, 5);
+  // The curved-face node nearest the y = 0 edge at x = 1, away from the ends.
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  int target = -1;
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const Eigen::Vector3d& p = mm.mesh.points[v];
+    const bool curved = std::abs(p.head<2>().norm() - 1) < 1e-9 && p.y() > 1e-9;
+    if (curved && mm.classes.vert_class[v] == VertClass::Surface && p.z() > 0.2 && p.z() < 0.8 &&
+        (target < 0 || p.y() < mm.mesh.points[target].y()))
+      target = v;
+  }
+  ASSERT_GE(target, 0);
+  const std::size_t tag = mm.node_tags[target];
+  const double z = mm.mesh.points[target].z(), theta = 0.3;
+  const Eigen::Vector3d moved(0.9 * std::cos(theta), -0.9 * std::sin(theta), z);
+  auto core = [&](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
+                  const ReferenceSurface*) {
+    for (int v = 0; v < mesh.nverts(); ++v)
+      if (bc->vert_class[v] == VertClass::Interior) mesh.points[v] = original.at(mm.node_tags[v]);
+    mesh.points[target] = moved;
+    return Report{};
+  };
+  Options strict;
+  strict.max_boundary_deviation = 0;
+  hg::RunInfo info;
+  const Report r = hg::optimize(strict, {}, &info, core);
+  ASSERT_FALSE(r.kept_input) << r.message;
+  // The closest point of the face to `moved` is on its edge (1, 0, z).
+  const Eigen::Vector3d p = node_positions().at(tag);
+  EXPECT_LT((p - Eigen::Vector3d(1, 0, z)).norm(), 1e-6) << p.transpose();
+  int with_param = 0;
+  EXPECT_EQ(expect_nodes_on_cad(1e-9, &with_param), with_param);
+}
+
 TEST_F(GmshTranslation, WorseResultIsNotWritten) {
   make_box_minus_cylinder();
   mesh_subdivision(0.3);

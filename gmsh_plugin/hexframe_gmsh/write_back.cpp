@@ -3,6 +3,8 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <map>
 
 #include "hexframe/analysis/quality.h"
@@ -107,104 +109,162 @@ StoredStart stored_start(const ModelMesh& mm, const EntityRef& e, const std::vec
   return s;
 }
 
-// One Gauss-Newton step in the np parameters of vertex i for the residual
-// r = p - S(u), from the derivatives `der` (np vectors per vertex), taken
-// inside the parametric box [lo, hi]: a parameter at its bound whose step
-// points out of the box is held there and the step is solved in the other
-// (a projected Gauss-Newton), so that a point whose closest point on the
-// face lies on its boundary converges to it instead of pushing against it.
-// Updates `uv` (np values); returns the move of S, to first order.
-double box_gauss_newton_step(int np, const Eigen::Vector3d& r, const std::vector<double>& der,
-                             std::size_t i, const std::vector<double>& lo,
-                             const std::vector<double>& hi, double* uv) {
-  Eigen::Vector3d d[2] = {vec3(der, np * i), np == 2 ? vec3(der, 2 * i + 1) : Eigen::Vector3d::Zero()};
+// Whether the entity's parametrization closes on itself in each parameter
+// (a full cylinder or torus in u, a sphere's longitude): S at the lower
+// bound equals S at the upper one, at three values of the other parameter.
+std::array<bool, 2> closed_parameters(const EntityRef& e, const std::vector<double>& lo,
+                                      const std::vector<double>& hi, double tol) {
+  std::array<bool, 2> closed = {false, false};
+  if (e.dim != 2) return closed;
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> uv;
+    for (double f : {0.2, 0.5, 0.8}) {
+      const double other = lo[1 - k] + f * (hi[1 - k] - lo[1 - k]);
+      for (double t : {lo[k], hi[k]}) {
+        uv.push_back(k == 0 ? t : other);
+        uv.push_back(k == 0 ? other : t);
+      }
+    }
+    std::vector<double> value;
+    gmsh_call("getValue", [&] { ::gmsh::model::getValue(2, e.tag, uv, value); });
+    if (value.size() != 18) continue;
+    closed[k] = true;
+    for (std::size_t i = 0; i < 6; i += 2) closed[k] = closed[k] && (vec3(value, i) - vec3(value, i + 1)).norm() <= tol;
+  }
+  return closed;
+}
+
+// The derivatives of S at one vertex's parameters: d[k] = dS/du_k and
+// dd = the second derivatives (uu, vv, uv; curves: uu).
+struct Derivatives {
+  Eigen::Vector3d d[2];
+  Eigen::Vector3d dd[3];
+};
+
+// One Newton step on f(u) = |p - S(u)|^2 / 2 in the np parameters, for the
+// residual r = p - S(u), taken inside the parametric box [lo, hi]: the
+// Hessian J'J - r.S'' where it is positive definite (it converges in a few
+// steps even when the point is far from the surface compared with its
+// radius of curvature, where Gauss-Newton crawls), J'J elsewhere. A
+// parameter at its bound whose descent direction points out of the box is
+// held there and the step is solved in the other (a projected Newton), so that a point
+// whose closest point lies on the face's edge converges to it; on a closed
+// parameter it is carried across instead (`wraps` times at most). Updates
+// `uv`; returns the move of S, to first order.
+double box_newton_step(int np, const Eigen::Vector3d& r, const Derivatives& g,
+                       const std::vector<double>& lo, const std::vector<double>& hi,
+                       const std::array<bool, 2>& closed, int& wraps, double* uv) {
+  Eigen::Matrix2d h = Eigen::Matrix2d::Identity(), gn = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+  for (int k = 0; k < np; ++k) {
+    grad[k] = g.d[k].dot(r);
+    for (int l = 0; l < np; ++l) gn(k, l) = g.d[k].dot(g.d[l]);
+  }
+  h = gn;
+  h(0, 0) -= r.dot(g.dd[0]);
+  if (np == 2) {
+    h(1, 1) -= r.dot(g.dd[1]);
+    h(0, 1) -= r.dot(g.dd[2]);
+    h(1, 0) = h(0, 1);
+  }
+  const bool newton = h(0, 0) > 0 && h.determinant() > 1e-300;
+  const Eigen::Matrix2d& m = newton ? h : gn;
   Eigen::Vector2d delta = Eigen::Vector2d::Zero();
-  auto solve_one = [&](int k) {
-    const double dd = d[k].squaredNorm();
-    if (dd > 0) delta[k] = d[k].dot(r) / dd;
-  };
   if (np == 1) {
-    solve_one(0);
-  } else {
-    Eigen::Matrix2d h;
-    h << d[0].dot(d[0]), d[0].dot(d[1]), d[0].dot(d[1]), d[1].dot(d[1]);
-    const double det = h.determinant();
-    if (det > 1e-300) delta = h.inverse() * Eigen::Vector2d(d[0].dot(r), d[1].dot(r));
+    if (m(0, 0) > 0) delta[0] = grad[0] / m(0, 0);
+  } else if (m.determinant() > 1e-300) {
+    delta = m.inverse() * grad;
   }
   bool held[2] = {false, false};
-  for (int k = 0; k < np; ++k)
-    held[k] = (uv[k] <= lo[k] && delta[k] < 0) || (uv[k] >= hi[k] && delta[k] > 0);
+  for (int k = 0; k < np; ++k) {
+    held[k] = (uv[k] <= lo[k] && grad[k] < 0) || (uv[k] >= hi[k] && grad[k] > 0);
+    if (held[k] && closed[k] && wraps > 0) {
+      // The same point, seen from the other side of the seam.
+      --wraps;
+      uv[k] = uv[k] <= lo[k] ? hi[k] : lo[k];
+      return std::numeric_limits<double>::infinity();
+    }
+  }
   if (np == 2 && held[0] != held[1]) {
     const int k = held[0] ? 1 : 0;
     delta = Eigen::Vector2d::Zero();
-    solve_one(k);
+    if (m(k, k) > 0) delta[k] = grad[k] / m(k, k);
   } else if (held[0] || held[1]) {
     delta = Eigen::Vector2d::Zero();
   }
   Eigen::Vector3d move = Eigen::Vector3d::Zero();
   for (int k = 0; k < np; ++k) {
     const double t = std::clamp(uv[k] + delta[k], lo[k], hi[k]);
-    move += d[k] * (t - uv[k]);
+    move += g.d[k] * (t - uv[k]);
     uv[k] = t;
   }
   return move.norm();
 }
 
 // Snapping warm-started from the nodes' stored parametric coordinates (the
-// input mesh's, which Gmsh keeps until setNode): box-projected Gauss-Newton
-// steps on |S(u) - p|^2 for every vertex of `verts` at once, one getValue
-// and one getDerivative call per step, instead of a Gmsh projection per node
-// (getClosestPoint and getParametrization cost 0.1-0.3 ms each on B-spline
-// faces). A vertex is done when its move falls below 1e-12 of the diagonal.
-// Done away from the parametric bounds: appended to `out`. Done on a bound
-// (the closest point of the parametric box is on its edge, or across a
-// periodic seam): appended to `on_bound` and also returned, for the caller
-// to compare with Gmsh's projection. The others are returned.
+// input mesh's, which Gmsh keeps until setNode): box-projected Newton steps
+// on |S(u) - p|^2 for every vertex of `verts` at once, one getValue,
+// getDerivative and getSecondDerivative call per step, instead of a Gmsh
+// projection per node (getClosestPoint costs 0.1 ms to 50 ms a node on
+// B-spline faces). A step that does not bring the point closer is halved.
+// A vertex is done when its move falls below 1e-12 of the diagonal; the
+// done ones are appended to `out`, the others returned for the caller's
+// projection. Done on the edge of the parametric box is a right answer:
+// that is where the face's closest point is (Gmsh 4.8.4's getClosestPoint
+// wraps u by a trimmed face's range there and answers from the far side).
 std::vector<int> snap_from_stored(const ModelMesh& mm, const EntityRef& e,
                                   const std::vector<int>& verts,
                                   std::vector<Eigen::Vector3d>& points,
-                                  std::vector<NodeUpdate>& out, std::vector<NodeUpdate>& on_bound) {
+                                  std::vector<NodeUpdate>& out) {
   const int np = e.dim;
   StoredStart s = stored_start(mm, e, verts);
   if (!s.ok) return verts;
   const std::vector<int>& todo = s.todo;
   std::vector<double>& uv = s.uv;
+  const std::size_t n = todo.size();
   const double tol = 1e-12 * std::max(mm.diagonal, 1e-300);
-  std::vector<char> done(todo.size(), 0);
-  std::vector<double> value, der;
-  for (int step = 0; step < 12; ++step) {
+  const std::array<bool, 2> closed = closed_parameters(e, s.lo, s.hi, 1e-9 * mm.diagonal);
+  std::vector<char> done(n, 0);
+  std::vector<int> wraps(n, 2);
+  std::vector<double> prev_uv = uv, prev_dist(n, std::numeric_limits<double>::infinity());
+  std::vector<double> value, der, der2;
+  for (int step = 0; step < 24; ++step) {
     gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, uv, value); });
     gmsh_call("getDerivative", [&] { ::gmsh::model::getDerivative(e.dim, e.tag, uv, der); });
-    if (value.size() != 3 * todo.size() || der.size() != 3 * np * todo.size()) return verts;
+    gmsh_call("getSecondDerivative", [&] { ::gmsh::model::getSecondDerivative(e.dim, e.tag, uv, der2); });
+    const std::size_t nd2 = np == 2 ? 3 : 1;
+    if (value.size() != 3 * n || der.size() != 3 * np * n || der2.size() != 3 * nd2 * n) return verts;
     bool all = true;
-    for (std::size_t i = 0; i < todo.size(); ++i) {
+    for (std::size_t i = 0; i < n; ++i) {
       if (done[i]) continue;
+      all = false;
+      double* t = &uv[np * i];
       const Eigen::Vector3d r = points[todo[i]] - vec3(value, i);
-      if (box_gauss_newton_step(np, r, der, i, s.lo, s.hi, &uv[np * i]) <= tol) done[i] = 1;
-      all = all && done[i];
+      if (r.norm() > prev_dist[i]) {  // overshot: halve the step
+        for (int k = 0; k < np; ++k) t[k] = 0.5 * (t[k] + prev_uv[np * i + k]);
+        continue;
+      }
+      prev_dist[i] = r.norm();
+      std::copy(t, t + np, prev_uv.begin() + np * i);
+      Derivatives g;
+      for (int k = 0; k < 2; ++k) g.d[k] = k < np ? vec3(der, np * i + k) : Eigen::Vector3d::Zero();
+      for (std::size_t k = 0; k < 3; ++k) g.dd[k] = k < nd2 ? vec3(der2, nd2 * i + k) : Eigen::Vector3d::Zero();
+      if (box_newton_step(np, r, g, s.lo, s.hi, closed, wraps[i], t) <= tol) done[i] = 1;
     }
     if (all) break;
   }
   // The converged vertices get S(uv), computed at the final uv.
   gmsh_call("getValue", [&] { ::gmsh::model::getValue(e.dim, e.tag, uv, value); });
-  if (value.size() != 3 * todo.size()) return verts;
+  if (value.size() != 3 * n) return verts;
   std::vector<int> rest = std::move(s.rest);
-  for (std::size_t i = 0; i < todo.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const int v = todo[i];
     if (!done[i]) {
       rest.push_back(v);
       continue;
     }
-    bool bound = false;
-    for (int k = 0; k < np; ++k) bound = bound || uv[np * i + k] <= s.lo[k] || uv[np * i + k] >= s.hi[k];
-    NodeUpdate u{v, vec3(value, i), std::vector<double>(uv.begin() + np * i, uv.begin() + np * (i + 1))};
-    if (bound) {
-      on_bound.push_back(std::move(u));
-      rest.push_back(v);
-      continue;
-    }
-    points[v] = u.xyz;
-    out.push_back(std::move(u));
+    points[v] = vec3(value, i);
+    out.push_back({v, points[v], std::vector<double>(uv.begin() + np * i, uv.begin() + np * (i + 1))});
   }
   return rest;
 }
@@ -287,25 +347,18 @@ void parametrize_each(const EntityRef& e, int id, const std::vector<int>& verts,
   }
 }
 
-// Of two snaps of the vertex at p, the one closer to p.
-void keep_closer(const Eigen::Vector3d& p, const NodeUpdate& candidate, NodeUpdate& u) {
-  if ((candidate.xyz - p).squaredNorm() < (u.xyz - p).squaredNorm()) u = candidate;
-}
-
 void parametrize(const ModelMesh& mm, const EntityRef& e, const CadEntities& ids,
                  const std::vector<int>& verts_in, std::vector<Eigen::Vector3d>& points, bool snap,
                  const CadSurface& cad, std::vector<NodeUpdate>& out, int& unparametrized) {
   std::vector<int> verts = verts_in;
   // Surfaces only: on curves (few nodes) Gmsh's projection is kept, which
   // also clamps to the curve's ends.
-  std::vector<NodeUpdate> on_bound;
   if (snap && e.dim == 2) {
     try {
       std::lock_guard<std::mutex> lock(gmsh_mutex());
-      verts = snap_from_stored(mm, e, verts_in, points, out, on_bound);
+      verts = snap_from_stored(mm, e, verts_in, points, out);
     } catch (const Error&) {
       verts = verts_in;
-      on_bound.clear();
     }
     if (verts.empty()) return;
   }
@@ -315,21 +368,8 @@ void parametrize(const ModelMesh& mm, const EntityRef& e, const CadEntities& ids
     parametrize_batch(e, verts, points, snap, batch);
   } catch (const Error&) {
     for (int v : verts) points[v] = before[v];
-    batch.clear();
-    parametrize_each(e, ids.id(e), verts, points, snap, cad, batch, unparametrized);
-  }
-  // A node whose box-constrained snap ended on a parametric bound gets the
-  // closer of it and Gmsh's projection: Gmsh's answer is the right one
-  // across a periodic seam, but on some faces it lands on a far part of
-  // the surface (4.8.4, OCC: 56 model units off for a node 6 from a
-  // half-cylinder), where the constrained snap is right.
-  std::map<int, const NodeUpdate*> bound_of;
-  for (const NodeUpdate& u : on_bound) bound_of[u.v] = &u;
-  for (NodeUpdate& u : batch) {
-    auto it = bound_of.find(u.v);
-    if (it == bound_of.end()) continue;
-    keep_closer(before[u.v], *it->second, u);
-    points[u.v] = u.xyz;
+    parametrize_each(e, ids.id(e), verts, points, snap, cad, out, unparametrized);
+    return;
   }
   out.insert(out.end(), batch.begin(), batch.end());
 }

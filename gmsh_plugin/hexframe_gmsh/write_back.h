@@ -3,13 +3,14 @@
 // snap_to_model(mm, points, cad, input): for every vertex whose position in
 //   `points` differs from `input`, the node update to write: on an entity
 //   with CAD, the position is snapped onto it and given its parametric
-//   coordinates (surface: Gauss-Newton steps from the uv Gmsh stores for the
-//   node, kept inside the parametric box, batched per surface,
-//   xyz = getValue(uv); a node that does not converge: getClosestPoint, then
-//   getParametrization for uv (4.8.4's getClosestPoint returns uv = 0), then
-//   xyz = getValue(uv); a node that converges on the box's edge: the closer
-//   of that point and getClosestPoint's, since 4.8.4 wraps u by a trimmed
-//   face's range and can answer from the far side of the face; curve:
+//   coordinates (surface: Newton steps from the uv Gmsh stores for the
+//   node, kept inside the face's parametric box, batched per surface,
+//   xyz = getValue(uv); a node whose closest point is on the box's edge
+//   ends there, on the face, where 4.8.4's getClosestPoint may answer on a
+//   periodic surface's extension or, on a trimmed half-cylinder, on the far
+//   side of the face; a node that does not converge: getClosestPoint, then
+//   getParametrization for uv (4.8.4's getClosestPoint returns uv = 0),
+//   then xyz = getValue(uv); curve:
 //   getClosestPoint's t, xyz = getValue(t); model point: its own position),
 //   so that getValue(param) == xyz and a later relocateNodes keeps the node.
 //   Volume nodes and mesh-only (discrete) entities keep the position with no

@@ -367,6 +367,52 @@ TEST_F(GmshTranslation, NodeBeyondATrimmedFaceSnapsToItsEdgeNotItsFarSide) {
   EXPECT_EQ(expect_nodes_on_cad(1e-9, &with_param), with_param);
 }
 
+// A node moved across the seam of a full cylinder (u in [0, 2 pi], closed):
+// the snap carries it over the seam to its closest point instead of holding
+// it at the seam.
+TEST_F(GmshTranslation, NodeMovedAcrossACylindersSeamSnapsToItsClosestPoint) {
+  ::gmsh::model::add("cylinder");
+  ::gmsh::model::occ::addCylinder(0, 0, 0, 0, 0, 1, 1);
+  ::gmsh::model::occ::synchronize();
+  mesh_subdivision(0.25);
+  const auto original = node_positions();
+  perturb_volume_nodes(0.2, 0.25, 9);
+  // The curved-face node of smallest positive angle, away from the ends.
+  const hg::ModelMesh mm = hg::read_model_mesh();
+  int target = -1;
+  double best = 1e300;
+  for (int v = 0; v < mm.mesh.nverts(); ++v) {
+    const Eigen::Vector3d& p = mm.mesh.points[v];
+    const double angle = std::atan2(p.y(), p.x());
+    const bool curved = std::abs(p.head<2>().norm() - 1) < 1e-9;
+    if (curved && mm.classes.vert_class[v] == VertClass::Surface && p.z() > 0.2 && p.z() < 0.8 &&
+        angle > 1e-9 && angle < best) {
+      best = angle;
+      target = v;
+    }
+  }
+  ASSERT_GE(target, 0);
+  const std::size_t tag = mm.node_tags[target];
+  const double z = mm.mesh.points[target].z(), theta = -0.2;
+  const Eigen::Vector3d moved(0.9 * std::cos(theta), 0.9 * std::sin(theta), z);
+  auto core = [&](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
+                  const ReferenceSurface*) {
+    for (int v = 0; v < mesh.nverts(); ++v)
+      if (bc->vert_class[v] == VertClass::Interior) mesh.points[v] = original.at(mm.node_tags[v]);
+    mesh.points[target] = moved;
+    return Report{};
+  };
+  Options strict;
+  strict.max_boundary_deviation = 0;
+  hg::RunInfo info;
+  const Report r = hg::optimize(strict, {}, &info, core);
+  ASSERT_FALSE(r.kept_input) << r.message;
+  const Eigen::Vector3d p = node_positions().at(tag);
+  EXPECT_LT((p - Eigen::Vector3d(std::cos(theta), std::sin(theta), z)).norm(), 1e-6) << p.transpose();
+  int with_param = 0;
+  EXPECT_EQ(expect_nodes_on_cad(1e-9, &with_param), with_param);
+}
+
 TEST_F(GmshTranslation, WorseResultIsNotWritten) {
   make_box_minus_cylinder();
   mesh_subdivision(0.3);

@@ -5,10 +5,13 @@
 // the patches of its boundary quads (BoundaryClasses::quad_patch), less its
 // input position's distance (its distance from its input position when no
 // patch is known); 0 for an interior vertex or one at its input position.
-// Absolute length. When the reference is made from the input, the input
-// lies on it and this is the plain distance; a caller's reference (the Gmsh
-// path's inner reference, with an input snapped onto the CAD) may be off
-// the input, and only the optimizer's share is counted.
+// Absolute length. With make_mesh_surface's reference (the CLI, wasm and
+// Python paths), the patches are the input's boundary faces as bilinear
+// quads: the input's vertices lie on them, so this is the plain distance to
+// the surface the input mesh describes (not to a triangulation of it). A
+// caller's reference (the Gmsh path's inner reference, with an input
+// snapped onto the CAD) may be off the input, and only the optimizer's
+// share is counted.
 // The pipeline bounds measure() after every stage; a stage that moves the
 // boundary checks at() per trial, so that its moves never break the bound
 // (the reference it projects onto may differ from the patches here: the
@@ -17,8 +20,10 @@
 //         positions, all of which must outlive the object; a pool for the
 //         construction's queries.
 // Cost  : construction one closest-point query per patch of each boundary
-//         vertex; at() one per patch of the vertex; measure() runs on a
-//         pool and its result does not depend on the thread count.
+//         vertex; at() one per patch of the vertex (on the mesh reference,
+//         a BVH walk that solves the few quads it cannot rule out, see
+//         reference_surface.h); measure() runs on a pool and its result does
+//         not depend on the thread count.
 #pragma once
 
 #include <Eigen/Core>

@@ -4,6 +4,7 @@
 #include <numeric>
 #include <string>
 
+#include "hexframe/analysis/bilinear_patch.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
 #include "hexframe/util/error.h"
@@ -11,11 +12,8 @@
 
 namespace hexframe {
 
-namespace {
-
 using Eigen::Vector3d;
 
-// Closest point of segment [a, b] to p; t in [0, 1] is the weight of b.
 Vector3d closest_on_segment(const Vector3d& p, const Vector3d& a, const Vector3d& b, double& t) {
   const Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
@@ -23,9 +21,7 @@ Vector3d closest_on_segment(const Vector3d& p, const Vector3d& a, const Vector3d
   return a + t * ab;
 }
 
-// Closest point of triangle abc to p, by the Voronoi regions of its vertices,
-// edges and face (Ericson, Real-Time Collision Detection, 5.1.5). `w` gets
-// the barycentric weights of a, b, c.
+// By the Voronoi regions (Ericson, Real-Time Collision Detection, 5.1.5).
 Vector3d closest_on_triangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,
                              const Vector3d& c, Vector3d& w) {
   const Vector3d ab = b - a, ac = c - a, ap = p - a;
@@ -89,6 +85,8 @@ Vector3d closest_on_triangle(const Vector3d& p, const Vector3d& a, const Vector3
   return a + v * ab + t * ac;
 }
 
+namespace {
+
 double box_dist2(const Vector3d& p, const Vector3d& lo, const Vector3d& hi) {
   double d2 = 0;
   for (int i = 0; i < 3; ++i) {
@@ -107,9 +105,23 @@ Bvh Bvh::triangles(const std::vector<Vector3d>& points, const std::vector<std::a
                 std::to_string(entity.size()) + " entity ids");
   Bvh b;
   b.points_ = points;
-  b.prim_verts_ = tris;
+  b.prim_verts_.reserve(tris.size());
+  for (const auto& t : tris) b.prim_verts_.push_back({t[0], t[1], t[2], t[2]});
   b.prim_entity_ = entity;
   b.build(3, threads);
+  return b;
+}
+
+Bvh Bvh::quads(const std::vector<Vector3d>& points, const std::vector<std::array<int, 4>>& quads,
+               const std::vector<int>& entity, int threads) {
+  if (entity.size() != quads.size())
+    throw Error("bvh: " + std::to_string(quads.size()) + " quads but " +
+                std::to_string(entity.size()) + " entity ids");
+  Bvh b;
+  b.points_ = points;
+  b.prim_verts_ = quads;
+  b.prim_entity_ = entity;
+  b.build(4, threads);
   return b;
 }
 
@@ -121,7 +133,7 @@ Bvh Bvh::segments(const std::vector<Vector3d>& points, const std::vector<std::ar
   Bvh b;
   b.points_ = points;
   b.prim_verts_.reserve(segs.size());
-  for (const auto& s : segs) b.prim_verts_.push_back({s[0], s[1], s[1]});
+  for (const auto& s : segs) b.prim_verts_.push_back({s[0], s[1], s[1], s[1]});
   b.prim_entity_ = entity;
   b.build(2, threads);
   return b;
@@ -233,10 +245,18 @@ int Bvh::build_node(int first, int count, const PrimBoxes& boxes, std::vector<No
   return id;
 }
 
-BvhHit Bvh::closest_on_prim(int prim, const Vector3d& p) const {
+BvhHit Bvh::closest_on_prim(int prim, const Vector3d& p, double prune2) const {
   BvhHit hit;
   hit.prim = prim;
   const auto& pv = prim_verts_[prim];
+  if (nverts_per_prim_ == 4) {
+    const BilinearHit b = closest_on_bilinear(p, points_[pv[0]], points_[pv[1]], points_[pv[2]],
+                                              points_[pv[3]], prune2);
+    hit.point = b.point;
+    hit.bary = {b.u, b.v, 0};
+    hit.dist2 = b.dist2;
+    return hit;
+  }
   if (nverts_per_prim_ == 3) {
     hit.point = closest_on_triangle(p, points_[pv[0]], points_[pv[1]], points_[pv[2]], hit.bary);
   } else {
@@ -268,7 +288,7 @@ BvhHit Bvh::closest(const Vector3d& p, int entity) const {
     const Node& node = nodes_[cur.node];
     if (node.count > 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        const BvhHit hit = closest_on_prim(order_[i], p);
+        const BvhHit hit = closest_on_prim(order_[i], p, best.dist2);
         if (hit.dist2 < best.dist2 || (hit.dist2 == best.dist2 && hit.prim < best.prim)) best = hit;
       }
       continue;

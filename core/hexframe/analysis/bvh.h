@@ -1,9 +1,12 @@
-// Bvh: an axis-aligned bounding-box tree over triangles or segments, for
-// closest-point queries, optionally restricted to one entity (patch / curve).
+// Bvh: an axis-aligned bounding-box tree over triangles, segments or bilinear
+// quads, for closest-point queries, optionally restricted to one entity
+// (patch / curve).
 //
-// Input : vertex positions, primitives as vertex-index triples (triangles) or
-//         pairs (segments), and one entity id per primitive (any int; ids < 0
-//         belong to no entity and are found only by unfiltered queries).
+// Input : vertex positions, primitives as vertex-index triples (triangles),
+//         pairs (segments) or quadruples (quads, each the bilinear patch of
+//         its four corners in order, analysis/bilinear_patch.h), and one
+//         entity id per primitive (any int; ids < 0 belong to no entity and
+//         are found only by unfiltered queries).
 // Build : one tree per entity id >= 0 plus one tree over all primitives, all
 //         in one node array. Each tree is built top-down by a median split of
 //         the primitive centroids along the longest axis of their bounding
@@ -12,7 +15,11 @@
 // Query : closest(p, entity) returns the closest point over the primitives of
 //         `entity`, or over all primitives when entity < 0 or has none.
 //         Depth-first, nearer child first, boxes farther than the best
-//         distance found so far are pruned; O(log n) typical. The query is
+//         distance found so far are pruned; O(log n) typical. A box bounds
+//         its primitives' corners, hence their convex hulls, hence a
+//         bilinear patch too: the pruning never drops a closer primitive.
+//         A quad is solved only when its 4-triangle split less the split's
+//         gap is nearer than the best so far. The query is
 //         const and keeps its state on the stack, so any number of threads
 //         may query one Bvh at once. An empty Bvh returns a hit with
 //         prim = -1 and point = p.
@@ -29,9 +36,20 @@ namespace hexframe {
 struct BvhHit {
   int prim = -1;                 // index of the primitive hit, -1 when none
   Eigen::Vector3d point;         // closest point
-  Eigen::Vector3d bary{0, 0, 0}; // weights of the primitive's vertices (segments: 2)
+  Eigen::Vector3d bary{0, 0, 0}; // weights of the primitive's vertices (segments: 2;
+                                 // quads: (u, v, 0), the patch parameters)
   double dist2 = std::numeric_limits<double>::infinity();  // squared distance
 };
+
+// The primitive tests. Closest point of segment [a, b] to p, t in [0, 1]
+// the weight of b; of triangle abc to p, w the weights of a, b, c (by the
+// Voronoi regions of its vertices, edges and face; a degenerate triangle by
+// its best edge).
+Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b, double& t);
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                    const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                    Eigen::Vector3d& w);
 
 class Bvh {
  public:
@@ -48,6 +66,9 @@ class Bvh {
   static Bvh segments(const std::vector<Eigen::Vector3d>& points,
                       const std::vector<std::array<int, 2>>& segs, const std::vector<int>& entity,
                       int threads = 0);
+  static Bvh quads(const std::vector<Eigen::Vector3d>& points,
+                   const std::vector<std::array<int, 4>>& quads, const std::vector<int>& entity,
+                   int threads = 0);
 
   BvhHit closest(const Eigen::Vector3d& p, int entity = -1) const;
 
@@ -56,8 +77,15 @@ class Bvh {
   bool has_entity(int e) const {
     return e >= 0 && e < static_cast<int>(entity_root_.size()) && entity_root_[e] >= 0;
   }
+  // The positions and a primitive's vertex indices, as given to the build
+  // (a triangle's fourth index repeats its third, a segment's its second).
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  const std::array<int, 4>& prim_verts(int prim) const { return prim_verts_[prim]; }
   // Closest point of one primitive (exposed for tests and brute force).
-  BvhHit closest_on_prim(int prim, const Eigen::Vector3d& p) const;
+  // prune2: a quad that provably has no point within this squared distance
+  // is not solved (dist2 = infinity).
+  BvhHit closest_on_prim(int prim, const Eigen::Vector3d& p,
+                         double prune2 = std::numeric_limits<double>::infinity()) const;
 
  private:
   struct Node {
@@ -78,7 +106,7 @@ class Bvh {
   int build_node(int first, int count, const PrimBoxes& boxes, std::vector<Node>& nodes);
 
   std::vector<Eigen::Vector3d> points_;
-  std::vector<std::array<int, 3>> prim_verts_;  // segments use the first two
+  std::vector<std::array<int, 4>> prim_verts_;  // segments use the first two, triangles three
   int nverts_per_prim_ = 3;
   std::vector<int> prim_entity_;
   std::vector<int> order_;        // primitive indices, grouped per tree

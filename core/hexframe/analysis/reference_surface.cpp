@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -66,10 +67,12 @@ class MeshSurface final : public ReferenceSurface {
   SurfacePoint closest_on_curve(int curve, const Vector3d& p) const override;
 
  private:
-  Bvh tris_;                                // 4 triangles per boundary quad, entity = patch
-  std::vector<std::array<int, 3>> tri_vn_;  // per triangle corner, its row of vert_normal_
-  std::vector<Vector3d> vert_normal_;       // unit, per (vertex, patch) and per quad center
-  std::vector<Vector3d> tri_normal_;        // unit face normal, the fallback
+  Vector3d normal_near(int q, const Vector3d& p) const;
+
+  Bvh quads_;                               // the boundary quads as bilinear patches, entity = patch
+  std::vector<std::array<int, 4>> quad_vn_; // per quad corner, its row of vert_normal_
+  std::vector<Vector3d> vert_normal_;       // unit, per (vertex, patch)
+  std::vector<Vector3d> center_normal_;     // unit, per quad: at the center of its split
   Bvh segs_;                                // one segment per feature edge, entity = curve
   std::vector<std::array<Vector3d, 2>> seg_tangent_;  // unit tangent at its two ends
   std::vector<Vector3d> seg_dir_;           // unit direction, the fallback
@@ -88,7 +91,7 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
       classes.edge_curve.size() != classes.feature_edges.size())
     throw Error("make_mesh_surface: boundary classes do not match the topology");
 
-  // Compact points: the boundary vertices, then one center per boundary quad.
+  // Compact points: the boundary vertices.
   std::vector<int> local(nv, -1);
   std::vector<Vector3d> pts;
   for (int v = 0; v < nv; ++v)
@@ -96,50 +99,41 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
       local[v] = static_cast<int>(pts.size());
       pts.push_back(points[v]);
     }
-  const int ncompact = static_cast<int>(pts.size());
 
-  // Normal slots: one per (vertex, patch) pair, then one per quad center.
+  // Normal slots: one per (vertex, patch) pair.
   std::vector<std::pair<int, int>> vp;
   vp.reserve(4 * static_cast<size_t>(nb));
   for (int q = 0; q < nb; ++q)
     for (int v : topo.boundary[q].verts) vp.emplace_back(v, classes.quad_patch[q]);
   std::sort(vp.begin(), vp.end());
   vp.erase(std::unique(vp.begin(), vp.end()), vp.end());
-  const int ncorner_slots = static_cast<int>(vp.size());
-  vert_normal_.assign(ncorner_slots + nb, Vector3d::Zero());
+  vert_normal_.assign(vp.size(), Vector3d::Zero());
 
-  std::vector<std::array<int, 3>> tris;
-  std::vector<int> tri_patch;
-  tris.reserve(4 * static_cast<size_t>(nb));
-  tri_patch.reserve(4 * static_cast<size_t>(nb));
-  tri_vn_.reserve(4 * static_cast<size_t>(nb));
-  tri_normal_.reserve(4 * static_cast<size_t>(nb));
+  // A corner's normal sums the areas of the two triangles of the 4-triangle
+  // split (around the quad's center) that touch it, the center's the four.
+  std::vector<std::array<int, 4>> quads(nb);
+  quad_vn_.resize(nb);
+  center_normal_.assign(nb, Vector3d::Zero());
   for (int q = 0; q < nb; ++q) {
     const auto& qv = topo.boundary[q].verts;
     const int patch = classes.quad_patch[q];
     Vector3d center = Vector3d::Zero();
     for (int v : qv) center += points[v];
     center /= 4;
-    const int c = static_cast<int>(pts.size());
-    pts.push_back(center);
-    const int center_slot = ncorner_slots + q;
     for (int i = 0; i < 4; ++i) {
       const int a = qv[i], b = qv[(i + 1) % 4];
       // Outward, as the quad: (a, b, center) is counter-clockwise from outside.
       const Vector3d area2 = (points[b] - points[a]).cross(center - points[a]);
-      const int sa = slot_of(vp, {a, patch}), sb = slot_of(vp, {b, patch});
-      vert_normal_[sa] += area2;
-      vert_normal_[sb] += area2;
-      vert_normal_[center_slot] += area2;
-      tris.push_back({local[a], local[b], c});
-      tri_patch.push_back(patch);
-      tri_vn_.push_back({sa, sb, center_slot});
-      tri_normal_.push_back(normalized_or_zero(area2));
+      vert_normal_[slot_of(vp, {a, patch})] += area2;
+      vert_normal_[slot_of(vp, {b, patch})] += area2;
+      center_normal_[q] += area2;
+      quad_vn_[q][i] = slot_of(vp, {a, patch});
+      quads[q][i] = local[a];
     }
   }
   for (auto& n : vert_normal_) n = normalized_or_zero(n);
-  tris_ = Bvh::triangles(pts, tris, tri_patch, threads);
-  pts.resize(ncompact);
+  for (auto& n : center_normal_) n = normalized_or_zero(n);
+  quads_ = Bvh::quads(pts, quads, classes.quad_patch, threads);
 
   // Curves: orient the edges of each chain one way (walking through the
   // vertices where exactly two edges of one curve meet), then give each edge
@@ -210,14 +204,39 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
 }
 
 SurfacePoint MeshSurface::closest_on_patch(int patch, const Vector3d& p) const {
-  const BvhHit hit = tris_.closest(p, patch);
+  const BvhHit hit = quads_.closest(p, patch);
   if (hit.prim < 0) return {p, Vector3d::Zero()};
-  const auto& vn = tri_vn_[hit.prim];
-  Vector3d n = hit.bary[0] * vert_normal_[vn[0]] + hit.bary[1] * vert_normal_[vn[1]] +
-               hit.bary[2] * vert_normal_[vn[2]];
-  n = normalized_or_zero(n);
-  if (n.isZero()) n = tri_normal_[hit.prim];
-  return {hit.point, n};
+  return {hit.point, normal_near(hit.prim, p)};
+}
+
+// The normal of quad q near p, as on its 4-triangle split: the corner and
+// center normals interpolated by the barycentric weights of p's closest
+// point on the split's nearest triangle (within the split's gap of the
+// patch's closest point), then normalized; that triangle's own normal where
+// the interpolation vanishes. Continuous over the split, and across quads
+// of one patch, since an edge's weights involve its two corners only.
+Vector3d MeshSurface::normal_near(int q, const Vector3d& p) const {
+  const auto& qv = quads_.prim_verts(q);
+  const auto& pts = quads_.points();
+  const Vector3d m = (pts[qv[0]] + pts[qv[1]] + pts[qv[2]] + pts[qv[3]]) / 4;
+  double best = std::numeric_limits<double>::infinity();
+  int tri = 0;
+  Vector3d w_best(0, 0, 1);
+  for (int i = 0; i < 4; ++i) {
+    Vector3d w;
+    const double d2 = (p - closest_on_triangle(p, pts[qv[i]], pts[qv[(i + 1) % 4]], m, w)).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      tri = i;
+      w_best = w;
+    }
+  }
+  const int j = (tri + 1) % 4;
+  const auto& vn = quad_vn_[q];
+  Vector3d n = normalized_or_zero(w_best[0] * vert_normal_[vn[tri]] + w_best[1] * vert_normal_[vn[j]] +
+                                  w_best[2] * center_normal_[q]);
+  if (n.isZero()) n = normalized_or_zero((pts[qv[j]] - pts[qv[tri]]).cross(m - pts[qv[tri]]));
+  return n;
 }
 
 SurfacePoint MeshSurface::closest_on_curve(int curve, const Vector3d& p) const {

@@ -42,21 +42,28 @@ class ReferenceSurface {
 //            each in the curve of a Feature end vertex (in no curve when
 //            neither end is Feature), and the edges joining two Feature
 //            vertices of one curve (seams inside one patch).
-// Surfaces: each boundary quad is split into 4 triangles around its center
-// (the mean of its 4 vertices, i.e. the face center f of the paper), which is
-// independent of a diagonal choice and follows a warped quad on both
-// diagonals. Each triangle carries the quad's patch. The normal returned is
-// the area-weighted vertex normal interpolated over the triangle by the
-// barycentric weights of the closest point, then normalized; vertex normals
-// are averaged per (vertex, patch), so on a feature the normal of the patch
-// asked for is not blended with the neighbouring patch's. Outward, as the
-// boundary quads of build_topology. (Where the interpolated normal vanishes
+// Surfaces: each boundary quad is the bilinear patch of its four corners
+// (analysis/bilinear_patch.h), the surface the hex mesh's faces stand for,
+// and carries the quad's patch; closest_on_patch returns the closest point
+// of those patches. The 4-triangle split of each quad around its center
+// (the mean of its corners) is only the search's first test: a quad is
+// solved exactly when its split, less the split's proven gap to the patch
+// (|twist| / 16), is nearer than the best so far. The stages that project
+// onto this surface and BoundaryDeviation that bounds the distance to it
+// thus work on one surface: the input's faces.
+// The normal returned is the split's, a smooth stand-in for the patches':
+// the area-weighted vertex normals, averaged per (vertex, patch), and the
+// quad center's, interpolated by the barycentric weights of p's closest
+// point on the nearest triangle of the winning quad's split, then
+// normalized. Continuous across the quads of one patch; on a feature the
+// normal of the patch asked for is not blended with the neighbouring
+// patch's. Outward, as the boundary quads of build_topology. (Where the interpolated normal vanishes
 // the triangle's own normal is returned.)
 // Curves: one segment per feature edge, carrying its curve id. Edges of a
 // chain are oriented consistently, and the tangent is interpolated along the
 // segment between end tangents: the mean direction of the two edges at a
 // vertex inside its chain, the edge's own direction at a chain end.
-// Unknown or negative ids (no triangle / segment carries them) query the
+// Unknown or negative ids (no quad / segment carries them) query the
 // whole surface / all curves. With no curve at all, closest_on_curve returns
 // the closest surface point and a zero tangent; with an empty boundary,
 // p itself and a zero direction.
@@ -64,7 +71,10 @@ class ReferenceSurface {
 // Bad input: `points` of another size, a topology or classes of another mesh
 // throw hexframe::Error. Build O(n log n), query O(log n) typical (one BVH
 // per kind with a tree per entity, see analysis/bvh.h; `threads` bounds the
-// build's threads as Options::threads does, 0: every usable core).
+// build's threads as Options::threads does, 0: every usable core). A surface
+// query solves the few quads the split does not rule out, each with a
+// Newton iteration of 2-4 steps on a mesh face; answers are the same on
+// every platform and thread count (plain arithmetic in a fixed order).
 std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh& mesh,
                                                     const std::vector<Eigen::Vector3d>& points,
                                                     const HexTopology& topo,

@@ -127,6 +127,41 @@ TEST(Bvh, SurfaceMeshOfManyTrianglesMatchesBruteForce) {
   }
 }
 
+TEST(Bvh, TwistedQuadGridMatchesBruteForce) {
+  // A height field of twisted quads (each a saddle: the checkerboard lift
+  // makes every face non-planar), queries close to it; the tree's answer is
+  // the nearest bilinear patch, as solving every quad finds it.
+  const int n = 24;
+  std::vector<Vector3d> pts;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      pts.emplace_back(i * 0.1, j * 0.1, ((i + j) % 2 ? 0.03 : -0.03) + 0.1 * std::sin(i * 0.3));
+  std::vector<std::array<int, 4>> quads;
+  std::vector<int> entity;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = i + (n + 1) * j;
+      quads.push_back({a, a + 1, a + n + 2, a + n + 1});
+      entity.push_back(j < n / 2 ? 0 : 1);
+    }
+  const Bvh bvh = Bvh::quads(pts, quads, entity);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> xy(-0.3, 2.7), z(-0.3, 0.3);
+  for (int q = 0; q < 1000; ++q) {
+    const Vector3d p(xy(rng), xy(rng), z(rng));
+    for (int e : {-1, 0, 1}) {
+      const BvhHit hit = bvh.closest(p, e);
+      ASSERT_GE(hit.prim, 0);
+      EXPECT_NEAR(hit.dist2, brute_dist2(bvh, entity, e, p), 1e-12) << "query " << q;
+      const auto& g = quads[hit.prim];
+      const double u = hit.bary[0], v = hit.bary[1];
+      const Vector3d rebuilt = (1 - u) * (1 - v) * pts[g[0]] + u * (1 - v) * pts[g[1]] +
+                               u * v * pts[g[2]] + (1 - u) * v * pts[g[3]];
+      EXPECT_LT((rebuilt - hit.point).norm(), 1e-12);
+    }
+  }
+}
+
 TEST(Bvh, TreesBuiltOnTwoThreadsMatchBruteForce) {
   // Large enough that the entity trees and the all-primitives tree are built
   // side by side and joined: unfiltered queries walk the joined tree.
@@ -170,6 +205,8 @@ TEST(Bvh, RejectsBadInput) {
   EXPECT_THROW(Bvh::triangles(pts, {{0, 1, 3}}, {0}), Error);
   EXPECT_THROW(Bvh::triangles(pts, {{0, 1, 2}}, {}), Error);
   EXPECT_THROW(Bvh::segments(pts, {{-1, 1}}, {0}), Error);
+  EXPECT_THROW(Bvh::quads(pts, {{0, 1, 2, 3}}, {0}), Error);
+  EXPECT_THROW(Bvh::quads(pts, {{0, 1, 2, 0}}, {}), Error);
 }
 
 }  // namespace

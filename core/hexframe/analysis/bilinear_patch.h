@@ -38,19 +38,22 @@ double bilinear_split_gap(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 //           prune2 of p (its split's distance less the gap is larger), the
 //           patch is not solved and the hit has dist2 = infinity. Default:
 //           always solved.
-// Method: the closest point of the 4-triangle split gives a start (u0, v0)
-// within the gap of the answer; a Newton iteration on (u, v) (Gauss-Newton
+// Method: the closest point of the 4-triangle split, mapped to the
+// parameter square, gives a start (u0, v0) whose patch point is within the
+// gap of the split's; a Newton iteration on (u, v) (Gauss-Newton
 // where the Hessian is not positive definite, halving a step that does not
 // decrease the distance, each iterate clamped to the square) finds the
 // interior minimum near it; the four edges are solved exactly as segments;
 // the nearest of these five points is returned. The answer is always a point
 // of the patch, so its distance is never below the true minimum; it is the
 // true minimum whenever that lies on an edge or in the basin of the start
-// (for the near-planar faces of a mesh, the whole patch).
+// (tests/core/analysis/bilinear_patch_test checks it against a fine
+// sampling of quads from near-planar to strongly twisted).
 // Degenerate patches (collapsed edges, zero area) are answered by their
 // edges. Pure arithmetic (+ - * / sqrt) in a fixed order: the same answer on
-// every platform and thread. Cost: 4 triangle and 4 segment tests and at
-// most 16 Newton steps (2-4 for the faces of a mesh).
+// every platform and thread. Cost: 4 triangle tests when pruned, else also
+// 4 segment tests and at most 16 Newton steps (about 2 on average on the
+// faces of a mesh).
 BilinearHit closest_on_bilinear(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                 const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                                 const Eigen::Vector3d& d,

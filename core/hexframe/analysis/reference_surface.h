@@ -73,7 +73,7 @@ class ReferenceSurface {
 // per kind with a tree per entity, see analysis/bvh.h; `threads` bounds the
 // build's threads as Options::threads does, 0: every usable core). A surface
 // query solves the few quads the split does not rule out, each with a
-// Newton iteration of 2-4 steps on a mesh face; answers are the same on
+// Newton iteration of about 2 steps on a mesh face; answers are the same on
 // every platform and thread count (plain arithmetic in a fixed order).
 std::unique_ptr<ReferenceSurface> make_mesh_surface(const HexMesh& mesh,
                                                     const std::vector<Eigen::Vector3d>& points,

@@ -51,6 +51,9 @@
 // iteration; on the Gmsh flange meshes 66-74 iterations at any size).
 // Memory: the system is stored as one triangle; a whole `--method frame`
 // run peaks at 2.6 GB RSS for 949k hexes (2.7 KB per hex, mesh included).
+// Files: frame_terms.h (the unknowns, targets and energy terms),
+// frame_system.h (the sparse system: pattern, assembly, solve, rebuild,
+// step control), frame_stage.cpp (the iteration and frame_energies).
 #pragma once
 
 #include <Eigen/Core>

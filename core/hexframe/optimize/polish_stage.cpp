@@ -13,6 +13,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_colouring.h"
 #include "hexframe/mesh/numbering.h"
+#include "hexframe/optimize/boundary_release.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/util/assert.h"
 #include "hexframe/util/cores.h"
@@ -276,13 +277,13 @@ struct Polisher {
   // accepted step (at most polish_step x vert_size).
   std::vector<double> vstep;
   // Per vertex the class and entity polish moves it by: in.classes', until
-  // release_worst() lets boundary vertices of the worst hexes slide.
+  // release() lets boundary vertices of the worst hexes go
+  // (optimize/boundary_release.h).
   std::vector<VertClass> vclass;
   std::vector<int> ventity;
-  // Released off the surface (release_off_surface): when free_limit[v] > 0,
-  // v moves in 3D within that distance of patch free_patch[v].
-  std::vector<double> free_limit;
-  std::vector<int> free_patch;
+  // Released off the surface: when off[v].limit > 0, v moves in 3D within
+  // that distance of its patch (empty until a vertex is released so).
+  std::vector<OffSurfaceBound> off;
   // Trial positions are rounded to a lattice of spacing `quantum` (a tiny
   // fraction of the input diagonal) anchored at the input's lowest corner.
   // Polish is a greedy accept/reject search: without the lattice, round-off
@@ -532,9 +533,10 @@ struct Polisher {
     cand = snap(raw);
     if (cls != VertClass::Interior) cand = vertex_project(cls, ventity[v], in.surface, cand);
     if (clamped) {
-      const Eigen::Vector3d foot = in.surface.closest_on_patch(free_patch[v], cand).point;
-      const double off = (cand - foot).norm();
-      if (off > free_limit[v]) cand = foot + (cand - foot) * (free_limit[v] / off);
+      const OffSurfaceBound& b = off[v];
+      const Eigen::Vector3d foot = b.foot(in.surface, cand);
+      const double dist = (cand - foot).norm();
+      if (dist > b.limit) cand = foot + (cand - foot) * (b.limit / dist);
     }
     if (!cand.allFinite() || cand == x0) return false;
     return !(in.deviation && in.deviation_bound >= 0 && in.topo.vert_is_boundary[v] &&
@@ -584,7 +586,7 @@ struct Polisher {
     const int b = in.topo.vert_hex_start[v];
     const int ninc = in.topo.vert_hex_start[v + 1] - b;
     load_visit(v, b, ninc, s);
-    const bool clamped = !free_limit.empty() && free_limit[v] > 0;
+    const bool clamped = !off.empty() && off[v].limit > 0;
     bool moved_any = false;
     double visit_gain = 0;  // mean phase: rise of the summed soft minimum
     const double max_length = step * vert_size[v];
@@ -872,85 +874,14 @@ struct Polisher {
     return nmoved;
   }
 
-  // Lets the Corner and Feature vertices of the worst hexes (SJ within
-  // `margin` of the global minimum) slide on their nearest surface patch
-  // (features get locally rounded, the surface deviation stays ~0). Returns
-  // how many vertices were released.
-  int release_worst(double margin) {
-    const HexMesh& mesh = in.mesh;
-    const int nv = mesh.nverts();
-    if (static_cast<int>(in.classes.quad_patch.size()) != in.topo.nboundary()) return 0;
-    const double limit = min_sj() + margin;
-    std::vector<std::uint8_t> worst(nv, 0);
-    for (int h = 0; h < mesh.nhexes(); ++h)
-      if (sj[h] <= limit)
-        for (int v : mesh.hexes[h]) worst[v] = 1;
-    std::vector<int> patch(nv, -1);
-    std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
-    for (int q = 0; q < in.topo.nboundary(); ++q)
-      for (int v : in.topo.boundary[q].verts) {
-        const int pq = in.classes.quad_patch[q];
-        if (!worst[v] || pq < 0 || pq == patch[v]) continue;
-        const double d = (in.surface.closest_on_patch(pq, x[v]).point - x[v]).norm();
-        if (d < dist[v]) {
-          dist[v] = d;
-          patch[v] = pq;
-        }
-      }
-    int count = 0;
-    for (int v = 0; v < nv; ++v) {
-      if (patch[v] < 0 || mesh.vert_is_locked(v)) continue;
-      if (vclass[v] != VertClass::Corner && vclass[v] != VertClass::Feature) continue;
-      vclass[v] = VertClass::Surface;
-      ventity[v] = patch[v];
-      ++count;
-    }
-    return count;
-  }
-
-  // Lets every boundary vertex of the worst hexes (SJ within `margin` of the
-  // global minimum) leave the surface, within 0.9 of the deviation bound of
-  // its nearest patch (as the untangle rescue's last level). Returns how many
-  // vertices were released.
-  int release_off_surface(double margin) {
-    const HexMesh& mesh = in.mesh;
-    const int nv = mesh.nverts();
-    if (static_cast<int>(in.classes.quad_patch.size()) != in.topo.nboundary()) return 0;
-    if (!(in.options.max_boundary_deviation > 0) || !(in.diagonal > 0)) return 0;
-    const double bound = 0.9 * in.options.max_boundary_deviation * in.diagonal;
-    const double limit = min_sj() + margin;
-    std::vector<std::uint8_t> worst(nv, 0);
-    for (int h = 0; h < mesh.nhexes(); ++h)
-      if (sj[h] <= limit)
-        for (int v : mesh.hexes[h]) worst[v] = 1;
-    if (free_limit.empty()) {
-      free_limit.assign(nv, 0.0);
-      free_patch.assign(nv, -1);
-    }
-    std::vector<double> dist(nv, std::numeric_limits<double>::infinity());
-    std::vector<int> patch(nv, -1);
-    for (int q = 0; q < in.topo.nboundary(); ++q)
-      for (int v : in.topo.boundary[q].verts) {
-        const int pq = in.classes.quad_patch[q];
-        if (!worst[v] || pq < 0 || pq == patch[v]) continue;
-        const double d = (in.surface.closest_on_patch(pq, x[v]).point - x[v]).norm();
-        if (d < dist[v]) {
-          dist[v] = d;
-          patch[v] = pq;
-        }
-      }
-    int count = 0;
-    for (int v = 0; v < nv; ++v) {
-      if (patch[v] < 0 || mesh.vert_is_locked(v) || free_limit[v] > 0) continue;
-      const VertClass c = vclass[v];
-      if (c != VertClass::Corner && c != VertClass::Feature && c != VertClass::Surface) continue;
-      vclass[v] = VertClass::Interior;
-      ventity[v] = -1;
-      free_limit[v] = bound;
-      free_patch[v] = patch[v];
-      ++count;
-    }
-    return count;
+  // Releases the boundary near the worst hexes (SJ within `margin` of the
+  // global minimum) at `level`, off-surface ones within `limit`
+  // (optimize/boundary_release.h; the nearest patches measured now).
+  // Returns how many vertices were released.
+  int release(ReleaseLevel level, double margin, double limit) {
+    const std::vector<std::uint8_t> region = release_region_worst(in.mesh, sj, min_sj() + margin);
+    const std::vector<int> patch = release_nearest_patch(in, x, &region);
+    return release_boundary(in.mesh, level, true, region, patch, x, limit, vclass, ventity, off);
   }
 
   double min_sj() const { return min_and_inverted().first; }
@@ -1035,12 +966,16 @@ class PolishStage : public Stage {
       if (!may_release || rounds >= kReleaseRounds || p.min_sj() >= in.options.polish_sj_threshold)
         return false;
       ++rounds;
-      const int n = p.release_worst(kReleaseMargin);
+      const int n = p.release(ReleaseLevel::CornersAndFeaturesSlide, kReleaseMargin, 0);
       released += n;
       if (n > 0) return true;
       // Then let the worst hexes' boundary leave the surface within the
       // deviation bound (folded reference surfaces; dragon_in, sphinx).
-      const int m = p.release_off_surface(kReleaseMargin);
+      // Only under a finite bound.
+      const double limit = release_off_surface_limit(in.options, in.diagonal);
+      const int m = limit > 0 && limit < kUnboundedRelease
+                        ? p.release(ReleaseLevel::OffSurface, kReleaseMargin, limit)
+                        : 0;
       off_surface += m;
       if (m > 0) return true;
       // Nothing left to release: sharpen the soft minimum once, so the

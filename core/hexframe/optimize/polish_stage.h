@@ -42,8 +42,8 @@
 // polish_sj_threshold (polish_release, BoundaryMode::Features), the Corner
 // and Feature vertices of the worst hexes slide on their nearest patch, then
 // their boundary vertices may leave the surface within 0.9 x
-// max_boundary_deviation x diagonal, then the soft-min sharpens to beta 100
-// (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
+// max_boundary_deviation x diagonal (optimize/boundary_release.h), then
+// the soft-min sharpens to beta 100 (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
 // diagonal, so results do not depend on the mesh's scale.
 // Threads (Options::threads, 0 = all cores; the wasm build is serial): the
 // vertices of one colour go to a worker pool (util/worker_pool.h) in small

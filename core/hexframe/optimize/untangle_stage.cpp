@@ -14,6 +14,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_rings.h"
 #include "hexframe/analysis/vertex_colouring.h"
+#include "hexframe/optimize/boundary_release.h"
 #include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/optimize/quality_order.h"
@@ -67,20 +68,6 @@ constexpr int kGrowEvery = 4;
 // Sweeps within an outer iteration stop when one gains less than this
 // fraction of the first.
 constexpr double kSweepGain = 0.05;
-
-// How far a vertex released off the surface by the rescue may go: within
-// `limit` of the patch it is measured on or, when the rescue may not slide
-// (Options::untangle_rescue_slide off), of the point where it was released
-// (on its point, curve or patch; a curve's reference may extend past its
-// ends, so it is not used).
-struct OffSurfaceBound {
-  double limit = 0;  // 0: not released
-  int patch = -1;
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  Eigen::Vector3d foot(const ReferenceSurface& surface, const Eigen::Vector3d& p) const {
-    return patch >= 0 ? surface.closest_on_patch(patch, p).point : point;
-  }
-};
 
 // Per local corner lv, the frames that depend on it (ascending) and the
 // corner's coefficients in them: hex_frame_uses / hex_frame_coeff looked up
@@ -565,30 +552,12 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   return out;
 }
 
-// The vertices of inverted hexes (Verdict SJ <= 0), grown by `rings` layers
-// of hexes sharing a vertex.
-std::vector<std::uint8_t> inverted_neighbourhood(const StageInput& in,
-                                                 const std::vector<Eigen::Vector3d>& x, int rings) {
-  std::vector<int> inverted;
-  for (int h = 0; h < in.mesh.nhexes(); ++h)
-    if (hex_scaled_jacobian(in.mesh, x, h) <= 0) inverted.push_back(h);
-  return vertex_rings(in.mesh, in.topo, inverted, rings);
-}
-
 // Boundary rescue, when hexes stay inverted with the boundary on its
-// classes: near the remaining inverted hexes only, the boundary constraints
-// are released step by step, each level a further untangling pass from the
-// best result so far, kept only when it has fewer inverted hexes (or as
-// many with a higher minimum SJ):
-//   1. Corner vertices slide on a surface patch of theirs (on noisy organic
-//      surfaces most corners are ends of spurious one-edge feature chains);
-//   2. Feature vertices too leave their curve onto an adjacent patch (the
-//      feature gets locally rounded; the surface deviation stays ~0);
-//   3. boundary vertices leave the surface, within 0.9 of the deviation
-//      bound of a patch of theirs (for folded reference surfaces).
-// Fixed and locked vertices never move. Only in BoundaryMode::Features:
-// in the Corners and Fixed modes the user pinned the boundary. Returns a
-// note saying what was released, "" when nothing was tried.
+// classes: near the remaining inverted hexes only (2 rings), the boundary
+// is released level by level (optimize/boundary_release.h), each level a
+// further untangling pass from the best result so far, kept only when it
+// has fewer inverted hexes (or as many with a higher minimum SJ). Returns
+// a note saying what was released, "" when nothing was tried.
 struct RescueOutcome {
   PassOutcome pass;
   int iterations = 0;
@@ -596,91 +565,56 @@ struct RescueOutcome {
   std::string note;
 };
 
+// One rescue level's pass from `points` with the boundary `released`;
+// `count` vertices were released for it. Keeps the result in res (and
+// `points`) when it is better.
+void rescue_pass(const StageInput& in, std::vector<Eigen::Vector3d>& points, ReleaseLevel level,
+                 int count, const BoundaryClasses& released, const std::vector<OffSurfaceBound>& limit,
+                 int iter_offset, int report_max_iter, RescueOutcome& res) {
+  const bool off_surface = level == ReleaseLevel::OffSurface || level == ReleaseLevel::OffPointOrCurve;
+  std::vector<Eigen::Vector3d> trial = points;
+  const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
+  PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
+                                budget, limit.empty() ? nullptr : &limit,
+                                off_surface ? budget : kPatience, off_surface ? 0 : kHopeless);
+  res.iterations += b.iterations;
+  res.solves += b.solves;
+  const bool better =
+      fewer_inverted_then_higher_min(b.inverted, b.min_sj, res.pass.inverted, res.pass.min_sj);
+  res.note += std::string(res.note.empty() ? "" : "; ") + release_level_name(level) + " (" +
+              std::to_string(count) + " vertices): " + std::to_string(b.inverted) + " inverted" +
+              (better ? "" : ", not kept");
+  if (better) {
+    points = trial;
+    const bool cancelled = res.pass.cancelled || b.cancelled;
+    res.pass = b;
+    res.pass.cancelled = cancelled;
+  } else if (b.cancelled) {
+    res.pass.cancelled = true;
+  }
+}
+
 RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>& points,
                               PassOutcome current, int iter_offset, int report_max_iter) {
   RescueOutcome res;
   res.pass = current;
-  const HexMesh& mesh = in.mesh;
-  const int nv = mesh.nverts();
-  const BoundaryClasses& cl = in.classes;
-  // Per vertex, the patch of its boundary quads closest to it (on an input
-  // boundary all of them touch it; ties go to the first).
-  std::vector<int> patch(nv, -1);
-  std::vector<double> patch_dist(nv, std::numeric_limits<double>::infinity());
-  if (static_cast<int>(cl.quad_patch.size()) == in.topo.nboundary())
-    for (int q = 0; q < in.topo.nboundary(); ++q)
-      for (int v : in.topo.boundary[q].verts) {
-        const int pq = cl.quad_patch[q];
-        if (pq < 0 || pq == patch[v]) continue;
-        const double d = (in.surface.closest_on_patch(pq, points[v]).point - points[v]).norm();
-        if (d < patch_dist[v]) {
-          patch_dist[v] = d;
-          patch[v] = pq;
-        }
-      }
-  const double bound = in.options.max_boundary_deviation < 0
-                           ? -1.0
-                           : 0.9 * in.options.max_boundary_deviation * in.diagonal;
-  const char* level_name[4] = {"corners slide on the surface", "features leave their curves",
-                               "boundary leaves the surface",
-                               "corners and features move off their point or curve"};
+  // Per vertex, the patch of its boundary quads closest to it, measured
+  // once (on an input boundary all of them touch it).
+  const std::vector<int> patch = release_nearest_patch(in, points, nullptr);
+  const double bound = release_off_surface_limit(in.options, in.diagonal);
   const bool slide = in.options.untangle_rescue_slide;
   // Without sliding, features hold still until the last level (as corners).
-  BoundaryClasses released = slide ? cl : held_still(cl, false);
+  BoundaryClasses released = slide ? in.classes : held_still(in.classes, false);
   std::vector<OffSurfaceBound> limit;
-  for (int level : slide ? std::vector<int>{0, 1, 2} : std::vector<int>{2, 3}) {
+  for (ReleaseLevel level : release_levels(slide)) {
     if (res.pass.inverted == 0 || res.pass.cancelled) break;
-    if (level >= 2 && bound == 0) break;
-    const std::vector<std::uint8_t> region = inverted_neighbourhood(in, points, 2);
-    int count = 0;
-    for (int v = 0; v < nv; ++v) {
-      if (!region[v] || mesh.vert_is_locked(v) || patch[v] < 0) continue;
-      VertClass& c = released.vert_class[v];
-      const bool corner_or_feature = c == VertClass::Corner || c == VertClass::Feature;
-      const bool take = (level == 0 && c == VertClass::Corner) ||
-                        (level == 1 && corner_or_feature) ||
-                        (level == 2 && (c == VertClass::Surface || (slide && corner_or_feature))) ||
-                        (level == 3 && corner_or_feature);
-      if (!take) continue;
-      if (level < 2) {
-        if (c == VertClass::Surface) continue;
-        c = VertClass::Surface;
-        released.vert_entity[v] = patch[v];
-      } else {
-        if (limit.empty()) limit.assign(nv, OffSurfaceBound{});
-        OffSurfaceBound& b = limit[v];
-        b.limit = bound > 0 ? bound : 1e300;
-        // Without sliding, a vertex stays within the bound of where it is
-        // released, on its point, curve or patch: a caller measuring against
-        // another surface than the reference (the Gmsh path, the CAD) then
-        // sees it move at most the bound from there.
-        b.point = points[v];
-        if (slide) b.patch = patch[v];
-        c = VertClass::Interior;
-      }
-      ++count;
-    }
+    const bool off_surface = level == ReleaseLevel::OffSurface || level == ReleaseLevel::OffPointOrCurve;
+    if (off_surface && bound == 0) break;
+    const std::vector<std::uint8_t> region = release_region_inverted(in, points, 2);
+    const int count = release_boundary(in.mesh, level, slide, region, patch, points, bound,
+                                       released.vert_class, released.vert_entity, limit);
     if (count == 0) continue;
-    std::vector<Eigen::Vector3d> trial = points;
-    const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
-    PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
-                                  budget, limit.empty() ? nullptr : &limit,
-                                  level >= 2 ? budget : kPatience, level >= 2 ? 0 : kHopeless);
-    res.iterations += b.iterations;
-    res.solves += b.solves;
-    const bool better =
-        fewer_inverted_then_higher_min(b.inverted, b.min_sj, res.pass.inverted, res.pass.min_sj);
-    res.note += std::string(res.note.empty() ? "" : "; ") + level_name[level] + " (" +
-                std::to_string(count) + " vertices): " + std::to_string(b.inverted) + " inverted" +
-                (better ? "" : ", not kept");
-    if (better) {
-      points = trial;
-      const bool cancelled = res.pass.cancelled || b.cancelled;
-      res.pass = b;
-      res.pass.cancelled = cancelled;
-    } else if (b.cancelled) {
-      res.pass.cancelled = true;
-    }
+    rescue_pass(in, points, level, count, released, limit, iter_offset, report_max_iter, res);
   }
   return res;
 }

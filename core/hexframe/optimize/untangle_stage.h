@@ -33,7 +33,8 @@
 // after every step (the line search judges the projected point; a step the
 // projection cuts by more than a quarter is shortened). If inversions still
 // remain (BoundaryMode::Features, untangle_rescue), a boundary rescue
-// releases, near the remaining inverted hexes only, first the Corner
+// (the levels of optimize/boundary_release.h) releases, near the
+// remaining inverted hexes only, first the Corner
 // vertices (slide on their nearest patch), then the Feature vertices (leave
 // their curve onto a patch), then every boundary vertex (off the surface,
 // within 0.9 x max_boundary_deviation x diagonal), one more pass per level,

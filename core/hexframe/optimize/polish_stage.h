@@ -76,6 +76,10 @@
 // when a sweep raises the mean SJ by less than polish_tol; the sweeps
 // count in polish_max_iter and get what the min phase leaves of it (the
 // min phase stops one round short of the limit to leave at least one).
+// Files: polish_objective.h (what is measured around a vertex: frames and
+// their gradients, the edge-ratio guard, the soft minima), polisher.h (the
+// state, a vertex's visit, a round), polish_stage.cpp (the min phase with
+// its releases, the mean phase).
 #pragma once
 
 #include <memory>

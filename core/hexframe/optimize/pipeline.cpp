@@ -101,6 +101,149 @@ void explain_remaining(const HexMesh& mesh, const HexTopology& topo, const Bound
   report.message += "; still inverted: " + why;
 }
 
+// The stages' names in order (pipeline.h).
+std::vector<std::string> stage_order(const Options& options) {
+  if (options.method == "auto") return {"frame", "untangle", "polish"};
+  if (options.method == "frame" || options.method == "untangle" || options.method == "polish")
+    return {options.method};
+  throw Error("unknown method '" + options.method + "' (expected auto, frame, untangle or polish)");
+}
+
+// What every stage reads: the caller's topology, classes and reference
+// surface, or the ones built here from the mesh and its input points.
+struct SharedInputs {
+  HexTopology own_topo;
+  BoundaryClasses own_classes;
+  std::unique_ptr<ReferenceSurface> own_surface;
+  const HexTopology* topo = nullptr;
+  const BoundaryClasses* classes = nullptr;
+  const ReferenceSurface* surface = nullptr;
+
+  SharedInputs(const HexMesh& mesh, const std::vector<Vector3d>& input, const Options& options,
+               const BoundaryClasses* classes_in, const ReferenceSurface* surface_in,
+               const HexTopology* topo_in) {
+    if (topo_in) {
+      if (static_cast<int>(topo_in->hex_neighbor.size()) != mesh.nhexes() ||
+          static_cast<int>(topo_in->vert_is_boundary.size()) != mesh.nverts() ||
+          static_cast<int>(topo_in->vert_hex_start.size()) != mesh.nverts() + 1)
+        throw Error("run_pipeline: the topology given was built for another mesh");
+    } else {
+      own_topo = build_topology(mesh);
+    }
+    topo = topo_in ? topo_in : &own_topo;
+    if (!classes_in) own_classes = classify_boundary(mesh, *topo, options.boundary);
+    classes = classes_in ? classes_in : &own_classes;
+    if (!surface_in) own_surface = make_mesh_surface(mesh, input, *topo, *classes, options.threads);
+    surface = surface_in ? surface_in : own_surface.get();
+  }
+};
+
+// One run's state between its stages: the accepted quality and boundary
+// deviation so far, and whether the run was cancelled (the progress hook
+// the stages get, wrapped(), sets it on the caller's cancel or the time
+// limit).
+struct PipelineRun {
+  const HexMesh& mesh;
+  const Options& options;
+  const ProgressFn& progress;
+  Clock::time_point t0;
+  const BoundaryDeviation* meter = nullptr;
+  WorkerPool* pool = nullptr;
+  double bound = -1;  // absolute; < 0: none
+  double rel = 0;     // 1 / diagonal
+  QualityStats current;
+  double current_dev = 0;
+  bool cancelled = false;
+
+  PipelineRun(const HexMesh& m, const Options& o, const ProgressFn& p, Clock::time_point start)
+      : mesh(m), options(o), progress(p), t0(start) {}
+
+  bool out_of_time() const { return options.time_limit_s > 0 && seconds_since(t0) > options.time_limit_s; }
+  bool wrapped(const Progress& pr) {
+    if (cancelled) return false;
+    if (out_of_time() || (!pr.poll && progress && !progress(pr))) {
+      cancelled = true;
+      return false;
+    }
+    return true;
+  }
+
+  // Why stage `name` does not run now ("" when it runs): cancelled, or the
+  // auto policy (pipeline.h) skips it.
+  std::string skip_note(const std::string& name, double regular) {
+    if (cancelled || out_of_time()) {
+      cancelled = true;
+      return "skipped: cancelled";
+    }
+    if (options.method != "auto" || current.inverted != 0) return "";
+    if (name == "untangle") return "not needed";
+    if (name == "frame" && regular < kFrameMinRegularShare)
+      return "not run: no inverted hex and an irregular mesh (" + fmt("%.0f%%", 100.0 * regular) +
+             " of interior vertices in 8 hexes)";
+    return "";
+  }
+
+  // Runs stage `name` on `points` and keeps its result unless it breaks the
+  // deviation bound or is worse than the current state (quality_order.h);
+  // then `points` go back to where they were.
+  void run_stage(const std::string& name, const StageInput& in, std::vector<Vector3d>& points,
+                 StageReport& sr) {
+    std::unique_ptr<Stage> stage = make_stage(name);
+    const std::vector<Vector3d> before = points;
+    const Clock::time_point ts = Clock::now();
+    const StageResult r = stage->run(in, points);
+    sr.seconds = seconds_since(ts);
+    sr.iterations = r.iterations;
+    sr.solver_iterations = r.solver_iterations;
+    sr.solver_seconds = r.solver_seconds;
+    sr.note = r.note;
+    cancelled = cancelled || r.cancelled;
+    const QualityStats after = quality_stats(mesh, points, 0, options.threads);
+    const double dev = meter->measure(points, *pool);
+    std::string rollback;
+    if (bound >= 0 && dev > bound)
+      rollback = "rolled back: boundary deviation " + fmt("%.3g", dev * rel) + " > bound " +
+                 fmt("%.3g", options.max_boundary_deviation);
+    else if (worse_than(after, current))
+      rollback = "rolled back: worse than its input (" + quality_text(after) + ")";
+    if (!rollback.empty()) {
+      points = before;
+      sr.note += (sr.note.empty() ? "" : "; ") + rollback;
+    } else {
+      current = after;
+      current_dev = dev;
+    }
+  }
+};
+
+// The never-worse guard (quality_order.h, pipeline.h): the input back in
+// `points` when the result is worse or off the deviation bound; the
+// report's output, deviation and message either way.
+void final_guard(const PipelineRun& run, const std::vector<Vector3d>& input, const QualityStats& input_stats,
+                 std::vector<Vector3d>& points, Report& report) {
+  const QualityStats& final_stats = run.current;
+  const bool off = run.bound >= 0 && run.current_dev > run.bound;
+  if (off || worse_than(final_stats, input_stats)) {
+    points = input;
+    report.kept_input = true;
+    report.output = report.input;
+    report.boundary_deviation = 0;
+    report.message = "kept the input: the result (" + quality_text(final_stats) +
+                     (off ? ", boundary deviation " + fmt("%.3g", run.current_dev * run.rel) : "") +
+                     ") was worse than the input (" + quality_text(input_stats) + ")";
+    return;
+  }
+  report.output = summarize(final_stats);
+  report.boundary_deviation = run.current_dev * run.rel;
+  const bool changed = points != input;
+  report.message = std::string(changed ? "optimized" : "unchanged") + ": min SJ " +
+                   fmt("%.3f -> %.3f", input_stats.min_sj, final_stats.min_sj) + ", inverted " +
+                   std::to_string(input_stats.inverted) + " -> " + std::to_string(final_stats.inverted) +
+                   ", min edge ratio " +
+                   fmt("%.2g -> %.2g", input_stats.min_edge_ratio, final_stats.min_edge_ratio) +
+                   ", boundary deviation " + fmt("%.2g", report.boundary_deviation) + " of the diagonal";
+}
+
 }  // namespace
 
 Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Options& options,
@@ -110,40 +253,21 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   if (static_cast<int>(points.size()) != mesh.nverts())
     throw Error("run_pipeline: " + std::to_string(points.size()) + " points for a mesh of " +
                 std::to_string(mesh.nverts()) + " vertices");
-  std::vector<std::string> order;
-  if (options.method == "auto")
-    order = {"frame", "untangle", "polish"};
-  else if (options.method == "frame" || options.method == "untangle" || options.method == "polish")
-    order = {options.method};
-  else
-    throw Error("unknown method '" + options.method +
-                "' (expected auto, frame, untangle or polish)");
-
-  HexTopology own_topo;
-  if (topo_in) {
-    if (static_cast<int>(topo_in->hex_neighbor.size()) != mesh.nhexes() ||
-        static_cast<int>(topo_in->vert_is_boundary.size()) != mesh.nverts() ||
-        static_cast<int>(topo_in->vert_hex_start.size()) != mesh.nverts() + 1)
-      throw Error("run_pipeline: the topology given was built for another mesh");
-  } else {
-    own_topo = build_topology(mesh);
-  }
-  const HexTopology& topo = topo_in ? *topo_in : own_topo;
-  BoundaryClasses own_classes;
-  if (!classes_in) own_classes = classify_boundary(mesh, topo, options.boundary);
-  const BoundaryClasses& classes = classes_in ? *classes_in : own_classes;
+  const std::vector<std::string> order = stage_order(options);
   const std::vector<Vector3d> input = points;
-  std::unique_ptr<ReferenceSurface> own_surface;
-  if (!surface_in) own_surface = make_mesh_surface(mesh, input, topo, classes, options.threads);
-  const ReferenceSurface& surface = surface_in ? *surface_in : *own_surface;
+  const SharedInputs shared(mesh, input, options, classes_in, surface_in, topo_in);
+  const HexTopology& topo = *shared.topo;
+  const BoundaryClasses& classes = *shared.classes;
 
+  PipelineRun run(mesh, options, progress, t0);
   const double diagonal = bbox_diagonal(topo, input);
-  const double rel = diagonal > 0 ? 1.0 / diagonal : 0.0;
-  const double bound = options.max_boundary_deviation < 0
-                           ? -1.0
-                           : options.max_boundary_deviation * diagonal * (1 + 1e-12);
+  run.rel = diagonal > 0 ? 1.0 / diagonal : 0.0;
+  run.bound = options.max_boundary_deviation < 0 ? -1.0
+                                                 : options.max_boundary_deviation * diagonal * (1 + 1e-12);
   WorkerPool pool(worker_threads(options.threads));
-  const BoundaryDeviation meter(mesh, topo, classes, surface, input, pool);
+  const BoundaryDeviation meter(mesh, topo, classes, *shared.surface, input, pool);
+  run.meter = &meter;
+  run.pool = &pool;
 
   Report report;
   report.nhexes = mesh.nhexes();
@@ -153,18 +277,6 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   const QualityStats input_stats = quality_stats(mesh, input, 0, options.threads);
   report.input = summarize(input_stats);
 
-  bool cancelled = false;
-  auto out_of_time = [&]() {
-    return options.time_limit_s > 0 && seconds_since(t0) > options.time_limit_s;
-  };
-  auto wrapped = [&](const Progress& pr) {
-    if (cancelled) return false;
-    if (out_of_time() || (!pr.poll && progress && !progress(pr))) {
-      cancelled = true;
-      return false;
-    }
-    return true;
-  };
   // A caller whose reference surface is the CAD (the Gmsh plugin, which
   // writes every node back onto its own entity) sets untangle_rescue and
   // polish_release itself: a released corner or feature would be snapped
@@ -175,89 +287,33 @@ Report run_pipeline(const HexMesh& mesh, std::vector<Vector3d>& points, const Op
   // the paper's rule.
   if (std::find(order.begin(), order.end(), "untangle") == order.end())
     stage_options.frame_handoff_fraction = 0;
-  StageInput in{mesh, topo, classes, surface, input, stage_options, diagonal, wrapped, &meter, bound};
+  const StageInput in{mesh, topo, classes, *shared.surface, input, stage_options, diagonal,
+                      [&run](const Progress& pr) { return run.wrapped(pr); }, &meter, run.bound};
 
-  QualityStats current = input_stats;
-  double current_dev = 0;
+  run.current = input_stats;
   const double regular = regular_share(topo);
   for (const std::string& name : order) {
     StageReport sr;
     sr.name = name;
-    if (cancelled || out_of_time()) {
-      cancelled = true;
-      sr.note = "skipped: cancelled";
-    } else if (options.method == "auto" && name == "untangle" && current.inverted == 0) {
-      sr.note = "not needed";
-    } else if (options.method == "auto" && name == "frame" && current.inverted == 0 &&
-               regular < kFrameMinRegularShare) {
-      sr.note = "not run: no inverted hex and an irregular mesh (" + fmt("%.0f%%", 100.0 * regular) +
-                " of interior vertices in 8 hexes)";
-    } else {
-      std::unique_ptr<Stage> stage = make_stage(name);
-      const std::vector<Vector3d> before = points;
-      const Clock::time_point ts = Clock::now();
-      const StageResult r = stage->run(in, points);
-      sr.seconds = seconds_since(ts);
-      sr.iterations = r.iterations;
-      sr.solver_iterations = r.solver_iterations;
-      sr.solver_seconds = r.solver_seconds;
-      sr.note = r.note;
-      cancelled = cancelled || r.cancelled;
-      const QualityStats after = quality_stats(mesh, points, 0, options.threads);
-      const double dev = meter.measure(points, pool);
-      std::string rollback;
-      if (bound >= 0 && dev > bound)
-        rollback = "rolled back: boundary deviation " + fmt("%.3g", dev * rel) + " > bound " +
-                   fmt("%.3g", options.max_boundary_deviation);
-      else if (worse_than(after, current))
-        rollback = "rolled back: worse than its input (" + quality_text(after) + ")";
-      if (!rollback.empty()) {
-        points = before;
-        sr.note += (sr.note.empty() ? "" : "; ") + rollback;
-      } else {
-        current = after;
-        current_dev = dev;
-      }
-    }
-    sr.quality = summarize(current);
-    sr.boundary_deviation = current_dev * rel;
+    sr.note = run.skip_note(name, regular);
+    if (sr.note.empty()) run.run_stage(name, in, points, sr);
+    sr.quality = summarize(run.current);
+    sr.boundary_deviation = run.current_dev * run.rel;
     report.stages.push_back(sr);
   }
 
-  // Never worse than the input (quality_order.h).
-  const QualityStats& final_stats = current;
-  const bool off = bound >= 0 && current_dev > bound;
-  if (off || worse_than(final_stats, input_stats)) {
-    points = input;
-    report.kept_input = true;
-    report.output = report.input;
-    report.boundary_deviation = 0;
-    report.message = "kept the input: the result (" + quality_text(final_stats) +
-                     (off ? ", boundary deviation " + fmt("%.3g", current_dev * rel) : "") +
-                     ") was worse than the input (" + quality_text(input_stats) + ")";
-  } else {
-    report.output = summarize(final_stats);
-    report.boundary_deviation = current_dev * rel;
-    const bool changed = points != input;
-    report.message = std::string(changed ? "optimized" : "unchanged") + ": min SJ " +
-                     fmt("%.3f -> %.3f", input_stats.min_sj, final_stats.min_sj) +
-                     ", inverted " + std::to_string(input_stats.inverted) + " -> " +
-                     std::to_string(final_stats.inverted) + ", min edge ratio " +
-                     fmt("%.2g -> %.2g", input_stats.min_edge_ratio, final_stats.min_edge_ratio) +
-                     ", boundary deviation " + fmt("%.2g", report.boundary_deviation) +
-                     " of the diagonal";
-  }
-  report.cancelled = cancelled;
-  if (cancelled) report.message += " (stopped early: cancelled or time limit)";
+  final_guard(run, input, input_stats, points, report);
+  report.cancelled = run.cancelled;
+  if (run.cancelled) report.message += " (stopped early: cancelled or time limit)";
   // Remaining inversions are explained hex by hex; a valid result whose
   // minimum is held by a folded hex says so (the Gmsh bracket of
   // docs/BENCHMARKS.md ends valid at min SJ 0.013, on its four folded hexes,
   // with every node on the CAD).
-  const QualityStats& returned = report.kept_input ? input_stats : final_stats;
+  const QualityStats& returned = report.kept_input ? input_stats : run.current;
   const bool folded_min = std::any_of(folded.begin(), folded.end(),
                                       [&](int h) { return returned.sj[h] <= returned.min_sj; });
   if (returned.inverted > 0)
-    explain_remaining(mesh, topo, classes, points, returned, stage_options, meter, bound, report);
+    explain_remaining(mesh, topo, classes, points, returned, stage_options, meter, run.bound, report);
   else if (folded_min)
     report.message += "; " + std::to_string(report.folded_hexes) +
                       " hexes are folded on the surface (two faces on one patch): while their "

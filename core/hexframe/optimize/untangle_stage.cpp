@@ -411,24 +411,38 @@ int count_inverted(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& x, d
   return inverted;
 }
 
+// The hexes folded on a patch (analysis/folded_hexes.h, sorted): they
+// depend on the input's classes only, so one stage computes them once, on
+// the first pass that keeps the boundary on the surface.
+struct FoldedHexes {
+  const StageInput& in;
+  bool done = false;
+  std::vector<int> hexes;
+  explicit FoldedHexes(const StageInput& input) : in(input) {}
+  const std::vector<int>& get() {
+    if (!done) hexes = folded_hexes(in.mesh, in.topo, in.classes);
+    done = true;
+    return hexes;
+  }
+};
+
 // Whether a pass is stuck: every inverted hex (smallest frame determinant
 // <= 0) has an inverted frame of vertices the pass cannot move, or is
-// folded on a patch (analysis/folded_hexes.h) while the boundary stays on
-// the surface (the pass releases nothing off it): then only a later pass
-// that releases more can help.
+// folded on a patch while the boundary stays on the surface (`folded`
+// null: the pass releases some of it off the surface): then only a later
+// pass that releases more can help.
 struct StuckTest {
   const HexMesh& mesh;
   std::vector<std::uint8_t> still;
-  std::vector<int> folded;
-  StuckTest(const StageInput& in, const std::vector<int>& movable, bool off_surface)
-      : mesh(in.mesh), still(in.mesh.nverts(), 1) {
+  const std::vector<int>* folded;
+  StuckTest(const StageInput& in, const std::vector<int>& movable, const std::vector<int>* folded_hexes)
+      : mesh(in.mesh), still(in.mesh.nverts(), 1), folded(folded_hexes) {
     for (int v : movable) still[v] = 0;
-    if (!off_surface) folded = folded_hexes(in.mesh, in.topo, in.classes);
   }
   bool operator()(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& hex_dmin) const {
     for (int h = 0; h < mesh.nhexes(); ++h)
       if (hex_dmin[h] <= 0 && !has_still_inverted_frame(mesh, points, h, still) &&
-          !std::binary_search(folded.begin(), folded.end(), h))
+          !(folded && std::binary_search(folded->begin(), folded->end(), h)))
         return false;
     return true;
   }
@@ -446,16 +460,82 @@ struct PassOutcome {
   std::string note;
 };
 
+// A pass's limits: its outer iterations (< 0: Options::untangle_max_iter),
+// the off-surface bounds of released vertices (null: none), and its
+// patience: outer iterations without progress before it gives up, and
+// (hopeless > 0) fewer while it has not yet had fewer inverted hexes than
+// it started with.
+struct PassLimits {
+  int max_iter = -1;
+  const std::vector<OffSurfaceBound>* free_bound = nullptr;
+  int patience = kPatience;
+  int hopeless = 0;
+};
+
+// The pass's stall test: progress is fewer inverted hexes, or the worst
+// frame determinant up by 1 %; after every kGrowEvery outer iterations
+// without it the region grows by a ring.
+struct PassStall {
+  double dmin;
+  int inverted;
+  int since_best = 0;
+  // Updates the test after an outer iteration; true when the pass gives up.
+  bool give_up(int now_inverted, double now_dmin, int best_count, int start_count, const PassLimits& lim,
+               int& rings) {
+    if (now_inverted < inverted ||
+        (now_inverted == inverted && now_dmin > dmin + 0.01 * std::abs(dmin) + 1e-12)) {
+      inverted = now_inverted;
+      dmin = now_dmin;
+      since_best = 0;
+      return false;
+    }
+    if (++since_best >= lim.patience ||
+        (lim.hopeless > 0 && since_best >= lim.hopeless && best_count >= start_count))
+      return true;
+    if (since_best % kGrowEvery == 0) ++rings;  // stuck: give the region more room
+    return false;
+  }
+};
+
+// The sweeps of one outer iteration at fixed eps, their vertex solves
+// added to `solves`. Later sweeps only revisit the neighbours of vertices
+// that moved; they stop when one gains little next to the first.
+void outer_sweeps(Untangler& u, int sweeps, long long& solves) {
+  double de_first = 0;
+  for (int s = 0; s < sweeps; ++s) {
+    int nvisited = 0;
+    const double de = u.sweep(nvisited);
+    solves += nvisited;
+    if (s == 0) de_first = de;
+    if (nvisited == 0 || -de <= kSweepGain * -de_first) break;
+  }
+}
+
+// The paper's eps schedule after an outer iteration (untangle_stage.h).
+double next_eps(double energy, double e_prev, double dmin, double eps) {
+  const double sigma = std::max(1.0 - energy / e_prev, 0.1);
+  const double mu = (1.0 - sigma) * chi_of(dmin, eps).c;
+  return dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
+}
+
+bool report_iteration(const StageInput& in, int iteration, int max_iter, const PassOutcome& out) {
+  Progress pr;
+  pr.stage = "untangle";
+  pr.iteration = iteration;
+  pr.max_iter = max_iter;
+  pr.min_sj = out.min_sj;
+  pr.inverted = out.inverted;
+  return !in.progress || in.progress(pr);
+}
+
 PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
-                          std::vector<Eigen::Vector3d>& points, int iter_offset,
-                          int report_max_iter, int max_iter_override = -1,
-                          const std::vector<OffSurfaceBound>* free_bound = nullptr,
-                          int patience = kPatience, int hopeless = 0) {
+                          std::vector<Eigen::Vector3d>& points, int iter_offset, int report_max_iter,
+                          FoldedHexes& folded, const PassLimits& lim = {}) {
   PassOutcome out;
   out.inverted = count_inverted(in.mesh, points, out.min_sj);
   Untangler u(in, classes, points);
   u.setup();
-  u.free_bound = free_bound;
+  u.free_bound = lim.free_bound;
   if (u.movable.empty()) {
     out.note = "nothing can move";
     return out;
@@ -473,34 +553,19 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   u.eps = dmin < kChiStart ? 2.0 * std::sqrt(kChiStart * (kChiStart - dmin)) : kEpsFloor;
   double energy = u.total_energy(dmin);
   int rings = std::max(0, in.options.untangle_rings);
-  const StuckTest stuck(in, u.movable, free_bound != nullptr);
+  const StuckTest stuck(in, u.movable, lim.free_bound ? nullptr : &folded.get());
   u.mark_region(rings);
 
-  const int max_iter =
-      max_iter_override >= 0 ? max_iter_override : std::max(0, in.options.untangle_max_iter);
+  const int max_iter = lim.max_iter >= 0 ? lim.max_iter : std::max(0, in.options.untangle_max_iter);
   const int sweeps = std::max(1, in.options.untangle_sweeps);
-  int since_best = 0;
   const int start_count = out.inverted;
-  double stall_dmin = dmin;
-  int stall_inverted = out.inverted;
+  PassStall stall{dmin, out.inverted};
   out.note = "iteration limit";
   for (int iter = 1; iter <= max_iter; ++iter) {
     const double e_prev = energy;
-    double de_first = 0;
-    for (int s = 0; s < sweeps; ++s) {
-      int nvisited = 0;
-      const double de = u.sweep(nvisited);
-      out.solves += nvisited;
-      energy += de;
-      if (s == 0) de_first = de;
-      // Later sweeps only revisit the neighbours of vertices that moved;
-      // stop when they gain little next to the first sweep.
-      if (nvisited == 0 || -de <= kSweepGain * -de_first) break;
-    }
+    outer_sweeps(u, sweeps, out.solves);
     energy = u.total_energy(dmin);
-    const double sigma = std::max(1.0 - energy / e_prev, 0.1);
-    const double mu = (1.0 - sigma) * chi_of(dmin, u.eps).c;
-    u.eps = dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
+    u.eps = next_eps(energy, e_prev, dmin, u.eps);
     out.inverted = count_inverted(in.mesh, points, out.min_sj);
     out.iterations = iter;
     if (fewer_inverted_then_higher_min(out.inverted, out.min_sj, best_count, best_sj)) {
@@ -508,14 +573,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       best_count = out.inverted;
       best_sj = out.min_sj;
     }
-
-    Progress pr;
-    pr.stage = "untangle";
-    pr.iteration = iter_offset + iter;
-    pr.max_iter = report_max_iter;
-    pr.min_sj = out.min_sj;
-    pr.inverted = out.inverted;
-    if (in.progress && !in.progress(pr)) {
+    if (!report_iteration(in, iter_offset + iter, report_max_iter, out)) {
       out.cancelled = true;
       out.note = "cancelled";
       break;
@@ -528,18 +586,9 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       out.note = "stuck (each inverted hex is folded on its patch or has an inverted frame of vertices held still)";
       break;
     }
-    // Progress: fewer inverted, or the worst determinant up by 1 %.
-    if (out.inverted < stall_inverted ||
-        (out.inverted == stall_inverted && dmin > stall_dmin + 0.01 * std::abs(stall_dmin) + 1e-12)) {
-      stall_inverted = out.inverted;
-      stall_dmin = dmin;
-      since_best = 0;
-    } else if (++since_best >= patience ||
-               (hopeless > 0 && since_best >= hopeless && best_count >= start_count)) {
+    if (stall.give_up(out.inverted, dmin, best_count, start_count, lim, rings)) {
       out.note = "no progress";
       break;
-    } else if (since_best % kGrowEvery == 0) {
-      ++rings;  // stuck: give the region more room
     }
     energy = u.total_energy(dmin);
     u.mark_region(rings);
@@ -570,13 +619,14 @@ struct RescueOutcome {
 // `points`) when it is better.
 void rescue_pass(const StageInput& in, std::vector<Eigen::Vector3d>& points, ReleaseLevel level,
                  int count, const BoundaryClasses& released, const std::vector<OffSurfaceBound>& limit,
-                 int iter_offset, int report_max_iter, RescueOutcome& res) {
+                 int iter_offset, int report_max_iter, FoldedHexes& folded, RescueOutcome& res) {
   const bool off_surface = level == ReleaseLevel::OffSurface || level == ReleaseLevel::OffPointOrCurve;
   std::vector<Eigen::Vector3d> trial = points;
   const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
-  PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
-                                budget, limit.empty() ? nullptr : &limit,
-                                off_surface ? budget : kPatience, off_surface ? 0 : kHopeless);
+  const PassLimits lim{budget, limit.empty() ? nullptr : &limit, off_surface ? budget : kPatience,
+                       off_surface ? 0 : kHopeless};
+  PassOutcome b =
+      untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter, folded, lim);
   res.iterations += b.iterations;
   res.solves += b.solves;
   const bool better =
@@ -595,7 +645,8 @@ void rescue_pass(const StageInput& in, std::vector<Eigen::Vector3d>& points, Rel
 }
 
 RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>& points,
-                              PassOutcome current, int iter_offset, int report_max_iter) {
+                              PassOutcome current, int iter_offset, int report_max_iter,
+                              FoldedHexes& folded) {
   RescueOutcome res;
   res.pass = current;
   // Per vertex, the patch of its boundary quads closest to it, measured
@@ -614,7 +665,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
     const int count = release_boundary(in.mesh, level, slide, region, patch, points, bound,
                                        released.vert_class, released.vert_entity, limit);
     if (count == 0) continue;
-    rescue_pass(in, points, level, count, released, limit, iter_offset, report_max_iter, res);
+    rescue_pass(in, points, level, count, released, limit, iter_offset, report_max_iter, folded, res);
   }
   return res;
 }
@@ -625,7 +676,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
 // result.iterations, cancelled and note; returns the better outcome, with
 // `points` at it.
 PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3d>& points,
-                                int max_iter, StageResult& result) {
+                                int max_iter, FoldedHexes& folded, StageResult& result) {
   // First with the boundary pinned: sliding vertices can park on the rim
   // of their patch (where the projection stops them) and flatten a hex for
   // good, and a pinned boundary has no rim; polish slides the boundary
@@ -635,8 +686,8 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   bool slides = false;
   for (VertClass c : in.classes.vert_class) slides |= c == VertClass::Surface || c == VertClass::Feature;
   PassOutcome a =
-      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter,
-                    -1, nullptr, slides ? kPinnedPatience : kPatience);
+      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter, folded,
+                    PassLimits{-1, nullptr, slides ? kPinnedPatience : kPatience, 0});
   result.iterations = a.iterations;
   result.cancelled = a.cancelled;
   result.note = a.note + (slides ? " (boundary pinned)" : "");
@@ -646,7 +697,7 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   std::vector<Eigen::Vector3d> retry = points;
   const BoundaryClasses sliding =
       in.options.untangle_rescue_slide ? in.classes : held_still(in.classes, false);
-  PassOutcome b = untangle_pass(in, sliding, retry, a.iterations, a.iterations + max_iter);
+  PassOutcome b = untangle_pass(in, sliding, retry, a.iterations, a.iterations + max_iter, folded);
   result.iterations += b.iterations;
   result.cancelled = b.cancelled;
   result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
@@ -677,6 +728,7 @@ class UntangleStage : public Stage {
     }
     const int max_iter = std::max(0, in.options.untangle_max_iter);
     const bool rescue = in.options.boundary.mode == BoundaryMode::Features && in.options.untangle_rescue;
+    FoldedHexes folded(in);
     PassOutcome a;
     long long solves = 0;
     if (rescue && in.options.untangle_rescue_only) {
@@ -684,12 +736,12 @@ class UntangleStage : public Stage {
       a.min_sj = min_sj;
       result.note = "pinned and sliding passes skipped (--untangle-rescue-only)";
     } else {
-      a = pinned_then_sliding(in, points, max_iter, result);
+      a = pinned_then_sliding(in, points, max_iter, folded, result);
       solves = a.solves;
     }
     if (a.inverted > 0 && !a.cancelled && rescue) {
       RescueOutcome r = boundary_rescue(in, points, a, result.iterations,
-                                        result.iterations + 3 * max_iter);
+                                        result.iterations + 3 * max_iter, folded);
       result.iterations += r.iterations;
       solves += r.solves;
       result.cancelled = result.cancelled || r.pass.cancelled;

@@ -27,12 +27,12 @@ struct FrameTable {
       for (int lv = 0; lv < 8; ++lv) coeff[k][lv].setZero();
     for (int k = 0; k < 8; ++k)
       for (int col = 0; col < 3; ++col) {
-        coeff[k][kHexCornerFrame[k][col]][col] += 1.0;
-        coeff[k][k][col] -= 1.0;
+        coeff[1 + k][kHexCornerFrame[k][col]][col] += 1.0;
+        coeff[1 + k][k][col] -= 1.0;
       }
     // X_d = sum_lv xi_lv[d] p[lv]: (p1 - p0) + (p2 - p3) + ... for d = 0, etc.
     for (int lv = 0; lv < 8; ++lv)
-      for (int col = 0; col < 3; ++col) coeff[8][lv][col] = 0.25 * kRefCorner[lv][col];
+      for (int col = 0; col < 3; ++col) coeff[0][lv][col] = 0.25 * kRefCorner[lv][col];
     for (int k = 0; k < kHexNumFrames; ++k)
       for (int lv = 0; lv < 8; ++lv) uses[k][lv] = coeff[k][lv].squaredNorm() > 0;
   }
@@ -51,9 +51,10 @@ bool hex_frame_uses(int k, int lv) { return table().uses[k][lv]; }
 
 Eigen::Matrix3d hex_frame_matrix(const std::array<Eigen::Vector3d, 8>& p, int k) {
   Eigen::Matrix3d m;
-  if (k < 8) {
-    const auto& f = kHexCornerFrame[k];
-    for (int col = 0; col < 3; ++col) m.col(col) = p[f[col]] - p[k];
+  if (k > 0) {
+    const int lv = k - 1;
+    const auto& f = kHexCornerFrame[lv];
+    for (int col = 0; col < 3; ++col) m.col(col) = p[f[col]] - p[lv];
     return m;
   }
   // Verdict's principal axes, a quarter of each.

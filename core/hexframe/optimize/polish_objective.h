@@ -1,11 +1,9 @@
 // polish_objective: what polish measures around one vertex (internal to
 // the polish stage; optimize/polish_stage.h says how it is used).
 //
-// - kVarFrames, frame_grad, HexFrames: a hex's nine frames in the order of
-//   analysis/quality.cpp's hex_scaled_jacobian (0 the centre frame, 1 + lv
-//   the corner frame of lv), the five that depend on a corner, and a
-//   frame's scaled determinant with its gradient in one corner. HexFrames'
-//   sj() is Verdict's SJ bit for bit.
+// - HexFrames: a hex's nine frame values (optimize/hex_jacobian.h's
+//   numbering; hex_frame_sj_grad there gives a frame's value and gradient
+//   in one corner); its sj() is Verdict's SJ bit for bit.
 // - EdgeBound, edge_bound, edge_ratio_at, edge_ratio_ok, ratio_term: the
 //   edge-ratio guard (Options::min_edge_ratio) of a hex during a visit of
 //   one of its corners, and its term in the soft minimum.
@@ -55,77 +53,6 @@ inline double round_half_away(double y) {
 }
 
 inline double quantize(double q) { return round_half_away(q / kKeyQuantum); }
-
-// The nine frames in the order of analysis/quality.cpp's
-// hex_scaled_jacobian: 0 the centre frame, 1 + lv the corner frame of lv.
-// kVarFrames[lv]: the five frames that depend on corner lv.
-// uses[lv]: the same five as a bit set (bit f).
-struct VarFrames {
-  std::array<std::array<int, 5>, 8> f{};
-  std::array<unsigned, 8> uses{};
-  VarFrames() {
-    for (int lv = 0; lv < 8; ++lv) {
-      int n = 0;
-      f[lv][n++] = 0;
-      for (int k = 0; k < 8; ++k) {
-        const auto& c = kHexCornerFrame[k];
-        if (k == lv || c[0] == lv || c[1] == lv || c[2] == lv) f[lv][n++] = 1 + k;
-      }
-      HF_ASSERT(n == 5);
-      for (int j : f[lv]) uses[lv] |= 1u << j;
-    }
-  }
-};
-inline const VarFrames kVarFrames;
-
-// Frame f's scaled determinant q and its gradient g in corner lv (which f
-// uses); false (q, g unset) for a zero-length column. Columns c0, c1, c2:
-// dq/dc0 = (c1 x c2) / L - q c0 / |c0|^2 (L = |c0||c1||c2|), and cyclically.
-// A corner frame's columns are p[a] - p[k], ...; the centre frame's are
-// sums of +-p[lv] with the signs of the reference corners.
-inline bool frame_grad(const std::array<Eigen::Vector3d, 8>& p, int f, int lv, double& q, Eigen::Vector3d& g) {
-  static constexpr int kRef[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
-                                     {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
-  Eigen::Vector3d c0, c1, c2;
-  hex_frame_columns(p, f, c0, c1, c2);
-  const int k = f - 1;  // the corner frame's corner; -1 for the centre frame
-  double la = c0.squaredNorm(), lb = c1.squaredNorm(), lc = c2.squaredNorm();
-  // Out of range (util/sj_columns.h): columns scaled by powers of two, their
-  // derivatives scaled back below; degenerate only for a zero column, as in
-  // hex_frame_sj.
-  int e[3] = {0, 0, 0};
-  if (!sj_norms_in_range(la, lb, lc)) {
-    Eigen::Vector3d* col[3] = {&c0, &c1, &c2};
-    for (int j = 0; j < 3; ++j) {
-      const SjColumn r = sj_normalize_column(*col[j], e[j]);
-      if (r == SjColumn::Zero) return false;
-      if (r == SjColumn::NonFinite) col[j]->setConstant(std::numeric_limits<double>::quiet_NaN());
-    }
-    la = c0.squaredNorm();
-    lb = c1.squaredNorm();
-    lc = c2.squaredNorm();
-  }
-  const double inv = 1.0 / std::sqrt(la * lb * lc);
-  const Eigen::Vector3d x12 = c1.cross(c2);
-  q = c0.dot(x12) * inv;
-  // Only the columns v is in: a corner frame of another corner has v in one
-  // column (the other two derivatives are not needed).
-  auto back = [](Eigen::Vector3d d, int ej) {
-    if (ej != 0)
-      for (int i = 0; i < 3; ++i) d[i] = std::scalbn(d[i], -ej);
-    return d;
-  };
-  auto d0 = [&] { return back(x12 * inv - (q / la) * c0, e[0]); };
-  auto d1 = [&] { return back(c2.cross(c0) * inv - (q / lb) * c1, e[1]); };
-  auto d2 = [&] { return back(c0.cross(c1) * inv - (q / lc) * c2, e[2]); };
-  if (k < 0) {
-    g = kRef[lv][0] * d0() + kRef[lv][1] * d1() + kRef[lv][2] * d2();
-  } else {
-    const auto& c = kHexCornerFrame[k];
-    g = lv == k ? Eigen::Vector3d(-(d0() + d1() + d2())) : lv == c[0] ? d0() : lv == c[1] ? d1() : d2();
-  }
-  return true;
-}
 
 // The nine frame values of one hex and which are degenerate (bit f).
 struct HexFrames {
@@ -237,7 +164,7 @@ inline double soft_min_of(const std::vector<double>& qs, double beta) {
 }
 
 // Mean phase: a hex's nine frames' soft minimum, with the five that use the
-// visited corner in q5 (kVarFrames order) and the four others' weights,
+// visited corner in q5 (kFramesOfCorner order) and the four others' weights,
 // relative to `ref` (the hex's SJ at the start of the visit), summed once
 // per visit in zconst (hex_soft_min_const). Smooth where the SJ (their hard
 // minimum) has a kink at every tie between two frames: ascent on the sum of
@@ -254,7 +181,7 @@ inline double hex_soft_min(const double* q5, double zconst, double ref, double b
 }
 
 // The weights of the four frames of fr that do not use the visited corner
-// (bits `uses` of kVarFrames), relative to ref; a degenerate frame weighs
+// (bits `uses` of kFramesOfCorner), relative to ref; a degenerate frame weighs
 // as SJ -1.
 inline double hex_soft_min_const(const HexFrames& fr, unsigned uses, double ref, double beta) {
   double z = 0;

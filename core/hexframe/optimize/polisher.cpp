@@ -81,15 +81,15 @@ double Polisher::vertex_soft_min(int v, Eigen::Vector3d& grad, Scratch& s, bool 
   for (int i = b; i < in.topo.vert_hex_start[v + 1]; ++i) {
     const int lv = in.topo.vert_hex_corner[i];
     const auto& p = s.pts[i - b];
-    for (int f : kVarFrames.f[lv]) {
+    for (int f : kFramesOfCorner.f[lv]) {
       SoftTerm t;
-      if (!frame_grad(p, f, lv, t.q, t.g)) {  // degenerate, as in hex_scaled_jacobian
+      if (!hex_frame_sj_grad(p, f, lv, t.q, t.g)) {  // degenerate, as in hex_scaled_jacobian
         t.q = -1.0;
         t.g.setZero();
       }
 #ifdef HEXFRAME_POLISH_CHECK_GRADIENT
       {
-        const int kk = f == 0 ? 8 : f - 1;
+        const int kk = f;
         double q2;
         Eigen::Matrix3d dq;
         if (frame_scaled_det_gradient(hex_frame_matrix(p, kk), q2, dq)) {
@@ -147,7 +147,7 @@ void Polisher::load_visit(int v, int b, int ninc, Scratch& s) const {
     s.edges[i] = edge_bound(s.pts[i], in.topo.vert_hex_corner[b + i], vert_size[v], ratio_floor);
     HexFrames& fr = s.frames[i];
     fr.deg = 0;
-    const unsigned uses = kVarFrames.uses[in.topo.vert_hex_corner[b + i]];
+    const unsigned uses = kFramesOfCorner.uses[in.topo.vert_hex_corner[b + i]];
     for (int f = 0; f < 9; ++f) {
       if (uses >> f & 1u) continue;
       bool d = false;
@@ -238,7 +238,7 @@ bool Polisher::accept_trial(int v, int b, int ninc, const Eigen::Vector3d& cand,
     p[lv] = cand;
     HexFrames fr = s.frames[i];
     double* qs = s.qs.data() + 5 * i;
-    for (int f : kVarFrames.f[lv]) {
+    for (int f : kFramesOfCorner.f[lv]) {
       bool dg = false;
       fr.q[f] = hex_frame_sj(p, f, dg);
       if (dg) fr.deg |= 1u << f;

@@ -79,10 +79,10 @@ TEST(SjScale, TheThreeFormulasAgreeAtEveryScale) {
       bool degenerate = false;
       const double a = hex_frame_sj(c, 1 + lv, degenerate);  // corner frame lv
       EXPECT_FALSE(degenerate);
-      EXPECT_NEAR(frame_scaled_det(hex_frame_matrix(c, lv)), a, 1e-15);
+      EXPECT_NEAR(frame_scaled_det(hex_frame_matrix(c, 1 + lv)), a, 1e-15);
     }
     bool degenerate = false;
-    EXPECT_NEAR(frame_scaled_det(hex_frame_matrix(c, 8)), hex_frame_sj(c, 0, degenerate), 1e-15);
+    EXPECT_NEAR(frame_scaled_det(hex_frame_matrix(c, 0)), hex_frame_sj(c, 0, degenerate), 1e-15);
   }
 }
 
@@ -107,7 +107,7 @@ TEST(SjScale, OnlyAZeroColumnIsDegenerate) {
   EXPECT_EQ(hex_scaled_jacobian(c), -1.0);
   double q;
   Eigen::Matrix3d g;
-  EXPECT_FALSE(frame_scaled_det_gradient(hex_frame_matrix(c, 0), q, g));
+  EXPECT_FALSE(frame_scaled_det_gradient(hex_frame_matrix(c, 1), q, g));
   // an edge of 1e-200 in a unit hex is short, not zero: a real (small) value
   c = skewed_hex();
   c[0] = Vector3d(0, 0, 0);  // so that the short edge is not lost to rounding
@@ -116,6 +116,6 @@ TEST(SjScale, OnlyAZeroColumnIsDegenerate) {
   const double v = hex_frame_sj(c, 1, degenerate);
   EXPECT_FALSE(degenerate);
   EXPECT_TRUE(std::isfinite(v));
-  EXPECT_TRUE(frame_scaled_det_gradient(hex_frame_matrix(c, 0), q, g));
+  EXPECT_TRUE(frame_scaled_det_gradient(hex_frame_matrix(c, 1), q, g));
   EXPECT_NEAR(q, v, 1e-15);
 }

@@ -71,7 +71,7 @@ TEST(HexJacobian, FrameIsRankOneInEachCorner) {
       EXPECT_EQ(hex_frame_uses(k, lv), hex_frame_coeff(k, lv).squaredNorm() > 0);
     }
   // The unit cube's centre frame is the identity.
-  EXPECT_LT((hex_frame_matrix(test::unit_cube(), 8) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((hex_frame_matrix(test::unit_cube(), 0) - Eigen::Matrix3d::Identity()).norm(), 1e-15);
 }
 
 TEST(HexJacobian, ScaledDetGradientMatchesFiniteDifferences) {

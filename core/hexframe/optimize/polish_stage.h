@@ -42,8 +42,8 @@
 // polish_sj_threshold (polish_release, BoundaryMode::Features), the Corner
 // and Feature vertices of the worst hexes slide on their nearest patch, then
 // their boundary vertices may leave the surface within 0.9 x
-// max_boundary_deviation x diagonal, then the soft-min sharpens to beta 100
-// (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
+// max_boundary_deviation x diagonal (optimize/boundary_release.h), then
+// the soft-min sharpens to beta 100 (docs/UNTANGLE_POLISH.md). Trial points lie on a lattice of 2^-30 of the
 // diagonal, so results do not depend on the mesh's scale.
 // Threads (Options::threads, 0 = all cores; the wasm build is serial): the
 // vertices of one colour go to a worker pool (util/worker_pool.h) in small
@@ -76,6 +76,10 @@
 // when a sweep raises the mean SJ by less than polish_tol; the sweeps
 // count in polish_max_iter and get what the min phase leaves of it (the
 // min phase stops one round short of the limit to leave at least one).
+// Files: polish_objective.h (what is measured around a vertex: frames and
+// their gradients, the edge-ratio guard, the soft minima), polisher.h (the
+// state, a vertex's visit, a round), polish_stage.cpp (the min phase with
+// its releases, the mean phase).
 #pragma once
 
 #include <memory>

@@ -14,6 +14,7 @@
 #include "hexframe/analysis/quality.h"
 #include "hexframe/analysis/vertex_rings.h"
 #include "hexframe/analysis/vertex_colouring.h"
+#include "hexframe/optimize/boundary_release.h"
 #include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/hex_jacobian.h"
 #include "hexframe/optimize/quality_order.h"
@@ -67,20 +68,6 @@ constexpr int kGrowEvery = 4;
 // Sweeps within an outer iteration stop when one gains less than this
 // fraction of the first.
 constexpr double kSweepGain = 0.05;
-
-// How far a vertex released off the surface by the rescue may go: within
-// `limit` of the patch it is measured on or, when the rescue may not slide
-// (Options::untangle_rescue_slide off), of the point where it was released
-// (on its point, curve or patch; a curve's reference may extend past its
-// ends, so it is not used).
-struct OffSurfaceBound {
-  double limit = 0;  // 0: not released
-  int patch = -1;
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  Eigen::Vector3d foot(const ReferenceSurface& surface, const Eigen::Vector3d& p) const {
-    return patch >= 0 ? surface.closest_on_patch(patch, p).point : point;
-  }
-};
 
 // Per local corner lv, the frames that depend on it (ascending) and the
 // corner's coefficients in them: hex_frame_uses / hex_frame_coeff looked up
@@ -424,24 +411,38 @@ int count_inverted(const HexMesh& mesh, const std::vector<Eigen::Vector3d>& x, d
   return inverted;
 }
 
+// The hexes folded on a patch (analysis/folded_hexes.h, sorted): they
+// depend on the input's classes only, so one stage computes them once, on
+// the first pass that keeps the boundary on the surface.
+struct FoldedHexes {
+  const StageInput& in;
+  bool done = false;
+  std::vector<int> hexes;
+  explicit FoldedHexes(const StageInput& input) : in(input) {}
+  const std::vector<int>& get() {
+    if (!done) hexes = folded_hexes(in.mesh, in.topo, in.classes);
+    done = true;
+    return hexes;
+  }
+};
+
 // Whether a pass is stuck: every inverted hex (smallest frame determinant
 // <= 0) has an inverted frame of vertices the pass cannot move, or is
-// folded on a patch (analysis/folded_hexes.h) while the boundary stays on
-// the surface (the pass releases nothing off it): then only a later pass
-// that releases more can help.
+// folded on a patch while the boundary stays on the surface (`folded`
+// null: the pass releases some of it off the surface): then only a later
+// pass that releases more can help.
 struct StuckTest {
   const HexMesh& mesh;
   std::vector<std::uint8_t> still;
-  std::vector<int> folded;
-  StuckTest(const StageInput& in, const std::vector<int>& movable, bool off_surface)
-      : mesh(in.mesh), still(in.mesh.nverts(), 1) {
+  const std::vector<int>* folded;
+  StuckTest(const StageInput& in, const std::vector<int>& movable, const std::vector<int>* folded_hexes)
+      : mesh(in.mesh), still(in.mesh.nverts(), 1), folded(folded_hexes) {
     for (int v : movable) still[v] = 0;
-    if (!off_surface) folded = folded_hexes(in.mesh, in.topo, in.classes);
   }
   bool operator()(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& hex_dmin) const {
     for (int h = 0; h < mesh.nhexes(); ++h)
       if (hex_dmin[h] <= 0 && !has_still_inverted_frame(mesh, points, h, still) &&
-          !std::binary_search(folded.begin(), folded.end(), h))
+          !(folded && std::binary_search(folded->begin(), folded->end(), h)))
         return false;
     return true;
   }
@@ -459,16 +460,82 @@ struct PassOutcome {
   std::string note;
 };
 
+// A pass's limits: its outer iterations (< 0: Options::untangle_max_iter),
+// the off-surface bounds of released vertices (null: none), and its
+// patience: outer iterations without progress before it gives up, and
+// (hopeless > 0) fewer while it has not yet had fewer inverted hexes than
+// it started with.
+struct PassLimits {
+  int max_iter = -1;
+  const std::vector<OffSurfaceBound>* free_bound = nullptr;
+  int patience = kPatience;
+  int hopeless = 0;
+};
+
+// The pass's stall test: progress is fewer inverted hexes, or the worst
+// frame determinant up by 1 %; after every kGrowEvery outer iterations
+// without it the region grows by a ring.
+struct PassStall {
+  double dmin;
+  int inverted;
+  int since_best = 0;
+  // Updates the test after an outer iteration; true when the pass gives up.
+  bool give_up(int now_inverted, double now_dmin, int best_count, int start_count, const PassLimits& lim,
+               int& rings) {
+    if (now_inverted < inverted ||
+        (now_inverted == inverted && now_dmin > dmin + 0.01 * std::abs(dmin) + 1e-12)) {
+      inverted = now_inverted;
+      dmin = now_dmin;
+      since_best = 0;
+      return false;
+    }
+    if (++since_best >= lim.patience ||
+        (lim.hopeless > 0 && since_best >= lim.hopeless && best_count >= start_count))
+      return true;
+    if (since_best % kGrowEvery == 0) ++rings;  // stuck: give the region more room
+    return false;
+  }
+};
+
+// The sweeps of one outer iteration at fixed eps, their vertex solves
+// added to `solves`. Later sweeps only revisit the neighbours of vertices
+// that moved; they stop when one gains little next to the first.
+void outer_sweeps(Untangler& u, int sweeps, long long& solves) {
+  double de_first = 0;
+  for (int s = 0; s < sweeps; ++s) {
+    int nvisited = 0;
+    const double de = u.sweep(nvisited);
+    solves += nvisited;
+    if (s == 0) de_first = de;
+    if (nvisited == 0 || -de <= kSweepGain * -de_first) break;
+  }
+}
+
+// The paper's eps schedule after an outer iteration (untangle_stage.h).
+double next_eps(double energy, double e_prev, double dmin, double eps) {
+  const double sigma = std::max(1.0 - energy / e_prev, 0.1);
+  const double mu = (1.0 - sigma) * chi_of(dmin, eps).c;
+  return dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
+}
+
+bool report_iteration(const StageInput& in, int iteration, int max_iter, const PassOutcome& out) {
+  Progress pr;
+  pr.stage = "untangle";
+  pr.iteration = iteration;
+  pr.max_iter = max_iter;
+  pr.min_sj = out.min_sj;
+  pr.inverted = out.inverted;
+  return !in.progress || in.progress(pr);
+}
+
 PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
-                          std::vector<Eigen::Vector3d>& points, int iter_offset,
-                          int report_max_iter, int max_iter_override = -1,
-                          const std::vector<OffSurfaceBound>* free_bound = nullptr,
-                          int patience = kPatience, int hopeless = 0) {
+                          std::vector<Eigen::Vector3d>& points, int iter_offset, int report_max_iter,
+                          FoldedHexes& folded, const PassLimits& lim = {}) {
   PassOutcome out;
   out.inverted = count_inverted(in.mesh, points, out.min_sj);
   Untangler u(in, classes, points);
   u.setup();
-  u.free_bound = free_bound;
+  u.free_bound = lim.free_bound;
   if (u.movable.empty()) {
     out.note = "nothing can move";
     return out;
@@ -486,34 +553,19 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   u.eps = dmin < kChiStart ? 2.0 * std::sqrt(kChiStart * (kChiStart - dmin)) : kEpsFloor;
   double energy = u.total_energy(dmin);
   int rings = std::max(0, in.options.untangle_rings);
-  const StuckTest stuck(in, u.movable, free_bound != nullptr);
+  const StuckTest stuck(in, u.movable, lim.free_bound ? nullptr : &folded.get());
   u.mark_region(rings);
 
-  const int max_iter =
-      max_iter_override >= 0 ? max_iter_override : std::max(0, in.options.untangle_max_iter);
+  const int max_iter = lim.max_iter >= 0 ? lim.max_iter : std::max(0, in.options.untangle_max_iter);
   const int sweeps = std::max(1, in.options.untangle_sweeps);
-  int since_best = 0;
   const int start_count = out.inverted;
-  double stall_dmin = dmin;
-  int stall_inverted = out.inverted;
+  PassStall stall{dmin, out.inverted};
   out.note = "iteration limit";
   for (int iter = 1; iter <= max_iter; ++iter) {
     const double e_prev = energy;
-    double de_first = 0;
-    for (int s = 0; s < sweeps; ++s) {
-      int nvisited = 0;
-      const double de = u.sweep(nvisited);
-      out.solves += nvisited;
-      energy += de;
-      if (s == 0) de_first = de;
-      // Later sweeps only revisit the neighbours of vertices that moved;
-      // stop when they gain little next to the first sweep.
-      if (nvisited == 0 || -de <= kSweepGain * -de_first) break;
-    }
+    outer_sweeps(u, sweeps, out.solves);
     energy = u.total_energy(dmin);
-    const double sigma = std::max(1.0 - energy / e_prev, 0.1);
-    const double mu = (1.0 - sigma) * chi_of(dmin, u.eps).c;
-    u.eps = dmin < mu ? std::max(kEpsFloor, 2.0 * std::sqrt(mu * (mu - dmin))) : kEpsFloor;
+    u.eps = next_eps(energy, e_prev, dmin, u.eps);
     out.inverted = count_inverted(in.mesh, points, out.min_sj);
     out.iterations = iter;
     if (fewer_inverted_then_higher_min(out.inverted, out.min_sj, best_count, best_sj)) {
@@ -521,14 +573,7 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       best_count = out.inverted;
       best_sj = out.min_sj;
     }
-
-    Progress pr;
-    pr.stage = "untangle";
-    pr.iteration = iter_offset + iter;
-    pr.max_iter = report_max_iter;
-    pr.min_sj = out.min_sj;
-    pr.inverted = out.inverted;
-    if (in.progress && !in.progress(pr)) {
+    if (!report_iteration(in, iter_offset + iter, report_max_iter, out)) {
       out.cancelled = true;
       out.note = "cancelled";
       break;
@@ -541,18 +586,9 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
       out.note = "stuck (each inverted hex is folded on its patch or has an inverted frame of vertices held still)";
       break;
     }
-    // Progress: fewer inverted, or the worst determinant up by 1 %.
-    if (out.inverted < stall_inverted ||
-        (out.inverted == stall_inverted && dmin > stall_dmin + 0.01 * std::abs(stall_dmin) + 1e-12)) {
-      stall_inverted = out.inverted;
-      stall_dmin = dmin;
-      since_best = 0;
-    } else if (++since_best >= patience ||
-               (hopeless > 0 && since_best >= hopeless && best_count >= start_count)) {
+    if (stall.give_up(out.inverted, dmin, best_count, start_count, lim, rings)) {
       out.note = "no progress";
       break;
-    } else if (since_best % kGrowEvery == 0) {
-      ++rings;  // stuck: give the region more room
     }
     energy = u.total_energy(dmin);
     u.mark_region(rings);
@@ -565,30 +601,12 @@ PassOutcome untangle_pass(const StageInput& in, const BoundaryClasses& classes,
   return out;
 }
 
-// The vertices of inverted hexes (Verdict SJ <= 0), grown by `rings` layers
-// of hexes sharing a vertex.
-std::vector<std::uint8_t> inverted_neighbourhood(const StageInput& in,
-                                                 const std::vector<Eigen::Vector3d>& x, int rings) {
-  std::vector<int> inverted;
-  for (int h = 0; h < in.mesh.nhexes(); ++h)
-    if (hex_scaled_jacobian(in.mesh, x, h) <= 0) inverted.push_back(h);
-  return vertex_rings(in.mesh, in.topo, inverted, rings);
-}
-
 // Boundary rescue, when hexes stay inverted with the boundary on its
-// classes: near the remaining inverted hexes only, the boundary constraints
-// are released step by step, each level a further untangling pass from the
-// best result so far, kept only when it has fewer inverted hexes (or as
-// many with a higher minimum SJ):
-//   1. Corner vertices slide on a surface patch of theirs (on noisy organic
-//      surfaces most corners are ends of spurious one-edge feature chains);
-//   2. Feature vertices too leave their curve onto an adjacent patch (the
-//      feature gets locally rounded; the surface deviation stays ~0);
-//   3. boundary vertices leave the surface, within 0.9 of the deviation
-//      bound of a patch of theirs (for folded reference surfaces).
-// Fixed and locked vertices never move. Only in BoundaryMode::Features:
-// in the Corners and Fixed modes the user pinned the boundary. Returns a
-// note saying what was released, "" when nothing was tried.
+// classes: near the remaining inverted hexes only (2 rings), the boundary
+// is released level by level (optimize/boundary_release.h), each level a
+// further untangling pass from the best result so far, kept only when it
+// has fewer inverted hexes (or as many with a higher minimum SJ). Returns
+// a note saying what was released, "" when nothing was tried.
 struct RescueOutcome {
   PassOutcome pass;
   int iterations = 0;
@@ -596,91 +614,58 @@ struct RescueOutcome {
   std::string note;
 };
 
+// One rescue level's pass from `points` with the boundary `released`;
+// `count` vertices were released for it. Keeps the result in res (and
+// `points`) when it is better.
+void rescue_pass(const StageInput& in, std::vector<Eigen::Vector3d>& points, ReleaseLevel level,
+                 int count, const BoundaryClasses& released, const std::vector<OffSurfaceBound>& limit,
+                 int iter_offset, int report_max_iter, FoldedHexes& folded, RescueOutcome& res) {
+  const bool off_surface = level == ReleaseLevel::OffSurface || level == ReleaseLevel::OffPointOrCurve;
+  std::vector<Eigen::Vector3d> trial = points;
+  const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
+  const PassLimits lim{budget, limit.empty() ? nullptr : &limit, off_surface ? budget : kPatience,
+                       off_surface ? 0 : kHopeless};
+  PassOutcome b =
+      untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter, folded, lim);
+  res.iterations += b.iterations;
+  res.solves += b.solves;
+  const bool better =
+      fewer_inverted_then_higher_min(b.inverted, b.min_sj, res.pass.inverted, res.pass.min_sj);
+  res.note += std::string(res.note.empty() ? "" : "; ") + release_level_name(level) + " (" +
+              std::to_string(count) + " vertices): " + std::to_string(b.inverted) + " inverted" +
+              (better ? "" : ", not kept");
+  if (better) {
+    points = trial;
+    const bool cancelled = res.pass.cancelled || b.cancelled;
+    res.pass = b;
+    res.pass.cancelled = cancelled;
+  } else if (b.cancelled) {
+    res.pass.cancelled = true;
+  }
+}
+
 RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>& points,
-                              PassOutcome current, int iter_offset, int report_max_iter) {
+                              PassOutcome current, int iter_offset, int report_max_iter,
+                              FoldedHexes& folded) {
   RescueOutcome res;
   res.pass = current;
-  const HexMesh& mesh = in.mesh;
-  const int nv = mesh.nverts();
-  const BoundaryClasses& cl = in.classes;
-  // Per vertex, the patch of its boundary quads closest to it (on an input
-  // boundary all of them touch it; ties go to the first).
-  std::vector<int> patch(nv, -1);
-  std::vector<double> patch_dist(nv, std::numeric_limits<double>::infinity());
-  if (static_cast<int>(cl.quad_patch.size()) == in.topo.nboundary())
-    for (int q = 0; q < in.topo.nboundary(); ++q)
-      for (int v : in.topo.boundary[q].verts) {
-        const int pq = cl.quad_patch[q];
-        if (pq < 0 || pq == patch[v]) continue;
-        const double d = (in.surface.closest_on_patch(pq, points[v]).point - points[v]).norm();
-        if (d < patch_dist[v]) {
-          patch_dist[v] = d;
-          patch[v] = pq;
-        }
-      }
-  const double bound = in.options.max_boundary_deviation < 0
-                           ? -1.0
-                           : 0.9 * in.options.max_boundary_deviation * in.diagonal;
-  const char* level_name[4] = {"corners slide on the surface", "features leave their curves",
-                               "boundary leaves the surface",
-                               "corners and features move off their point or curve"};
+  // Per vertex, the patch of its boundary quads closest to it, measured
+  // once (on an input boundary all of them touch it).
+  const std::vector<int> patch = release_nearest_patch(in, points, nullptr);
+  const double bound = release_off_surface_limit(in.options, in.diagonal);
   const bool slide = in.options.untangle_rescue_slide;
   // Without sliding, features hold still until the last level (as corners).
-  BoundaryClasses released = slide ? cl : held_still(cl, false);
+  BoundaryClasses released = slide ? in.classes : held_still(in.classes, false);
   std::vector<OffSurfaceBound> limit;
-  for (int level : slide ? std::vector<int>{0, 1, 2} : std::vector<int>{2, 3}) {
+  for (ReleaseLevel level : release_levels(slide)) {
     if (res.pass.inverted == 0 || res.pass.cancelled) break;
-    if (level >= 2 && bound == 0) break;
-    const std::vector<std::uint8_t> region = inverted_neighbourhood(in, points, 2);
-    int count = 0;
-    for (int v = 0; v < nv; ++v) {
-      if (!region[v] || mesh.vert_is_locked(v) || patch[v] < 0) continue;
-      VertClass& c = released.vert_class[v];
-      const bool corner_or_feature = c == VertClass::Corner || c == VertClass::Feature;
-      const bool take = (level == 0 && c == VertClass::Corner) ||
-                        (level == 1 && corner_or_feature) ||
-                        (level == 2 && (c == VertClass::Surface || (slide && corner_or_feature))) ||
-                        (level == 3 && corner_or_feature);
-      if (!take) continue;
-      if (level < 2) {
-        if (c == VertClass::Surface) continue;
-        c = VertClass::Surface;
-        released.vert_entity[v] = patch[v];
-      } else {
-        if (limit.empty()) limit.assign(nv, OffSurfaceBound{});
-        OffSurfaceBound& b = limit[v];
-        b.limit = bound > 0 ? bound : 1e300;
-        // Without sliding, a vertex stays within the bound of where it is
-        // released, on its point, curve or patch: a caller measuring against
-        // another surface than the reference (the Gmsh path, the CAD) then
-        // sees it move at most the bound from there.
-        b.point = points[v];
-        if (slide) b.patch = patch[v];
-        c = VertClass::Interior;
-      }
-      ++count;
-    }
+    const bool off_surface = level == ReleaseLevel::OffSurface || level == ReleaseLevel::OffPointOrCurve;
+    if (off_surface && bound == 0) break;
+    const std::vector<std::uint8_t> region = release_region_inverted(in, points, 2);
+    const int count = release_boundary(in.mesh, level, slide, region, patch, points, bound,
+                                       released.vert_class, released.vert_entity, limit);
     if (count == 0) continue;
-    std::vector<Eigen::Vector3d> trial = points;
-    const int budget = std::max(20, std::min(100, in.options.untangle_max_iter));
-    PassOutcome b = untangle_pass(in, released, trial, iter_offset + res.iterations, report_max_iter,
-                                  budget, limit.empty() ? nullptr : &limit,
-                                  level >= 2 ? budget : kPatience, level >= 2 ? 0 : kHopeless);
-    res.iterations += b.iterations;
-    res.solves += b.solves;
-    const bool better =
-        fewer_inverted_then_higher_min(b.inverted, b.min_sj, res.pass.inverted, res.pass.min_sj);
-    res.note += std::string(res.note.empty() ? "" : "; ") + level_name[level] + " (" +
-                std::to_string(count) + " vertices): " + std::to_string(b.inverted) + " inverted" +
-                (better ? "" : ", not kept");
-    if (better) {
-      points = trial;
-      const bool cancelled = res.pass.cancelled || b.cancelled;
-      res.pass = b;
-      res.pass.cancelled = cancelled;
-    } else if (b.cancelled) {
-      res.pass.cancelled = true;
-    }
+    rescue_pass(in, points, level, count, released, limit, iter_offset, report_max_iter, folded, res);
   }
   return res;
 }
@@ -691,7 +676,7 @@ RescueOutcome boundary_rescue(const StageInput& in, std::vector<Eigen::Vector3d>
 // result.iterations, cancelled and note; returns the better outcome, with
 // `points` at it.
 PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3d>& points,
-                                int max_iter, StageResult& result) {
+                                int max_iter, FoldedHexes& folded, StageResult& result) {
   // First with the boundary pinned: sliding vertices can park on the rim
   // of their patch (where the projection stops them) and flatten a hex for
   // good, and a pinned boundary has no rim; polish slides the boundary
@@ -701,8 +686,8 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   bool slides = false;
   for (VertClass c : in.classes.vert_class) slides |= c == VertClass::Surface || c == VertClass::Feature;
   PassOutcome a =
-      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter,
-                    -1, nullptr, slides ? kPinnedPatience : kPatience);
+      untangle_pass(in, slides ? held_still(in.classes, true) : in.classes, points, 0, max_iter, folded,
+                    PassLimits{-1, nullptr, slides ? kPinnedPatience : kPatience, 0});
   result.iterations = a.iterations;
   result.cancelled = a.cancelled;
   result.note = a.note + (slides ? " (boundary pinned)" : "");
@@ -712,7 +697,7 @@ PassOutcome pinned_then_sliding(const StageInput& in, std::vector<Eigen::Vector3
   std::vector<Eigen::Vector3d> retry = points;
   const BoundaryClasses sliding =
       in.options.untangle_rescue_slide ? in.classes : held_still(in.classes, false);
-  PassOutcome b = untangle_pass(in, sliding, retry, a.iterations, a.iterations + max_iter);
+  PassOutcome b = untangle_pass(in, sliding, retry, a.iterations, a.iterations + max_iter, folded);
   result.iterations += b.iterations;
   result.cancelled = b.cancelled;
   result.note += ", " + std::to_string(a.inverted) + " inverted remained; boundary sliding: " + b.note;
@@ -743,6 +728,7 @@ class UntangleStage : public Stage {
     }
     const int max_iter = std::max(0, in.options.untangle_max_iter);
     const bool rescue = in.options.boundary.mode == BoundaryMode::Features && in.options.untangle_rescue;
+    FoldedHexes folded(in);
     PassOutcome a;
     long long solves = 0;
     if (rescue && in.options.untangle_rescue_only) {
@@ -750,12 +736,12 @@ class UntangleStage : public Stage {
       a.min_sj = min_sj;
       result.note = "pinned and sliding passes skipped (--untangle-rescue-only)";
     } else {
-      a = pinned_then_sliding(in, points, max_iter, result);
+      a = pinned_then_sliding(in, points, max_iter, folded, result);
       solves = a.solves;
     }
     if (a.inverted > 0 && !a.cancelled && rescue) {
       RescueOutcome r = boundary_rescue(in, points, a, result.iterations,
-                                        result.iterations + 3 * max_iter);
+                                        result.iterations + 3 * max_iter, folded);
       result.iterations += r.iterations;
       solves += r.solves;
       result.cancelled = result.cancelled || r.pass.cancelled;

@@ -83,7 +83,7 @@ struct Options {
   bool untangle_rescue_only = false;
 
   // Polish stage.
-  int polish_max_iter = 100;      // rounds of the polish work queue and mean sweeps together
+  int polish_max_iter = 100;      // rounds of the polish min phase's work queue
   double polish_sj_threshold = 0.3;    // hexes below this SJ are "bad"
   double polish_worst_fraction = 0.05; // the worst fraction of hexes is "bad" too
   double polish_softmin_beta = 40.0;   // sharpness of the soft minimum of SJ frames
@@ -95,9 +95,8 @@ struct Options {
   // After the min phase: at most this many sweeps raising the summed soft
   // minimum of each vertex's hexes without taking any hex below min(its SJ,
   // the final bad level), so the global minimum cannot fall; they end
-  // earlier when a sweep raises the mean SJ by less than polish_tol (0: off;
-  // counted in polish_max_iter: they get what the min phase leaves, at
-  // least one). docs/UNTANGLE_POLISH.md.
+  // earlier when a sweep raises the mean SJ by less than polish_tol (0:
+  // off). docs/UNTANGLE_POLISH.md.
   int polish_mean_sweeps = 30;
 
   // No polish move or frame-stage rebuild takes a hex's edge ratio

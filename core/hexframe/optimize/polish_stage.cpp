@@ -23,10 +23,6 @@ using polish::kStepsPerVisit;
 // (bench/results/experiments.md).
 constexpr int kMeanStepsPerVisit = 1;
 
-// Rounds of polish_max_iter the min phase leaves to the mean phase at least
-// (one sweep: the min phase's bound stays what it was with one sweep).
-constexpr int kMeanReserve = 1;
-
 // A round is stale when it raises the minimum by less than polish_tol and
 // lowers the bad hexes' deficit by less than this fraction.
 constexpr double kDeficitRel = 0.05;
@@ -146,7 +142,7 @@ void min_phase(const StageInput& in, Polisher& p, int rounds, int max_iter, Stal
   int levels = 0;
   long long visits = 0;
   result.note = "stopped: iteration limit";
-  if (max_iter > 0) p.seed();
+  if (rounds > 0) p.seed();
   for (int iter = 1; iter <= rounds; ++iter) {
     visits += static_cast<long long>(p.next.size());
     const int nmoved = p.round();
@@ -233,17 +229,15 @@ class PolishStage : public Stage {
     }
     Polisher p(in, points);
     p.setup();
-    const int max_iter = std::max(0, in.options.polish_max_iter);
-    // The minimum comes first: the min phase may use all of polish_max_iter
-    // but kMeanReserve rounds, so that one that runs into the limit (long
-    // release sequences) still gets a mean sweep; the mean phase gets what
-    // is left, up to polish_mean_sweeps.
-    const int reserve = std::min(std::max(0, in.options.polish_mean_sweeps), kMeanReserve);
-    const int min_rounds = max_iter > reserve ? max_iter - reserve : max_iter;
+    // The minimum comes first, in up to polish_max_iter rounds; the mean
+    // phase then has its own polish_mean_sweeps, so that a min phase that
+    // runs into its limit (long release sequences) does not starve it.
+    // polish_max_iter 0 turns the stage off.
+    const int min_rounds = std::max(0, in.options.polish_max_iter);
+    const int mean_sweeps = min_rounds > 0 ? std::max(0, in.options.polish_mean_sweeps) : 0;
+    const int max_iter = min_rounds + mean_sweeps;
     StallRelease release(in, p);
     min_phase(in, p, min_rounds, max_iter, release, result);
-    // polish_max_iter bounds the rounds and the sweeps together.
-    const int mean_sweeps = std::min(std::max(0, in.options.polish_mean_sweeps), max_iter - result.iterations);
     if (mean_sweeps > 0 && !result.cancelled && p.min_sj() > 0) {
       p.beta = in.options.polish_softmin_beta > 0 ? in.options.polish_softmin_beta : 40.0;
       const std::string note = mean_phase(in, p, mean_sweeps, max_iter, result);

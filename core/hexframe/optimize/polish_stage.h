@@ -73,9 +73,9 @@
 // The first sweep visits every movable vertex, each later one the vertices
 // of the hexes of the visits that gained more than 5e-4 in the sweep
 // before. Ends after polish_mean_sweeps sweeps, when that set is empty, or
-// when a sweep raises the mean SJ by less than polish_tol; the sweeps
-// count in polish_max_iter and get what the min phase leaves of it (the
-// min phase stops one round short of the limit to leave at least one).
+// when a sweep raises the mean SJ by less than polish_tol (its own budget:
+// polish_max_iter bounds the min phase only; progress counts the two
+// phases' rounds together, out of their sum).
 // Files: polish_objective.h (what is measured around a vertex: frames and
 // their gradients, the edge-ratio guard, the soft minima), polisher.h (the
 // state, a vertex's visit, a round), polish_stage.cpp (the min phase with

@@ -295,9 +295,16 @@ TEST(PolishStage, RespectsTheIterationLimit) {
   GridCase g(5, true);
   perturb(g.mesh, 0.4, 2);
   g.options.polish_max_iter = 1;
+  g.options.polish_mean_sweeps = 0;
   auto points = g.mesh.points;
   const StageResult r = g.run(*make_polish_stage(), points);
   EXPECT_EQ(r.iterations, 1);
+  // The mean phase has its own budget, on top of the min phase's rounds.
+  g.options.polish_mean_sweeps = 2;
+  auto more = g.mesh.points;
+  const StageResult m = g.run(*make_polish_stage(), more);
+  EXPECT_GT(m.iterations, 1);
+  EXPECT_LE(m.iterations, 3);
   g.options.polish_max_iter = 0;
   auto untouched = g.mesh.points;
   g.run(*make_polish_stage(), untouched);

@@ -117,6 +117,7 @@ struct Untangler {
   // Vertices to visit in the next sweep (a neighbour moved, or eps changed
   // near them), and per hex its smallest frame determinant (total_energy).
   std::vector<std::uint8_t> dirty;
+  std::vector<std::uint8_t> in_region;  // the last mark_region's, per vertex
   std::vector<double> hex_dmin;
   // Threads, and the sweep's scratch: per hex the colours of the sweep's
   // vertices in it, the sweep's vertices by colour, per vertex its energy
@@ -298,10 +299,16 @@ struct Untangler {
     return 0;
   }
 
-  // Marks v and every vertex sharing a hex with it for the next sweep.
+  // Marks v and every vertex sharing a hex with it for the next sweep,
+  // inside the region only: the barrier's shape term moves valid hexes
+  // too, and unbounded, the wave of moved neighbours spread over the whole
+  // mesh within 20-30 outer iterations (a 15k-vertex Gmsh part: 14.4k
+  // vertices a sweep for its 2 inverted hexes). Shape away from the
+  // inverted hexes is polish's job.
   void mark_star(int v) {
     for (int i = in.topo.vert_hex_start[v]; i < in.topo.vert_hex_start[v + 1]; ++i)
-      for (int w : in.mesh.hexes[in.topo.vert_hexes[i]]) dirty[w] = 1;
+      for (int w : in.mesh.hexes[in.topo.vert_hexes[i]])
+        if (in_region[w]) dirty[w] = 1;
   }
 
   // Marks the region that needs work: the hexes with an inverted frame
@@ -311,9 +318,9 @@ struct Untangler {
     std::vector<int> inverted;
     for (int h = 0; h < in.mesh.nhexes(); ++h)
       if (hex_dmin[h] <= 0) inverted.push_back(h);
-    const std::vector<std::uint8_t> region = vertex_rings(in.mesh, in.topo, inverted, rings);
+    in_region = vertex_rings(in.mesh, in.topo, inverted, rings);
     for (int v = 0; v < in.mesh.nverts(); ++v)
-      if (region[v]) dirty[v] = 1;
+      if (in_region[v]) dirty[v] = 1;
   }
 
   // One sweep over the dirty movable vertices: greedily coloured in index

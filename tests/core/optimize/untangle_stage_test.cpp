@@ -125,6 +125,33 @@ TEST(UntangleStage, FixesOneFoldAndLeavesTheRestOfTheMeshAlone) {
   }
 }
 
+// The same on a grid whose every interior vertex is a little off (valid,
+// but not at the barrier's shape optimum): the vertices that move wake only
+// their neighbours inside the region, so the far mesh stays as it was.
+TEST(UntangleStage, FixesOneFoldInANoisyGridAndLeavesTheFarMeshAlone) {
+  GridCase g(10, true);
+  perturb(g.mesh, 0.15, 3);
+  ASSERT_EQ(inverted_count(g.mesh, g.mesh.points), 0);
+  auto id = [](int i, int j, int k) { return i + 11 * (j + 11 * k); };
+  // A tangle that takes the untangler several outer iterations: a 2 x 2 x 2
+  // block of vertices pushed across its neighbours.
+  for (int k = 5; k <= 6; ++k)
+    for (int j = 5; j <= 6; ++j)
+      for (int i = 5; i <= 6; ++i) g.mesh.points[id(i, j, k)] += Eigen::Vector3d(1.4, -1.1, 0.9);
+  ASSERT_GT(inverted_count(g.mesh, g.mesh.points), 0);
+  auto points = g.mesh.points;
+  const StageResult r = g.run(*make_untangle_stage(), points);
+  EXPECT_EQ(inverted_count(g.mesh, points), 0) << r.note;
+  const HexMesh grid = test::make_grid(10, 10, 10);
+  int far = 0;
+  for (int v = 0; v < g.mesh.nverts(); ++v) {
+    if ((grid.points[v] - Eigen::Vector3d(5.5, 5.5, 5.5)).lpNorm<Eigen::Infinity>() < 4.0) continue;
+    ++far;
+    EXPECT_EQ(points[v], g.mesh.points[v]) << "vertex " << v;
+  }
+  EXPECT_GT(far, 0);
+}
+
 // The note ends with the number of vertex Newton solves (sweep visits): at
 // least every vertex of an inverted hex once (the first sweep), at most every
 // interior vertex (the boundary is pinned in the first pass) in every outer

@@ -158,7 +158,8 @@ void add_polish(std::vector<OptionSpec>& r) {
                      "hexes below this scaled Jacobian are worked on"));
   r.push_back(number("polish-worst-fraction", p, 0, false, 1, false,
                      HF_NUMBER(polish_worst_fraction),
-                     "the worst fraction of hexes is worked on too"));
+                     "accepted for older scripts; not used (polish works on the hexes "
+                     "near the minimum and below polish-sj-threshold)"));
   r.push_back(number("polish-softmin-beta", p, 0, true, kInf, true, HF_NUMBER(polish_softmin_beta),
                      "sharpness of the soft minimum of a hex's corner SJs"));
   r.push_back(number("polish-step", p, 0, true, kInf, true, HF_NUMBER(polish_step),

@@ -85,7 +85,7 @@ struct Options {
   // Polish stage.
   int polish_max_iter = 100;      // rounds of the polish min phase's work queue
   double polish_sj_threshold = 0.3;    // hexes below this SJ are "bad"
-  double polish_worst_fraction = 0.05; // the worst fraction of hexes is "bad" too
+  double polish_worst_fraction = 0.05; // accepted, not used (polish_stage.h)
   double polish_softmin_beta = 40.0;   // sharpness of the soft minimum of SJ frames
   double polish_step = 0.25;           // first trial step, times the local edge length
   double polish_tol = 1e-4;            // stop when a sweep gains less (in SJ units)

@@ -322,95 +322,80 @@ TEST_F(GmshTranslation, NodePushedPastAFaceEdgeComesBackOntoTheFace) {
   EXPECT_EQ(with_param, checked);
 }
 
-// A node whose closest point on its trimmed face lies on the face's edge:
-// the unit half-cylinder's curved face (u in [0, pi]) and a node moved
-// below the u = 0 edge, inside the radius. Gmsh 4.8.4's getClosestPoint
-// answers with u wrapped by the trimmed range (pi - theta, the far side of
-// the face); the snap must land on the edge instead.
-TEST_F(GmshTranslation, NodeBeyondATrimmedFaceSnapsToItsEdgeNotItsFarSide) {
-  ::gmsh::model::add("half_cylinder");
-  ::gmsh::model::occ::addCylinder(0, 0, 0, 0, 0, 1, 1, -1, M_PI);
-  ::gmsh::model::occ::synchronize();
-  mesh_subdivision(0.25);
-  const auto original = node_positions();
-  perturb_volume_nodes(0.2, 0.25, 5);
-  // The curved-face node nearest the y = 0 edge at x = 1, away from the ends.
-  const hg::ModelMesh mm = hg::read_model_mesh();
-  int target = -1;
-  for (int v = 0; v < mm.mesh.nverts(); ++v) {
-    const Eigen::Vector3d& p = mm.mesh.points[v];
-    const bool curved = std::abs(p.head<2>().norm() - 1) < 1e-9 && p.y() > 1e-9;
-    if (curved && mm.classes.vert_class[v] == VertClass::Surface && p.z() > 0.2 && p.z() < 0.8 &&
-        (target < 0 || p.y() < mm.mesh.points[target].y()))
-      target = v;
-  }
-  ASSERT_GE(target, 0);
-  const std::size_t tag = mm.node_tags[target];
-  const double z = mm.mesh.points[target].z(), theta = 0.3;
-  const Eigen::Vector3d moved(0.9 * std::cos(theta), -0.9 * std::sin(theta), z);
-  auto core = [&](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
-                  const ReferenceSurface*) {
-    for (int v = 0; v < mesh.nverts(); ++v)
-      if (bc->vert_class[v] == VertClass::Interior) mesh.points[v] = original.at(mm.node_tags[v]);
-    mesh.points[target] = moved;
-    return Report{};
-  };
-  Options strict;
-  strict.max_boundary_deviation = 0;
-  hg::RunInfo info;
-  const Report r = hg::optimize(strict, {}, &info, core);
-  ASSERT_FALSE(r.kept_input) << r.message;
-  // The closest point of the face to `moved` is on its edge (1, 0, z).
-  const Eigen::Vector3d p = node_positions().at(tag);
-  EXPECT_LT((p - Eigen::Vector3d(1, 0, z)).norm(), 1e-6) << p.transpose();
-  int with_param = 0;
-  EXPECT_EQ(expect_nodes_on_cad(1e-9, &with_param), with_param);
-}
-
-// A node moved across the seam of a full cylinder (u in [0, 2 pi], closed):
-// the snap carries it over the seam to its closest point instead of holding
-// it at the seam.
-TEST_F(GmshTranslation, NodeMovedAcrossACylindersSeamSnapsToItsClosestPoint) {
+// The unit cylinder along z, over `angle` (OpenCASCADE), subdivided at
+// 0.25 with its volume nodes perturbed: the curved-face Surface node,
+// away from the ends, that minimizes key(x, y) is moved to (x, y) at its
+// height by a substitute core (volume nodes back where they were), every
+// node kept on the CAD. Returns the target's height and the position Gmsh
+// holds for it after the write-back.
+template <typename Key>
+std::pair<double, Eigen::Vector3d> snap_one_cylinder_node(double angle, unsigned seed, Key key,
+                                                          double x, double y) {
   ::gmsh::model::add("cylinder");
-  ::gmsh::model::occ::addCylinder(0, 0, 0, 0, 0, 1, 1);
+  ::gmsh::model::occ::addCylinder(0, 0, 0, 0, 0, 1, 1, -1, angle);
   ::gmsh::model::occ::synchronize();
   mesh_subdivision(0.25);
   const auto original = node_positions();
-  perturb_volume_nodes(0.2, 0.25, 9);
-  // The curved-face node of smallest positive angle, away from the ends.
+  perturb_volume_nodes(0.2, 0.25, seed);
   const hg::ModelMesh mm = hg::read_model_mesh();
   int target = -1;
   double best = 1e300;
   for (int v = 0; v < mm.mesh.nverts(); ++v) {
     const Eigen::Vector3d& p = mm.mesh.points[v];
-    const double angle = std::atan2(p.y(), p.x());
     const bool curved = std::abs(p.head<2>().norm() - 1) < 1e-9;
-    if (curved && mm.classes.vert_class[v] == VertClass::Surface && p.z() > 0.2 && p.z() < 0.8 &&
-        angle > 1e-9 && angle < best) {
-      best = angle;
+    if (!curved || mm.classes.vert_class[v] != VertClass::Surface || p.z() < 0.2 || p.z() > 0.8) continue;
+    const double k = key(p.x(), p.y());
+    if (k < best) {
+      best = k;
       target = v;
     }
   }
-  ASSERT_GE(target, 0);
-  const std::size_t tag = mm.node_tags[target];
-  const double z = mm.mesh.points[target].z(), theta = -0.2;
-  const Eigen::Vector3d moved(0.9 * std::cos(theta), 0.9 * std::sin(theta), z);
+  EXPECT_GE(target, 0);
+  if (target < 0) return {0, Eigen::Vector3d::Zero()};
+  const double z = mm.mesh.points[target].z();
   auto core = [&](HexMesh& mesh, const Options&, const ProgressFn&, const BoundaryClasses* bc,
                   const ReferenceSurface*) {
     for (int v = 0; v < mesh.nverts(); ++v)
       if (bc->vert_class[v] == VertClass::Interior) mesh.points[v] = original.at(mm.node_tags[v]);
-    mesh.points[target] = moved;
+    mesh.points[target] = Eigen::Vector3d(x, y, z);
     return Report{};
   };
   Options strict;
   strict.max_boundary_deviation = 0;
   hg::RunInfo info;
   const Report r = hg::optimize(strict, {}, &info, core);
-  ASSERT_FALSE(r.kept_input) << r.message;
-  const Eigen::Vector3d p = node_positions().at(tag);
-  EXPECT_LT((p - Eigen::Vector3d(std::cos(theta), std::sin(theta), z)).norm(), 1e-6) << p.transpose();
+  EXPECT_FALSE(r.kept_input) << r.message;
   int with_param = 0;
   EXPECT_EQ(expect_nodes_on_cad(1e-9, &with_param), with_param);
+  return {z, node_positions().at(mm.node_tags[target])};
+}
+
+// A node whose closest point on its trimmed face lies on the face's edge:
+// the half-cylinder's curved face (u in [0, pi]) and its node nearest the
+// y = 0 edge at x = 1, moved below that edge, inside the radius. Gmsh
+// 4.8.4's getClosestPoint answers with u wrapped by the trimmed range
+// (pi - theta, the far side of the face); the snap must land on the edge.
+TEST_F(GmshTranslation, NodeBeyondATrimmedFaceSnapsToItsEdgeNotItsFarSide) {
+  const double theta = 0.3;
+  const auto [z, p] = snap_one_cylinder_node(
+      M_PI, 5, [](double x, double y) { return y > 1e-9 && x > 0 ? y : 1e300; }, 0.9 * std::cos(theta),
+      -0.9 * std::sin(theta));
+  EXPECT_LT((p - Eigen::Vector3d(1, 0, z)).norm(), 1e-6) << p.transpose();
+}
+
+// A node moved across the seam of a full cylinder (u in [0, 2 pi], closed):
+// the snap carries it over the seam to its closest point instead of holding
+// it at the seam. The node of smallest positive angle, moved to -0.2.
+TEST_F(GmshTranslation, NodeMovedAcrossACylindersSeamSnapsToItsClosestPoint) {
+  const double theta = -0.2;
+  const auto [z, p] = snap_one_cylinder_node(
+      2 * M_PI, 9,
+      [](double x, double y) {
+        const double a = std::atan2(y, x);
+        return a > 1e-9 ? a : 1e300;
+      },
+      0.9 * std::cos(theta), 0.9 * std::sin(theta));
+  EXPECT_LT((p - Eigen::Vector3d(std::cos(theta), std::sin(theta), z)).norm(), 1e-6) << p.transpose();
 }
 
 TEST_F(GmshTranslation, WorseResultIsNotWritten) {

@@ -219,4 +219,15 @@ std::vector<double> vertex_mean_edge_length(const HexMesh& mesh, const HexTopolo
   return mean;
 }
 
+double mean_positive_size(const std::vector<double>& sizes) {
+  double sum = 0;
+  int n = 0;
+  for (double s : sizes)
+    if (s > 0) {
+      sum += s;
+      ++n;
+    }
+  return n && sum > 0 ? sum / n : 1.0;
+}
+
 }  // namespace hexframe

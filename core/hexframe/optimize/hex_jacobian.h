@@ -115,6 +115,11 @@ std::vector<double> vertex_mean_edge_length(const HexMesh& mesh, const HexTopolo
                                             const std::vector<Eigen::Vector3d>& points,
                                             WorkerPool& pool);
 
+// The mean of the positive entries of `sizes` (vertex_mean_edge_length's),
+// summed in index order; 1 when there is none, so that a mesh of isolated
+// or degenerate vertices still has a length scale.
+double mean_positive_size(const std::vector<double>& sizes);
+
 // Frame f's scaled determinant q (hex_frame_sj's value up to rounding: it
 // multiplies by 1 / sqrt where hex_frame_sj divides; polish decides by
 // hex_frame_sj and steers by this) and its gradient g in corner lv (which

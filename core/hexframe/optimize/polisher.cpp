@@ -345,14 +345,7 @@ void Polisher::setup() {
     if (lo.allFinite()) lattice_origin = lo;
     else quantum = 0;
   }
-  double mean_size = 0;
-  int nsized = 0;
-  for (int v = 0; v < nv; ++v)
-    if (vert_size[v] > 0) {
-      mean_size += vert_size[v];
-      ++nsized;
-    }
-  mean_size = nsized && mean_size > 0 ? mean_size / nsized : 1.0;
+  const double mean_size = mean_positive_size(vert_size);
   for (int v = 0; v < nv; ++v)
     if (!(vert_size[v] > 0)) vert_size[v] = mean_size;
   vstep.resize(nv);

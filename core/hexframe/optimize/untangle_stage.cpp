@@ -367,15 +367,7 @@ struct Untangler {
     lambda = in.options.untangle_lambda;
     pool = std::make_unique<WorkerPool>(worker_threads(in.options.threads));
     vert_size = vertex_mean_edge_length(mesh, in.topo, x, *pool);
-    double mean_size = 0;
-    int nsized = 0;
-    for (int v = 0; v < nv; ++v)
-      if (vert_size[v] > 0) {
-        mean_size += vert_size[v];
-        ++nsized;
-      }
-    mean_size = nsized ? mean_size / nsized : 1.0;
-    if (!(mean_size > 0)) mean_size = 1.0;
+    const double mean_size = mean_positive_size(vert_size);
     hex_size.assign(nh, mean_size);
     for (int h = 0; h < nh; ++h) {
       double s = 0;

@@ -10,6 +10,7 @@
 
 #include "hexframe/analysis/folded_hexes.h"
 #include "hexframe/analysis/vertex_rings.h"
+#include "hexframe/optimize/explain_inverted.h"
 #include "hexframe/optimize/quality_order.h"
 #include "hexframe_gmsh/cad_surface.h"
 #include "hexframe_gmsh/gmsh_call.h"
@@ -334,6 +335,22 @@ void note_folded(const ModelMesh& mm, const BoundaryClasses& classes, const Qual
                       "): with their nodes on it their SJ is about 0 at best";
 }
 
+// The report's remaining_inverted for the nodes as written (the core's
+// list describes its first run, before the snap onto the CAD and the
+// off-CAD pass). Nodes off the CAD count their distance from it against
+// the bound; corners and features may leave theirs in the Features mode.
+void explain_written(const ModelMesh& mm, const BoundaryClasses& classes, const Finished& fin,
+                     const std::vector<Eigen::Vector3d>& input, double bound, const Options& options,
+                     Report& report) {
+  std::vector<double> dev(mm.mesh.nverts(), 0.0);
+  for (const OffCadNode& o : fin.off) dev[o.v] = o.distance;
+  const bool corners_move = options.boundary.mode == BoundaryMode::Features && bound > 0;
+  const double explain_bound = options.max_boundary_deviation < 0 ? -1.0 : bound;
+  report.remaining_inverted = explain_inverted(mm.mesh, mm.topo, classes,
+                                               report.kept_input ? input : fin.written, fin.stats.sj,
+                                               corners_move, dev, explain_bound);
+}
+
 }  // namespace
 
 Report optimize(const Options& options, const ProgressFn& progress, RunInfo* info_out,
@@ -376,6 +393,7 @@ Report optimize(const Options& options, const ProgressFn& progress, RunInfo* inf
   const bool cancelled_note = report.cancelled;
   judge_result(input_stats, options.max_boundary_deviation, rel, fin, report);
   note_folded(mm, classes, fin.stats, report);
+  explain_written(mm, classes, fin, input, bound, options, report);
   if (cancelled_note) report.message += " (stopped early: cancelled or time limit)";
   info.nodes_off_cad = static_cast<int>(fin.off.size());
   info.cad_deviation = report.boundary_deviation;

@@ -384,6 +384,8 @@ TEST_F(GmshOptimize, FewerInvertedWinsOverAHigherMinimum) {
   ASSERT_LT(r.output.min_sj, input.min_sj) << "the test needs a lower minimum";
   EXPECT_FALSE(r.kept_input) << r.message;
   EXPECT_EQ(model_quality().inverted, r.output.inverted);
+  // The list of remaining inverted hexes describes the nodes as written.
+  EXPECT_EQ(static_cast<int>(r.remaining_inverted.size()), r.output.inverted);
 }
 
 }  // namespace

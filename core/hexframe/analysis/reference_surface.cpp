@@ -67,6 +67,14 @@ class MeshSurface final : public ReferenceSurface {
   SurfacePoint closest_on_curve(int curve, const Vector3d& p) const override;
 
  private:
+  // Construction, in this order; `local` maps a mesh vertex to its index in
+  // `pts`, the boundary vertices' reference positions (-1 off the boundary).
+  void build_patches(const std::vector<Vector3d>& points, const HexTopology& topo,
+                     const BoundaryClasses& classes, const std::vector<int>& local,
+                     const std::vector<Vector3d>& pts, int threads);
+  void build_curves(const std::vector<Vector3d>& points, const HexTopology& topo,
+                    const BoundaryClasses& classes, const std::vector<int>& local,
+                    const std::vector<Vector3d>& pts, int threads);
   Vector3d normal_near(int q, const Vector3d& p) const;
 
   Bvh quads_;                               // the boundary quads as bilinear patches, entity = patch
@@ -99,7 +107,14 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
       local[v] = static_cast<int>(pts.size());
       pts.push_back(points[v]);
     }
+  build_patches(points, topo, classes, local, pts, threads);
+  build_curves(points, topo, classes, local, pts, threads);
+}
 
+void MeshSurface::build_patches(const std::vector<Vector3d>& points, const HexTopology& topo,
+                                const BoundaryClasses& classes, const std::vector<int>& local,
+                                const std::vector<Vector3d>& pts, int threads) {
+  const int nb = topo.nboundary();
   // Normal slots: one per (vertex, patch) pair.
   std::vector<std::pair<int, int>> vp;
   vp.reserve(4 * static_cast<size_t>(nb));
@@ -134,7 +149,12 @@ MeshSurface::MeshSurface(const HexMesh& mesh, const std::vector<Vector3d>& point
   for (auto& n : vert_normal_) n = normalized_or_zero(n);
   for (auto& n : center_normal_) n = normalized_or_zero(n);
   quads_ = Bvh::quads(pts, quads, classes.quad_patch, threads);
+}
 
+void MeshSurface::build_curves(const std::vector<Vector3d>& points, const HexTopology& topo,
+                               const BoundaryClasses& classes, const std::vector<int>& local,
+                               const std::vector<Vector3d>& pts, int threads) {
+  const int nv = static_cast<int>(local.size());
   // Curves: orient the edges of each chain one way (walking through the
   // vertices where exactly two edges of one curve meet), then give each edge
   // end the mean direction of the two edges there when the vertex is

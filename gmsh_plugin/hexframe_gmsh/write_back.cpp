@@ -147,20 +147,21 @@ struct Derivatives {
 // steps even when the point is far from the surface compared with its
 // radius of curvature, where Gauss-Newton crawls), J'J elsewhere. A
 // parameter at its bound whose descent direction points out of the box is
-// held there and the step is solved in the other (a projected Newton), so that a point
-// whose closest point lies on the face's edge converges to it; on a closed
-// parameter it is carried across instead (`wraps` times at most). Updates
-// `uv`; returns the move of S, to first order.
+// held there and the step is solved in the other (a projected Newton), so
+// that a point whose closest point lies on the face's edge converges to it;
+// on a closed parameter it is carried across instead (`wraps` times at
+// most). Updates `uv`; returns the move of S, to first order.
 double box_newton_step(int np, const Eigen::Vector3d& r, const Derivatives& g,
                        const std::vector<double>& lo, const std::vector<double>& hi,
                        const std::array<bool, 2>& closed, int& wraps, double* uv) {
-  Eigen::Matrix2d h = Eigen::Matrix2d::Identity(), gn = Eigen::Matrix2d::Identity();
+  // A curve (np 1) uses the top-left entries only.
+  Eigen::Matrix2d gn = Eigen::Matrix2d::Identity();
   Eigen::Vector2d grad = Eigen::Vector2d::Zero();
   for (int k = 0; k < np; ++k) {
     grad[k] = g.d[k].dot(r);
     for (int l = 0; l < np; ++l) gn(k, l) = g.d[k].dot(g.d[l]);
   }
-  h = gn;
+  Eigen::Matrix2d h = gn;
   h(0, 0) -= r.dot(g.dd[0]);
   if (np == 2) {
     h(1, 1) -= r.dot(g.dd[1]);
